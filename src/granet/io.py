@@ -83,7 +83,11 @@ def git_commit(default: str = "unknown") -> str:
 
 def _check_finite(ds: xr.Dataset, path: Path | str) -> None:
     for name, var in ds.data_vars.items():
-        if np.issubdtype(var.dtype, np.floating) and var.size and not np.all(np.isfinite(var.values)):
+        if (
+            np.issubdtype(var.dtype, np.floating)
+            and var.size
+            and not np.all(np.isfinite(var.values))
+        ):
             allow_nan = bool(var.attrs.get("allow_nan", 0))
             values = var.values
             if np.any(np.isinf(values)) or (not allow_nan and np.any(np.isnan(values))):
@@ -154,7 +158,9 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
         raise GranetFileError(f"{path}: packing lacks variable(s) {', '.join(missing)}")
     for name, dims in PACKING_VARIABLES.items():
         if ds[name].dims != dims:
-            raise GranetFileError(f"{path}: variable {name!r} has dims {ds[name].dims}, expected {dims}")
+            raise GranetFileError(
+                f"{path}: variable {name!r} has dims {ds[name].dims}, expected {dims}"
+            )
     n_grain = ds.sizes["grain"]
     ci = ds["contact_i"].values
     cj = ds["contact_j"].values
