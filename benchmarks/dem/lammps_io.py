@@ -1,0 +1,508 @@
+"""Run a 2D disc system in LAMMPS (``pair gran/hooke/history``) and read the result back.
+
+This is the reference side of the granet DEM checks: a set of discs (positions, velocities, angular
+velocities, radii, masses, which grains are held fixed) is written as a LAMMPS data file, an input
+script advances it with the same contact law and time step as granet, and the final positions,
+velocities, angular velocities, forces and torques are read back in the original grain order.
+
+LAMMPS facts this module relies on (LAMMPS 22 Jul 2025, GRANULAR package; checked here):
+
+* ``atom_style sphere`` data lines are ``id type diameter density x y z``. The density is a volume
+  density even with ``dimension 2``: LAMMPS sets ``mass = density * 4/3 pi r^3``. To get the masses
+  bit for bit, grains are grouped into atom types by (mass, fixed) and each type gets its mass with
+  ``set type T mass M`` (a per-grain ``set atom`` file when there are many distinct masses).
+* ``pair_style gran/hooke/history Kn Kt gamma_n gamma_t xmu 1``: for a touching pair
+  (``|x_ij| < r_i + r_j``, ``x_ij = x_i - x_j``, ``n = x_ij/|x_ij|``,
+  ``delta = r_i + r_j - |x_ij|``)
+
+      F_n   = (Kn delta - m_eff gamma_n v_n) n,        v_n = (v_i - v_j) . n
+      v_t   = (v_i - v_j) - v_n n - x_ij x (r_i w_i + r_j w_j) / |x_ij|
+      xi   += v_t dt, then xi -= (xi . x_ij) x_ij / |x_ij|^2      (history projected each step)
+      F_t   = -(Kt xi + m_eff gamma_t v_t),  if |F_t| > mu |F_n|: F_t scaled to mu |F_n| and
+      xi    = (mu|F_n|/|F_t|) (xi + m_eff gamma_t v_t / Kt) - m_eff gamma_t v_t / Kt
+      torque_i = -r_i (n x F_t),  torque_j = -r_j (n x F_t)
+
+  with ``m_eff = m_i m_j / (m_i + m_j)`` (damping proportional to the reduced mass, granet's
+  ``damping: reduced_mass``), ``|F_n|`` including the dashpot, and no clamp of an attractive F_n.
+  The history of a pair is zeroed as soon as it stops touching. The force evaluation at the start
+  of a ``run`` (setup) does not increment the history. A grain in a ``fix freeze`` group would
+  make ``m_eff`` the other grain's mass; fixed grains here are instead simply left out of the
+  integrator, so ``m_eff`` keeps the two-body formula.
+* ``fix nve/sphere disc`` is velocity Verlet with moment of inertia ``m r^2 / 2``: half kick,
+  drift, force with the half-step velocities, half kick; ``fix enforce2d`` keeps it planar.
+
+Everything is in granet's reduced units (``units lj``: m = 1, d = 1, tau = 1).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: more distinct masses than this and masses are set grain by grain instead of by atom type
+MAX_MASS_TYPES = 32
+
+
+class LammpsError(RuntimeError):
+    """LAMMPS is missing, failed, or wrote output that does not match the system given to it."""
+
+
+@dataclass
+class DiscSystem:
+    """A 2D disc system as both codes see it (all arrays float64 except ``fixed``).
+
+    Parameters
+    ----------
+    position : (n, 2) array   disc centres [d]
+    velocity : (n, 2) array   translational velocities [d/tau]
+    omega : (n,) array        angular velocities about z [1/tau]
+    radius : (n,) array       radii [d]
+    mass : (n,) array         masses [m]
+    fixed : (n,) bool array   grains held fixed (zero velocity, never moved)
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    fixed: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.position = np.ascontiguousarray(self.position, dtype=np.float64)
+        self.velocity = np.ascontiguousarray(self.velocity, dtype=np.float64)
+        self.omega = np.ascontiguousarray(self.omega, dtype=np.float64)
+        self.radius = np.ascontiguousarray(self.radius, dtype=np.float64)
+        self.mass = np.ascontiguousarray(self.mass, dtype=np.float64)
+        self.fixed = np.ascontiguousarray(self.fixed, dtype=bool)
+        n = len(self.radius)
+        expected = {
+            "position": (n, 2),
+            "velocity": (n, 2),
+            "omega": (n,),
+            "mass": (n,),
+            "fixed": (n,),
+        }
+        for name, shape in expected.items():
+            if getattr(self, name).shape != shape:
+                raise ValueError(
+                    f"DiscSystem.{name} has shape {getattr(self, name).shape}, expected {shape}"
+                )
+        for name in ("position", "velocity", "omega", "radius", "mass"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"DiscSystem.{name} holds non-finite values")
+        if n == 0:
+            raise ValueError("DiscSystem has no grains")
+        if np.any(self.radius <= 0) or np.any(self.mass <= 0):
+            raise ValueError("DiscSystem radii and masses must be positive")
+
+    @property
+    def n(self) -> int:
+        """Number of grains."""
+        return len(self.radius)
+
+    @classmethod
+    def from_state(cls, state) -> DiscSystem:
+        """Copy the arrays of a ``granet.dem.State`` (position, velocity, omega, radius, mass,
+        fixed); the tangential history is not carried (LAMMPS data files cannot hold it)."""
+        return cls(
+            position=np.array(state.position, dtype=np.float64),
+            velocity=np.array(state.velocity, dtype=np.float64),
+            omega=np.array(state.omega, dtype=np.float64),
+            radius=np.array(state.radius, dtype=np.float64),
+            mass=np.array(state.mass, dtype=np.float64),
+            fixed=np.array(state.fixed, dtype=bool),
+        )
+
+    def copy(self) -> DiscSystem:
+        """A deep copy."""
+        return DiscSystem(
+            self.position.copy(),
+            self.velocity.copy(),
+            self.omega.copy(),
+            self.radius.copy(),
+            self.mass.copy(),
+            self.fixed.copy(),
+        )
+
+
+@dataclass(frozen=True)
+class GranularLaw:
+    """``pair gran/hooke/history`` coefficients in LAMMPS' convention (damping ~ reduced mass).
+
+    Parameters
+    ----------
+    normal_stiffness : Kn [m g / d]
+    tangential_stiffness : Kt [m g / d]
+    normal_damping : gamma_n [1/tau]; the dashpot force is m_eff gamma_n v_n
+    tangential_damping : gamma_t [1/tau]
+    friction : xmu, the Coulomb coefficient
+    """
+
+    normal_stiffness: float = 1e5
+    tangential_stiffness: float = 2.0 / 7.0 * 1e5
+    normal_damping: float = 150.0
+    tangential_damping: float = 300.0
+    friction: float = 0.5
+
+    @classmethod
+    def from_contact_law(cls, law) -> GranularLaw:
+        """The LAMMPS coefficients of a ``granet.dem.ContactLaw``.
+
+        Only ``damping == "reduced_mass"`` has a LAMMPS equivalent (gamma copied unchanged); the
+        paper's ``absolute`` convention (dashpot force gamma v) does not, and raises ValueError.
+        """
+        damping = getattr(law, "damping", "reduced_mass")
+        if damping != "reduced_mass":
+            raise ValueError(
+                f"LAMMPS gran/hooke/history damps with m_eff*gamma*v: it matches only "
+                f"damping='reduced_mass', not damping={damping!r}"
+            )
+        return cls(
+            normal_stiffness=float(law.normal_stiffness),
+            tangential_stiffness=float(law.tangential_stiffness),
+            normal_damping=float(law.normal_damping),
+            tangential_damping=float(law.tangential_damping),
+            friction=float(law.friction),
+        )
+
+    def pair_style(self) -> str:
+        """The ``pair_style`` line (tangential damping on: dampflag 1)."""
+        for name in ("normal_stiffness", "tangential_stiffness", "normal_damping"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"GranularLaw.{name} must be >= 0")
+        if self.tangential_damping < 0 or not 0 <= self.friction <= 1e4:
+            raise ValueError("GranularLaw: tangential_damping >= 0 and 0 <= friction <= 1e4 needed")
+        return (
+            f"pair_style gran/hooke/history {_num(self.normal_stiffness)} "
+            f"{_num(self.tangential_stiffness)} {_num(self.normal_damping)} "
+            f"{_num(self.tangential_damping)} {_num(self.friction)} 1"
+        )
+
+
+@dataclass
+class LammpsResult:
+    """What a LAMMPS run gives back, in the grain order of the input system.
+
+    ``position``, ``velocity``, ``force`` are (n, 2), ``omega``, ``torque`` (n,). ``loop_seconds``
+    is LAMMPS' own "Loop time" of the last ``run`` (the timed one), ``pair_seconds`` the Pair row
+    of its timing breakdown, ``neighbour_builds`` the number of neighbour-list rebuilds in it.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    omega: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    steps: int
+    loop_seconds: float
+    pair_seconds: float = float("nan")
+    neighbour_builds: int = -1
+    log: str = field(default="", repr=False)
+
+    def system(self, template: DiscSystem) -> DiscSystem:
+        """The final state as a DiscSystem (radii, masses, fixed mask from ``template``)."""
+        return DiscSystem(
+            self.position, self.velocity, self.omega, template.radius, template.mass, template.fixed
+        )
+
+
+def find_lmp() -> str | None:
+    """Path of a runnable LAMMPS executable, or None.
+
+    Looks at ``$GRANET_LMP``, then ``lmp`` next to the running Python (the ``lammps`` PyPI
+    package installs it there), then ``lmp`` on PATH; each candidate must answer ``lmp -h``.
+    """
+    candidates = []
+    if os.environ.get("GRANET_LMP"):
+        candidates.append(os.environ["GRANET_LMP"])
+    candidates.append(str(Path(sys.executable).parent / "lmp"))
+    on_path = shutil.which("lmp")
+    if on_path:
+        candidates.append(on_path)
+    for candidate in candidates:
+        if not (os.path.isfile(candidate) and os.access(candidate, os.X_OK)):
+            continue
+        try:
+            probe = subprocess.run(
+                [candidate, "-h"],
+                capture_output=True,
+                text=True,
+                timeout=60,
+                stdin=subprocess.DEVNULL,
+            )
+        except (OSError, subprocess.SubprocessError):
+            continue
+        if probe.returncode == 0 and "gran/hooke/history" in probe.stdout:
+            return candidate
+    return None
+
+
+def _num(value: float) -> str:
+    """A float as the shortest text that reads back to the same double."""
+    return repr(float(value))
+
+
+def _box(system: DiscSystem, margin: float) -> tuple[float, float, float, float]:
+    low = (system.position - system.radius[:, None]).min(axis=0) - margin
+    high = (system.position + system.radius[:, None]).max(axis=0) + margin
+    return float(low[0]), float(high[0]), float(low[1]), float(high[1])
+
+
+def _atom_types(system: DiscSystem) -> tuple[np.ndarray, list[tuple[float, bool]]]:
+    """Atom type (1-based) of each grain, one type per distinct (mass, fixed) pair."""
+    keys = sorted({(float(m), bool(f)) for m, f in zip(system.mass, system.fixed, strict=True)})
+    if len(keys) > MAX_MASS_TYPES:
+        # too many distinct masses for one type each: two types (mobile, fixed), masses per grain
+        keys = [(float("nan"), False), (float("nan"), True)]
+        types = np.where(system.fixed, 2, 1)
+        return types, keys
+    index = {key: t + 1 for t, key in enumerate(keys)}
+    types = np.array(
+        [index[(float(m), bool(f))] for m, f in zip(system.mass, system.fixed, strict=True)]
+    )
+    return types, keys
+
+
+def write_data_file(path: str | Path, system: DiscSystem, margin: float = 2.0) -> list:
+    """Write ``system`` as a LAMMPS ``atom_style sphere`` data file with a Velocities section.
+
+    Grain i gets atom id i + 1. The density column is a placeholder (1.0); the exact masses are
+    set by the input script (see :func:`write_input_script`). The box is fixed (``boundary f f
+    p``) and encloses every disc with ``margin`` [d] to spare; z spans [-0.5, 0.5].
+
+    Returns the list of (mass, fixed) keys of the atom types, in type order.
+    """
+    types, keys = _atom_types(system)
+    xlo, xhi, ylo, yhi = _box(system, margin)
+    with open(path, "w") as out:
+        out.write("granet disc system\n\n")
+        out.write(f"{system.n} atoms\n{len(keys)} atom types\n\n")
+        out.write(f"{_num(xlo)} {_num(xhi)} xlo xhi\n{_num(ylo)} {_num(yhi)} ylo yhi\n")
+        out.write("-0.5 0.5 zlo zhi\n\n")
+        out.write("Atoms # sphere\n\n")
+        for i in range(system.n):
+            x, y = system.position[i]
+            out.write(
+                f"{i + 1} {types[i]} {_num(2.0 * system.radius[i])} 1.0 {_num(x)} {_num(y)} 0.0\n"
+            )
+        out.write("\nVelocities\n\n")
+        for i in range(system.n):
+            vx, vy = system.velocity[i]
+            out.write(f"{i + 1} {_num(vx)} {_num(vy)} 0.0 0.0 0.0 {_num(system.omega[i])}\n")
+    return keys
+
+
+def write_input_script(
+    path: str | Path,
+    data_file: str,
+    keys: list,
+    system: DiscSystem,
+    law: GranularLaw,
+    steps: int,
+    time_step: float,
+    dump_file: str | None,
+    neighbour_skin: float = 0.2,
+    warmup_steps: int = 0,
+) -> None:
+    """Write the input script that advances the data file ``steps`` steps.
+
+    Fixed grains (a ``fixed`` group) are left out of ``fix nve/sphere disc``: they keep their
+    positions and velocities. With ``warmup_steps`` > 0 a first ``run`` of that many steps comes
+    before the timed one (it lets LAMMPS sort atoms and settle caches; the history carries over).
+    The final state is written with ``write_dump`` sorted by id at full double precision.
+    """
+    if steps < 0 or warmup_steps < 0:
+        raise ValueError("steps and warmup_steps must be >= 0")
+    if not time_step > 0:
+        raise ValueError("time_step must be > 0")
+    lines = [
+        "units lj",
+        "dimension 2",
+        "boundary f f p",
+        "atom_style sphere",
+        "atom_modify map array",
+        "comm_modify vel yes",
+        f"read_data {data_file}",
+    ]
+    per_grain_masses = any(np.isnan(mass) for mass, _ in keys)
+    if per_grain_masses:
+        mass_file = str(path) + ".masses"
+        with open(mass_file, "w") as out:
+            for i in range(system.n):
+                out.write(f"set atom {i + 1} mass {_num(system.mass[i])}\n")
+        lines.append(f"include {mass_file}")
+    else:
+        for t, (mass, _) in enumerate(keys):
+            lines.append(f"set type {t + 1} mass {_num(mass)}")
+    fixed_types = [str(t + 1) for t, (_, fixed) in enumerate(keys) if fixed]
+    lines += [
+        law.pair_style(),
+        "pair_coeff * *",
+        f"neighbor {_num(neighbour_skin)} bin",
+        "neigh_modify delay 0 every 1 check yes",
+        f"timestep {_num(time_step)}",
+    ]
+    if fixed_types:
+        lines += [f"group fixed type {' '.join(fixed_types)}", "group mobile subtract all fixed"]
+    else:
+        lines += ["group mobile union all"]
+    lines += [
+        "fix integrate mobile nve/sphere disc",
+        "fix planar all enforce2d",
+        "thermo_style custom step ke",
+        f"thermo {max(steps, 1)}",
+    ]
+    if warmup_steps:
+        lines.append(f"run {warmup_steps}")
+    lines.append(f"run {steps}")
+    if dump_file is not None:
+        lines.append(
+            f"write_dump all custom {dump_file} id x y vx vy omegaz fx fy tqz "
+            "modify sort id format float %.17g"
+        )
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
+_PAIR = re.compile(r"^Pair\s*\|\s*([0-9.eE+-]+)", re.MULTILINE)
+_BUILDS = re.compile(r"Neighbor list builds = (\d+)")
+
+
+def read_dump(path: str | Path, n: int) -> dict[str, np.ndarray]:
+    """Read a ``write_dump ... custom id x y vx vy omegaz fx fy tqz`` file of ``n`` atoms."""
+    with open(path) as dump:
+        text = dump.read().splitlines()
+    try:
+        start = next(k for k, line in enumerate(text) if line.startswith("ITEM: ATOMS"))
+    except StopIteration:
+        raise LammpsError(f"{path}: no ITEM: ATOMS section") from None
+    columns = text[start].split()[2:]
+    rows = np.loadtxt(text[start + 1 :], dtype=np.float64, ndmin=2)
+    if rows.shape != (n, len(columns)):
+        raise LammpsError(f"{path}: {rows.shape[0]} atoms read, {n} expected")
+    data = dict(zip(columns, rows.T, strict=True))
+    if not np.array_equal(data["id"], np.arange(1, n + 1)):
+        raise LammpsError(f"{path}: atom ids are not 1..{n} (atoms lost?)")
+    return data
+
+
+def run_lammps(
+    system: DiscSystem,
+    law: GranularLaw,
+    steps: int,
+    time_step: float = 1e-4,
+    *,
+    neighbour_skin: float = 0.2,
+    warmup_steps: int = 0,
+    suffix: str | None = None,
+    threads: int = 1,
+    read_back: bool = True,
+    workdir: str | Path | None = None,
+    lmp: str | None = None,
+    timeout: float = 3600.0,
+) -> LammpsResult:
+    """Advance ``system`` by ``steps`` steps of ``time_step`` in LAMMPS (one MPI rank).
+
+    Parameters
+    ----------
+    system : the discs; fixed grains must have zero velocity and angular velocity to be
+        equivalent to granet's fixed grains (they are not moved either way).
+    law : contact coefficients in LAMMPS' convention (see :class:`GranularLaw`).
+    steps, time_step : number of velocity-Verlet steps and dt [tau].
+    neighbour_skin : LAMMPS ``neighbor`` skin [d] (affects speed only).
+    warmup_steps : an untimed run of that many steps before the timed one.
+    suffix : ``-sf`` accelerator suffix ("omp", "opt") or None for plain styles.
+    threads : OpenMP threads (``OMP_NUM_THREADS``).
+    read_back : False skips the dump (for timing); then the arrays are empty.
+    workdir : keep the files there instead of a temporary directory.
+    lmp : LAMMPS executable; default :func:`find_lmp`.
+
+    Returns
+    -------
+    LammpsResult with the final arrays in the input grain order, LAMMPS' loop and pair times.
+    """
+    lmp = lmp or find_lmp()
+    if lmp is None:
+        raise LammpsError("no runnable LAMMPS found: pip install 'lammps[mpi]' or set GRANET_LMP")
+    with tempfile.TemporaryDirectory(prefix="granet-lammps-") as scratch:
+        where = Path(workdir) if workdir is not None else Path(scratch)
+        where.mkdir(parents=True, exist_ok=True)
+        keys = write_data_file(where / "system.data", system)
+        write_input_script(
+            where / "in.granet",
+            "system.data",
+            keys,
+            system,
+            law,
+            steps,
+            time_step,
+            "final.dump" if read_back else None,
+            neighbour_skin=neighbour_skin,
+            warmup_steps=warmup_steps,
+        )
+        command = [lmp, "-in", "in.granet", "-log", "log.lammps", "-screen", "none", "-nocite"]
+        if suffix:
+            command += ["-sf", suffix]
+            if suffix == "omp":
+                command += ["-pk", "omp", str(threads)]
+        environment = dict(os.environ, OMP_NUM_THREADS=str(threads))
+        try:
+            finished = subprocess.run(
+                command,
+                cwd=where,
+                capture_output=True,
+                text=True,
+                timeout=timeout,
+                env=environment,
+                stdin=subprocess.DEVNULL,
+            )
+        except subprocess.TimeoutExpired as exc:
+            raise LammpsError(f"LAMMPS did not finish within {timeout} s") from exc
+        log_path = where / "log.lammps"
+        log = log_path.read_text() if log_path.exists() else ""
+        if finished.returncode != 0 or "ERROR" in log:
+            errors = [line for line in log.splitlines() if "ERROR" in line]
+            raise LammpsError(
+                f"LAMMPS failed (exit {finished.returncode}): "
+                f"{'; '.join(errors) or finished.stderr.strip()[-2000:]}"
+            )
+        loops = _LOOP.findall(log)
+        if not loops or int(loops[-1][1]) != steps:
+            raise LammpsError(f"LAMMPS log has no loop time for the {steps}-step run")
+        loop_seconds = float(loops[-1][0])
+        pairs = _PAIR.findall(log)
+        pair_seconds = float(pairs[-1]) if pairs else float("nan")
+        builds = _BUILDS.findall(log)
+        neighbour_builds = int(builds[-1]) if builds else -1
+        n = system.n
+        if read_back:
+            data = read_dump(where / "final.dump", n)
+            position = np.column_stack([data["x"], data["y"]])
+            velocity = np.column_stack([data["vx"], data["vy"]])
+            omega = data["omegaz"].copy()
+            force = np.column_stack([data["fx"], data["fy"]])
+            torque = data["tqz"].copy()
+        else:
+            position = velocity = force = np.empty((0, 2))
+            omega = torque = np.empty(0)
+        return LammpsResult(
+            position=position,
+            velocity=velocity,
+            omega=omega,
+            force=force,
+            torque=torque,
+            steps=steps,
+            loop_seconds=loop_seconds,
+            pair_seconds=pair_seconds,
+            neighbour_builds=neighbour_builds,
+            log=log,
+        )
