@@ -1,0 +1,402 @@
+"""Time integration: velocity Verlet for discs, and :func:`advance`, the engine's public step.
+
+The integrator is that of LAMMPS ``fix nve/sphere`` (with the ``disc`` inertia), in its order, so
+that a step-by-step comparison can agree to round-off:
+
+1. half kick  v ← v + (dt/2) F/m,  ω ← ω + (dt/2) T/I   (moving grains)
+2. drift      x ← x + dt v
+3. forces     F, T from the positions x(t+dt) and the half-step velocities v(t+dt/2)
+4. half kick  v ← v + (dt/2) F/m,  ω ← ω + (dt/2) T/I
+
+Before the first step the forces are evaluated once without touching the tangential history
+(LAMMPS' ``setup``). The energy error of the scheme is O(dt²) (tests/dem/test_integrate.py
+measures the order). The force law lives in :mod:`granet.dem.law`; this module only calls it.
+
+Stability: the run is refused before it starts when dt > stability_fraction · 2/ω_max, with
+ω_max = √(2 k_n / m_min) the frequency of two of the lightest moving grains in contact (velocity
+Verlet diverges for ω dt > 2; several contacts per grain and damping lower the bound, hence the
+fraction, 0.2 by default). During a run, a non-finite position or velocity, or an overlap larger
+than the smaller radius of a pair, stops it with an error naming the step and the grain(s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from granet.dem.law import ContactLaw, contact_forces
+from granet.dem.neighbours import (
+    build_pairs,
+    carry_history,
+    first_nonfinite,
+    history_rows,
+    list_expired,
+    spatial_order,
+)
+from granet.dem.state import State
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on or cannot start: unstable time step, blow-up, impossible setup."""
+
+
+@dataclass
+class Contacts:
+    """Every touching pair at the end of a run (overlap > 0), sorted by (i, j), i < j.
+
+    Attributes
+    ----------
+    i, j : (c,) int64 grain indices.
+    normal_force : (c,) F_n = k_n δ − damping [m g] (> 0 repulsive; ≥ 0 with limit_damping).
+    tangential_force : (c,) F_t·t, F_t the tangential force on grain i, t = (−n_y, n_x),
+        n = (x_i − x_j)/|x_i − x_j| [m g].
+    overlap : (c,) δ = r_i + r_j − |x_i − x_j| [d].
+    normal : (c, 2) the unit vector n.
+    grain_force : (n, 2) total contact force on each grain at the last evaluation [m g].
+    grain_torque : (n,) total contact torque on each grain [m g d].
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    normal_force: np.ndarray
+    tangential_force: np.ndarray
+    overlap: np.ndarray
+    normal: np.ndarray
+    grain_force: np.ndarray
+    grain_torque: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.i.shape[0])
+
+
+def stability_limit(law: ContactLaw, mass: np.ndarray, stability_fraction: float = 0.2) -> float:
+    """The largest accepted time step: stability_fraction · 2/ω_max, ω_max = √(2 k_n / m_min).
+
+    ``mass`` are the masses of the moving grains (an empty array gives +inf).
+    """
+    if mass.size == 0:
+        return float("inf")
+    omega_max = np.sqrt(2.0 * law.normal_stiffness / float(np.min(mass)))
+    return float(stability_fraction * 2.0 / omega_max)
+
+
+def check_time_step(
+    law: ContactLaw, mass: np.ndarray, time_step: float, stability_fraction: float = 0.2
+) -> None:
+    """Raise :class:`SimulationError` when ``time_step`` is above :func:`stability_limit`."""
+    if not (np.isfinite(time_step) and time_step > 0):
+        raise SimulationError(f"time step must be finite and > 0, got {time_step!r}")
+    limit = stability_limit(law, mass, stability_fraction)
+    if time_step > limit:
+        raise SimulationError(
+            f"time step {time_step:g} is above the stability limit {limit:.4g} "
+            f"(= {stability_fraction:g} x 2/omega_max, omega_max = sqrt(2 k_n / m_min) with "
+            f"k_n = {law.normal_stiffness:g}, m_min = {float(np.min(mass)):.4g}); "
+            f"use time_step <= {limit:.4g}"
+        )
+
+
+@njit(cache=True)
+def half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate):
+    """v += velocity_kick · F and (if rotate) ω += omega_kick · T for the grains in ``moving``,
+    velocity_kick = (dt/2)/m, omega_kick = (dt/2)/I."""
+    for k in range(moving.shape[0]):
+        i = moving[k]
+        velocity[i, 0] += velocity_kick[i] * force[i, 0]
+        velocity[i, 1] += velocity_kick[i] * force[i, 1]
+        if rotate:
+            omega[i] += omega_kick[i] * torque[i]
+
+
+@njit(cache=True)
+def drift(position, velocity, time_step, moving):
+    """x += dt · v for the grains in ``moving``."""
+    for k in range(moving.shape[0]):
+        i = moving[k]
+        position[i, 0] += time_step * velocity[i, 0]
+        position[i, 1] += time_step * velocity[i, 1]
+
+
+@njit(cache=True)
+def refresh_pairs(position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history):
+    """Rebuild the Verlet list and carry the tangential history over by pair identity.
+
+    Returns (pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+    pair_tangential_force) for the new list.
+    """
+    new_i, new_j, new_start, new_n = build_pairs(position, radius, fixed, skin, n_pairs + 16)
+    new_history = np.zeros((new_i.shape[0], 2))
+    carry_history(row_start, pair_j, history, new_start, new_j, new_history)
+    size = new_i.shape[0]
+    return new_i, new_j, new_start, new_n, new_history, np.zeros(size), np.zeros(size)
+
+
+@njit(cache=True)
+def _advance_kernel(
+    position,
+    velocity,
+    omega,
+    radius,
+    mass,
+    fixed,
+    moving,
+    velocity_kick,
+    omega_kick,
+    coefficients,
+    time_step,
+    skin,
+    steps,
+    pair_i,
+    pair_j,
+    row_start,
+    n_pairs,
+    history,
+    force,
+    torque,
+):
+    size = pair_i.shape[0]
+    pair_normal_force = np.zeros(size)
+    pair_tangential_force = np.zeros(size)
+    reference = position.copy()
+    rotate = coefficients[7] != 0.0
+    status = 0
+    where = -1
+    done = 0
+    bad = contact_forces(
+        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+        pair_normal_force, pair_tangential_force, coefficients, time_step, False, force, torque,
+    )  # fmt: skip
+    if bad >= 0:
+        status = 2
+        where = bad
+    else:
+        for step in range(1, steps + 1):
+            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
+            drift(position, velocity, time_step, moving)
+            if list_expired(position, reference, 0.5 * skin):
+                grain = first_nonfinite(position, velocity)
+                if grain >= 0:
+                    status = 1
+                    where = grain
+                    done = step
+                    break
+                (
+                    pair_i, pair_j, row_start, n_pairs, history,
+                    pair_normal_force, pair_tangential_force,
+                ) = refresh_pairs(
+                    position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history
+                )  # fmt: skip
+                reference[:] = position
+            bad = contact_forces(
+                position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+                pair_normal_force, pair_tangential_force, coefficients, time_step, True,
+                force, torque,
+            )  # fmt: skip
+            done = step
+            if bad >= 0:
+                status = 2
+                where = bad
+                break
+            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
+        if status == 0:
+            grain = first_nonfinite(position, velocity)
+            if grain >= 0:
+                status = 1
+                where = grain
+    return (
+        status, where, done, pair_i, pair_j, row_start, n_pairs, history,
+        pair_normal_force, pair_tangential_force,
+    )  # fmt: skip
+
+
+def _raise_blow_up(status, where, step, pair_i, pair_j, grain_ids, radius, position):
+    if status == 1:
+        grain = int(grain_ids[where])
+        raise SimulationError(
+            f"blow-up at step {step}: grain {grain} has a non-finite position or velocity "
+            "(time step too large for the contact stiffness?)"
+        )
+    i, j = int(pair_i[where]), int(pair_j[where])
+    overlap = radius[i] + radius[j] - float(np.hypot(*(position[i] - position[j])))
+    raise SimulationError(
+        f"blow-up at step {step}: grains {int(grain_ids[i])} and {int(grain_ids[j])} overlap by "
+        f"{overlap:.4g} d, more than the smaller radius {min(radius[i], radius[j]):.4g} d "
+        "(time step too large, or an initial state with overlapping grains?)"
+    )
+
+
+def permuted(state: State, order: np.ndarray) -> State:
+    """The state with grains reordered: new grain k is old grain order[k]; history remapped."""
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(order.size)
+    return State(
+        state.position[order],
+        state.velocity[order],
+        state.omega[order],
+        state.radius[order],
+        state.mass[order],
+        state.inertia[order],
+        state.fixed[order],
+        inverse[state.history_i],
+        inverse[state.history_j],
+        state.history,
+    )
+
+
+def pairs_with_history(state: State, skin: float):
+    """Initial Verlet list of ``state`` with its tangential history loaded by pair identity.
+
+    Returns (pair_i, pair_j, row_start, n_pairs, history).
+    """
+    pair_i, pair_j, row_start, n_pairs = build_pairs(
+        state.position, state.radius, state.fixed, float(skin), 8 * state.n
+    )
+    history = np.zeros((pair_i.shape[0], 2))
+    if state.history_i.size:
+        old_start, old_j, old_history = history_rows(
+            state.n, state.history_i, state.history_j, state.history
+        )
+        carry_history(old_start, old_j, old_history, row_start, pair_j, history)
+    return pair_i, pair_j, row_start, n_pairs, history
+
+
+def contacts_from_pairs(
+    position, radius, pair_i, pair_j, n_pairs, pair_normal_force, pair_tangential_force, force,
+    torque, grain_ids,
+) -> Contacts:  # fmt: skip
+    """The touching pairs of a pair list, in original grain numbering (``grain_ids``)."""
+    pi = pair_i[:n_pairs]
+    pj = pair_j[:n_pairs]
+    delta = position[pi] - position[pj]
+    distance = np.hypot(delta[:, 0], delta[:, 1])
+    overlap = radius[pi] + radius[pj] - distance
+    touching = overlap > 0
+    gi = grain_ids[pi[touching]]
+    gj = grain_ids[pj[touching]]
+    normal = delta[touching] / distance[touching, None]
+    swap = gi > gj
+    normal[swap] *= -1.0  # n points from the second grain to the first; F_t·t is unchanged
+    ci = np.where(swap, gj, gi)
+    cj = np.where(swap, gi, gj)
+    order = np.lexsort((cj, ci))
+    n = position.shape[0]
+    grain_force = np.empty((n, 2))
+    grain_torque = np.empty(n)
+    grain_force[grain_ids] = force
+    grain_torque[grain_ids] = torque
+    return Contacts(
+        i=ci[order].astype(np.int64),
+        j=cj[order].astype(np.int64),
+        normal_force=pair_normal_force[:n_pairs][touching][order],
+        tangential_force=pair_tangential_force[:n_pairs][touching][order],
+        overlap=overlap[touching][order],
+        normal=np.ascontiguousarray(normal[order]),
+        grain_force=grain_force,
+        grain_torque=grain_torque,
+    )
+
+
+def history_of_pairs(pair_i, pair_j, n_pairs, history, grain_ids):
+    """The nonzero tangential springs of a pair list as (history_i, history_j, history)."""
+    keep = np.any(history[:n_pairs] != 0.0, axis=1)
+    hi = grain_ids[pair_i[:n_pairs][keep]]
+    hj = grain_ids[pair_j[:n_pairs][keep]]
+    xi = history[:n_pairs][keep]
+    swap = hi > hj
+    xi = np.where(swap[:, None], -xi, xi)
+    hi, hj = np.where(swap, hj, hi), np.where(swap, hi, hj)
+    order = np.lexsort((hj, hi))
+    return hi[order], hj[order], np.ascontiguousarray(xi[order])
+
+
+def advance(
+    state: State,
+    law: ContactLaw,
+    steps: int,
+    time_step: float = 1.0e-4,
+    *,
+    neighbour_skin: float = 0.2,
+    stability_fraction: float = 0.2,
+) -> tuple[State, Contacts]:
+    """Advance ``state`` by ``steps`` velocity-Verlet steps of ``time_step`` under ``law``.
+
+    Parameters
+    ----------
+    state : positions, velocities, angular velocities, radii, masses, inertias, fixed mask and
+        tangential history (:class:`granet.dem.state.State`); not modified.
+    law : :class:`granet.dem.law.ContactLaw`.
+    steps : number of steps (≥ 0); all of them run inside one compiled loop.
+    time_step : dt [τ]; refused when above :func:`stability_limit`.
+    neighbour_skin : Verlet skin [d] (rebuild when a grain moved more than skin/2).
+    stability_fraction : see :func:`stability_limit`.
+
+    Returns
+    -------
+    (new_state, contacts): the state after the steps (fixed grains unmoved, their velocity and
+    angular velocity zero) and the :class:`Contacts` of the last force evaluation. With
+    ``steps = 0`` the contacts are those of the set-up evaluation.
+
+    Notes
+    -----
+    Fixed grains are held still: they feel forces but neither move nor turn; their velocities are
+    taken as zero. The step is velocity Verlet in LAMMPS ``fix nve/sphere`` order (module
+    docstring); the first force evaluation leaves the tangential history untouched, as LAMMPS'
+    run set-up. Within a call the grains are reordered along a cell grid for memory locality; the
+    returned state has the original order. Deterministic: same input, bit-identical output.
+
+    Raises
+    ------
+    SimulationError : time step above the stability limit; a blow-up (non-finite values, or an
+        overlap above the smaller radius), naming the step and the grain(s).
+    """
+    steps = int(steps)
+    if steps < 0:
+        raise ValueError(f"steps must be >= 0, got {steps}")
+    if not (np.isfinite(neighbour_skin) and neighbour_skin > 0):
+        raise ValueError(f"neighbour_skin must be > 0, got {neighbour_skin!r}")
+    moving_mask = ~state.fixed
+    check_time_step(law, state.mass[moving_mask], time_step, stability_fraction)
+    order = spatial_order(
+        state.position, 2.0 * float(np.max(state.radius, initial=0.5)) + neighbour_skin
+    )
+    work = permuted(state, order)
+    work.velocity[work.fixed] = 0.0
+    work.omega[work.fixed] = 0.0
+    moving = np.flatnonzero(~work.fixed).astype(np.int64)
+    velocity_kick = 0.5 * time_step / work.mass
+    omega_kick = 0.5 * time_step / work.inertia
+    pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(work, neighbour_skin)
+    force = np.zeros((work.n, 2))
+    torque = np.zeros(work.n)
+    (
+        status, where, done, pair_i, pair_j, row_start, n_pairs, history,
+        pair_normal_force, pair_tangential_force,
+    ) = _advance_kernel(
+        work.position, work.velocity, work.omega, work.radius, work.mass, work.fixed, moving,
+        velocity_kick, omega_kick, law.coefficients(), float(time_step), float(neighbour_skin),
+        steps, pair_i, pair_j, row_start, n_pairs, history, force, torque,
+    )  # fmt: skip
+    if status != 0:
+        _raise_blow_up(status, where, done, pair_i, pair_j, order, work.radius, work.position)
+    contacts = contacts_from_pairs(
+        work.position, work.radius, pair_i, pair_j, n_pairs, pair_normal_force,
+        pair_tangential_force, force, torque, order,
+    )  # fmt: skip
+    hi, hj, xi = history_of_pairs(pair_i, pair_j, n_pairs, history, order)
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(order.size)
+    new_state = State(
+        work.position[inverse],
+        work.velocity[inverse],
+        work.omega[inverse],
+        state.radius.copy(),
+        state.mass.copy(),
+        state.inertia.copy(),
+        state.fixed.copy(),
+        hi,
+        hj,
+        xi,
+    )
+    return new_state, contacts

@@ -1,0 +1,254 @@
+"""The contact law between two discs and its numba pair-force kernel.
+
+Normal force (linear spring–dashpot), for an overlap δ = r_i + r_j − |x_i − x_j| > 0 and the unit
+normal n = (x_i − x_j)/|x_i − x_j|::
+
+    F_n = k_n δ − c γ_n (v_i − v_j)·n,
+    c = 1 (absolute)  or  c = m_eff = m_i m_j/(m_i + m_j) (reduced_mass)
+
+``absolute`` is the paper's convention (γ in m √(g/d), a damping force γ v); ``reduced_mass`` is the
+one of LAMMPS ``pair gran/hooke/history`` (γ in 1/τ), so the two codes can be compared exactly.
+
+An unloading dashpot may make F_n negative (attractive) while the grains separate. LAMMPS lets it
+(its default); with ``limit_damping=True`` (granet's default, LAMMPS' ``limit_damping`` keyword)
+F_n is clipped at 0: a contact pushes or does nothing, and no artificial cohesion appears.
+
+Tangential force (Cundall–Strack): a spring on the tangential displacement ξ accumulated while the
+contact lasts, plus a dashpot on the tangential velocity of the contact point v_t::
+
+    ξ ← ξ + v_t dt,   ξ ← ξ − (ξ·n) n          (kept in the contact plane as the contact turns)
+    F_t = −k_s ξ − c γ_s v_t,   |F_t| ≤ μ |F_n|
+
+with v_t = (v_i − v_j)_t + (r_i ω_i + r_j ω_j) (n_y, −n_x). When |F_t| > μ|F_n| the force is
+scaled to μ|F_n| and the spring is reset to the displacement that gives exactly that force,
+ξ = (μ|F_n|/|F_t|)(ξ + c γ_s v_t/k_s) − c γ_s v_t/k_s. The history is zeroed when the contact
+opens. Torques: τ_i = −r_i (n × F_t), τ_j = −r_j (n × F_t) (the same sign on both discs).
+This is, operation by operation, the force of LAMMPS gran/hooke/history (Silbert et al.,
+Phys. Rev. E 64, 051302 (2001)), so that the two agree to round-off step by step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from granet.dem.parameters import DAMPING_CONVENTIONS, SimulationParameters
+
+
+@dataclass(frozen=True)
+class ContactLaw:
+    """Parameters of the contact force between two discs (units of granet.dem.parameters).
+
+    Attributes
+    ----------
+    normal_stiffness : k_n [m g / d].
+    tangential_stiffness : k_s [m g / d] (> 0 when friction > 0).
+    normal_damping : γ_n (m √(g/d) for absolute, 1/τ for reduced_mass).
+    tangential_damping : γ_s, same units as γ_n.
+    friction : Coulomb coefficient μ ≥ 0.
+    damping : ``"absolute"`` or ``"reduced_mass"``.
+    limit_damping : clip the total normal force at 0 (no attractive dashpot).
+    frictionless_reduction : with μ = 0, skip the tangential history and rotation entirely
+        (identical result: the capped tangential force is exactly 0).
+    """
+
+    normal_stiffness: float = 1.0e5
+    tangential_stiffness: float = 1.0e5 * 2.0 / 7.0
+    normal_damping: float = 150.0
+    tangential_damping: float = 300.0
+    friction: float = 0.5
+    damping: str = "absolute"
+    limit_damping: bool = True
+    frictionless_reduction: bool = True
+
+    def __post_init__(self) -> None:
+        if self.damping not in DAMPING_CONVENTIONS:
+            raise ValueError(
+                f"ContactLaw.damping must be one of {' | '.join(DAMPING_CONVENTIONS)}, "
+                f"got {self.damping!r}"
+            )
+        for name in ("normal_stiffness", "tangential_stiffness"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"ContactLaw.{name} must be finite and > 0, got {value!r}")
+        for name in ("normal_damping", "tangential_damping", "friction"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"ContactLaw.{name} must be finite and >= 0, got {value!r}")
+
+    @classmethod
+    def from_parameters(cls, params: SimulationParameters) -> ContactLaw:
+        """The contact law of a set of simulation parameters."""
+        return cls(
+            normal_stiffness=params.normal_stiffness,
+            tangential_stiffness=params.normal_stiffness * params.tangential_stiffness_ratio,
+            normal_damping=params.normal_damping,
+            tangential_damping=params.tangential_damping,
+            friction=params.friction,
+            damping=params.damping,
+            limit_damping=params.limit_damping,
+            frictionless_reduction=params.frictionless_reduction,
+        )
+
+    @property
+    def tangential(self) -> bool:
+        """Whether the tangential force, its history and the rotation are computed."""
+        return not (self.friction == 0.0 and self.frictionless_reduction)
+
+    def coefficients(self) -> np.ndarray:
+        """The law as the float64 vector the kernel reads:
+        (k_n, k_s, γ_n, γ_s, μ, reduced_mass, limit_damping, tangential)."""
+        return np.array(
+            [
+                self.normal_stiffness,
+                self.tangential_stiffness,
+                self.normal_damping,
+                self.tangential_damping,
+                self.friction,
+                1.0 if self.damping == "reduced_mass" else 0.0,
+                1.0 if self.limit_damping else 0.0,
+                1.0 if self.tangential else 0.0,
+            ]
+        )
+
+
+@njit(cache=True)
+def contact_forces(
+    position,
+    velocity,
+    omega,
+    radius,
+    mass,
+    pair_i,
+    pair_j,
+    n_pairs,
+    history,
+    pair_normal_force,
+    pair_tangential_force,
+    coefficients,
+    time_step,
+    update_history,
+    force,
+    torque,
+):
+    """Zero and accumulate the contact forces and torques of every listed pair.
+
+    Parameters
+    ----------
+    position, velocity : (n, 2); omega, radius, mass : (n,).
+    pair_i, pair_j : candidate pairs (first n_pairs entries used); history : (≥n_pairs, 2)
+        tangential displacement per pair, updated in place (zeroed for open pairs).
+    pair_normal_force, pair_tangential_force : per-pair outputs: F_n (signed, > 0 repulsive) and
+        F_t·t with t = (−n_y, n_x), F_t the tangential force on grain i; 0 for open pairs.
+    coefficients : :meth:`ContactLaw.coefficients`.
+    time_step : dt, for the history increment ξ += v_t dt.
+    update_history : False at the set-up evaluation before a run (as LAMMPS' setup): the
+        displacement is neither incremented nor projected.
+    force (n, 2), torque (n,) : outputs, overwritten.
+
+    Returns
+    -------
+    The index of the first pair whose overlap exceeds the smaller radius (a blown-up run), or −1.
+    """
+    normal_stiffness = coefficients[0]
+    tangential_stiffness = coefficients[1]
+    normal_damping = coefficients[2]
+    tangential_damping = coefficients[3]
+    friction = coefficients[4]
+    reduced_mass = coefficients[5] != 0.0
+    limit_damping = coefficients[6] != 0.0
+    tangential = coefficients[7] != 0.0
+    n = position.shape[0]
+    for k in range(n):
+        force[k, 0] = 0.0
+        force[k, 1] = 0.0
+        torque[k] = 0.0
+    bad_pair = -1
+    for p in range(n_pairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx = position[i, 0] - position[j, 0]
+        dy = position[i, 1] - position[j, 1]
+        rsq = dx * dx + dy * dy
+        radius_i = radius[i]
+        radius_j = radius[j]
+        radsum = radius_i + radius_j
+        if rsq >= radsum * radsum:
+            history[p, 0] = 0.0
+            history[p, 1] = 0.0
+            pair_normal_force[p] = 0.0
+            pair_tangential_force[p] = 0.0
+            continue
+        r = np.sqrt(rsq)
+        rinv = 1.0 / r
+        rsqinv = 1.0 / rsq
+        if radsum - r > min(radius_i, radius_j) and bad_pair < 0:
+            bad_pair = p
+        vr1 = velocity[i, 0] - velocity[j, 0]
+        vr2 = velocity[i, 1] - velocity[j, 1]
+        vnnr = vr1 * dx + vr2 * dy
+        if reduced_mass:
+            meff = mass[i] * mass[j] / (mass[i] + mass[j])
+        else:
+            meff = 1.0
+        damp = meff * normal_damping * vnnr * rsqinv
+        ccel = normal_stiffness * (radsum - r) * rinv - damp
+        if limit_damping and ccel < 0.0:
+            ccel = 0.0
+        fx = dx * ccel
+        fy = dy * ccel
+        tangential_force = 0.0
+        if tangential:
+            vt1 = vr1 - dx * vnnr * rsqinv
+            vt2 = vr2 - dy * vnnr * rsqinv
+            wr3 = (radius_i * omega[i] + radius_j * omega[j]) * rinv
+            vtr1 = vt1 + dy * wr3
+            vtr2 = vt2 - dx * wr3
+            shear1 = history[p, 0]
+            shear2 = history[p, 1]
+            if update_history:
+                shear1 += vtr1 * time_step
+                shear2 += vtr2 * time_step
+            shrmag = np.sqrt(shear1 * shear1 + shear2 * shear2)
+            rsht = (shear1 * dx + shear2 * dy) * rsqinv
+            if update_history:
+                shear1 -= rsht * dx
+                shear2 -= rsht * dy
+            damping_t = meff * tangential_damping
+            fs1 = -(tangential_stiffness * shear1 + damping_t * vtr1)
+            fs2 = -(tangential_stiffness * shear2 + damping_t * vtr2)
+            fs = np.sqrt(fs1 * fs1 + fs2 * fs2)
+            fn = friction * abs(ccel * r)
+            if fs > fn:
+                if shrmag != 0.0:
+                    scale = fn / fs
+                    shear1 = (
+                        scale * (shear1 + damping_t * vtr1 / tangential_stiffness)
+                        - damping_t * vtr1 / tangential_stiffness
+                    )
+                    shear2 = (
+                        scale * (shear2 + damping_t * vtr2 / tangential_stiffness)
+                        - damping_t * vtr2 / tangential_stiffness
+                    )
+                    fs1 *= scale
+                    fs2 *= scale
+                else:
+                    fs1 = 0.0
+                    fs2 = 0.0
+            history[p, 0] = shear1
+            history[p, 1] = shear2
+            fx += fs1
+            fy += fs2
+            tor3 = rinv * (dx * fs2 - dy * fs1)
+            torque[i] -= radius_i * tor3
+            torque[j] -= radius_j * tor3
+            tangential_force = (dx * fs2 - dy * fs1) * rinv
+        force[i, 0] += fx
+        force[i, 1] += fy
+        force[j, 0] -= fx
+        force[j, 1] -= fy
+        pair_normal_force[p] = ccel * r
+        pair_tangential_force[p] = tangential_force
+    return bad_pair

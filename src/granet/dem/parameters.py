@@ -1,0 +1,252 @@
+"""Every physical and protocol knob of a packing simulation, the sample table A–E, validation.
+
+Units throughout granet.dem: m = mass of a large disc, d = its diameter, τ = √(d/g); forces in m g,
+stiffnesses in m g / d, damping coefficients in m √(g/d) (``damping: absolute``) or 1/τ
+(``damping: reduced_mass``), 2D pressure (force per unit length of wall) in m g / d, energies
+in m g d.
+
+The defaults are the values of Arévalo, Zuriguel & Maza (2007), section "Numerical method"; the
+protocol knobs the paper does not give (wall speeds, target pressure, tolerance) are chosen and
+measured in docs/dem.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+DAMPING_CONVENTIONS = ("absolute", "reduced_mass")
+CELLS = ("square", "circle")
+
+
+@dataclass(frozen=True)
+class SimulationParameters:
+    """All knobs of one packing simulation (frozen; build with :func:`sample_parameters`).
+
+    Grains and contact law
+    ----------------------
+    diameter_large : diameter of the large discs [d] (defines the unit d; mass 1 m).
+    diameter_small : diameter of the small discs [d]; the paper's 9:7 diameter ratio.
+    fraction_large : number fraction of large discs, in [0, 1] (exactly round(fraction_large · N)).
+    friction : Coulomb coefficient μ ≥ 0 (tangential force capped at μ |F_n|).
+    normal_stiffness : k_n [m g / d].
+    tangential_stiffness_ratio : k_s / k_n (> 0; the paper's 2/7).
+    normal_damping : γ_n; damping force γ_n v_n (absolute) or m_eff γ_n v_n (reduced_mass).
+    tangential_damping : γ_s, same convention as γ_n.
+    damping : ``"absolute"`` (the paper's γ in m √(g/d)) or ``"reduced_mass"`` (LAMMPS
+        gran/hooke/history, γ in 1/τ).
+    limit_damping : if True the total normal force is clipped at 0, so an unloading dashpot never
+        pulls two grains together (the LAMMPS ``limit_damping`` keyword); if False the normal force
+        may turn attractive while the grains separate, as in LAMMPS' default.
+    frictionless_reduction : if True and friction == 0, skip the tangential history and the
+        rotation (the tangential force is then exactly zero anyway); False forces the full path.
+
+    Integration
+    -----------
+    time_step : dt [τ].
+    stability_fraction : a run is refused when dt > stability_fraction · 2/ω_max, with
+        ω_max = √(2 k_n / m_min) the highest two-grain contact frequency.
+    neighbour_skin : Verlet-list skin [d]; lists are rebuilt when a grain moved more than skin/2.
+
+    Protocol
+    --------
+    cell : ``"square"`` (four straight walls of grains) or ``"circle"`` (a ring of grains).
+    initial_packing_fraction : bulk area fraction of the random initial placement (≈ 0.1).
+    initial_speed : standard deviation of each initial velocity component [d/τ].
+    wall_speed : wall speed [d/τ] of the final compression and of the pressure servo.
+    wall_speed_far : wall speed [d/τ] while the cell's bulk packing fraction is below
+        far_packing_fraction (walls fast while far from a dense state).
+    far_packing_fraction : bulk packing fraction of the cell below which walls move at
+        wall_speed_far.
+    target_pressure : 2D wall pressure of the jammed state [m g / d], before pressure_factor.
+    pressure_factor : multiplies target_pressure (sample D: 1.5).
+    pressure_tolerance : relative tolerance on the wall pressure for a packing to count as done.
+    kinetic_energy_tolerance : kinetic energy per bulk grain [m g d] below which the packing
+        counts as jammed (translational + rotational).
+    max_steps : the protocol stops with an error after this many steps.
+    check_interval : steps between two checks of pressure and kinetic energy (and between two
+        progress reports of the Python side, times the chunk factor).
+    """
+
+    diameter_large: float = 1.0
+    diameter_small: float = 7.0 / 9.0
+    fraction_large: float = 0.15
+    friction: float = 0.5
+    normal_stiffness: float = 1.0e5
+    tangential_stiffness_ratio: float = 2.0 / 7.0
+    normal_damping: float = 150.0
+    tangential_damping: float = 300.0
+    damping: str = "absolute"
+    limit_damping: bool = True
+    frictionless_reduction: bool = True
+    time_step: float = 1.0e-4
+    stability_fraction: float = 0.2
+    neighbour_skin: float = 0.2
+    cell: str = "square"
+    initial_packing_fraction: float = 0.1
+    initial_speed: float = 1.0
+    wall_speed: float = 1.0
+    wall_speed_far: float = 10.0
+    far_packing_fraction: float = 0.6
+    target_pressure: float = 100.0
+    pressure_factor: float = 1.0
+    pressure_tolerance: float = 0.02
+    kinetic_energy_tolerance: float = 1.0e-6
+    max_steps: int = 2_000_000
+    check_interval: int = 50
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+    @property
+    def pressure(self) -> float:
+        """The wall pressure the protocol aims at: target_pressure · pressure_factor [m g / d]."""
+        return self.target_pressure * self.pressure_factor
+
+    def to_attrs(self) -> dict[str, Any]:
+        """The parameters as netCDF-safe attributes (bools as 0/1 ints)."""
+        attrs: dict[str, Any] = {}
+        for field in fields(self):
+            value = getattr(self, field.name)
+            attrs[field.name] = int(value) if isinstance(value, bool) else value
+        return attrs
+
+    def replace(self, **changes: Any) -> SimulationParameters:
+        """A copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+
+#: overrides of each sample on top of the base parameters (docs/architecture.md)
+SAMPLES: dict[str, dict[str, Any]] = {
+    "A": {},
+    "B": {"fraction_large": 1.0},
+    "C": {"friction": 0.25},
+    "D": {"friction": 0.25, "pressure_factor": 1.5},
+    "E": {"cell": "circle"},
+}
+
+_FIELD_TYPES = {field.name: field.type for field in fields(SimulationParameters)}
+
+# (low, high, low inclusive, high inclusive) for numeric fields
+_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "diameter_large": (0.0, math.inf, False, False),
+    "diameter_small": (0.0, math.inf, False, False),
+    "fraction_large": (0.0, 1.0, True, True),
+    "friction": (0.0, math.inf, True, False),
+    "normal_stiffness": (0.0, math.inf, False, False),
+    "tangential_stiffness_ratio": (0.0, math.inf, False, False),
+    "normal_damping": (0.0, math.inf, True, False),
+    "tangential_damping": (0.0, math.inf, True, False),
+    "time_step": (0.0, math.inf, False, False),
+    "stability_fraction": (0.0, 1.0, False, True),
+    "neighbour_skin": (0.0, math.inf, False, False),
+    "initial_packing_fraction": (0.0, 1.0, False, False),
+    "initial_speed": (0.0, math.inf, True, False),
+    "wall_speed": (0.0, math.inf, False, False),
+    "wall_speed_far": (0.0, math.inf, False, False),
+    "far_packing_fraction": (0.0, 1.0, True, True),
+    "target_pressure": (0.0, math.inf, False, False),
+    "pressure_factor": (0.0, math.inf, False, False),
+    "pressure_tolerance": (0.0, 1.0, False, False),
+    "kinetic_energy_tolerance": (0.0, math.inf, False, False),
+    "max_steps": (1, math.inf, True, False),
+    "check_interval": (1, math.inf, True, False),
+}
+
+_CHOICES = {"damping": DAMPING_CONVENTIONS, "cell": CELLS}
+
+
+def _check_value(name: str, value: Any) -> None:
+    kind = _FIELD_TYPES[name]
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"parameter {name!r} must be true or false, got {value!r}")
+        return
+    if kind == "str":
+        if not isinstance(value, str) or value not in _CHOICES[name]:
+            choices = " | ".join(_CHOICES[name])
+            raise ValueError(f"parameter {name!r} must be one of {choices}, got {value!r}")
+        return
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"parameter {name!r} must be an integer, got {value!r}")
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"parameter {name!r} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"parameter {name!r} must be finite, got {value!r}")
+    low, high, low_inclusive, high_inclusive = _RANGES[name]
+    too_low = value < low or (value == low and not low_inclusive)
+    too_high = value > high or (value == high and not high_inclusive)
+    if too_low or too_high:
+        left = "[" if low_inclusive else "("
+        right = "]" if high_inclusive else ")"
+        raise ValueError(
+            f"parameter {name!r} = {value!r} is outside its range {left}{low}, {high}{right}"
+        )
+
+
+def _validate(params: SimulationParameters) -> None:
+    for name in _FIELD_TYPES:
+        _check_value(name, getattr(params, name))
+    if params.diameter_small > params.diameter_large:
+        raise ValueError(
+            f"parameter 'diameter_small' = {params.diameter_small} exceeds 'diameter_large' = "
+            f"{params.diameter_large}"
+        )
+
+
+def _coerce(name: str, value: Any) -> Any:
+    """Accept an int where a float is expected (YAML writes 1e5 as a float but 100 as an int)."""
+    if _FIELD_TYPES[name] == "float" and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _apply(values: dict[str, Any], overrides: dict[str, Any] | None, where: str) -> None:
+    if overrides is None:
+        return
+    if not isinstance(overrides, dict):
+        raise ValueError(f"{where}: expected a mapping of parameter names to values")
+    for key, value in overrides.items():
+        if key not in _FIELD_TYPES:
+            known = ", ".join(sorted(_FIELD_TYPES))
+            raise ValueError(f"{where}: unknown parameter {key!r} (known: {known})")
+        value = _coerce(key, value)
+        _check_value(key, value)
+        values[key] = value
+
+
+def sample_parameters(
+    sample: str,
+    overrides: dict[str, Any] | None = None,
+    base: dict[str, Any] | None = None,
+    samples: dict[str, dict[str, Any]] | None = None,
+) -> SimulationParameters:
+    """The parameters of one sample: defaults ← base ← the sample's overrides ← overrides.
+
+    Parameters
+    ----------
+    sample : sample name, a key of ``samples`` (A–E by default).
+    overrides : parameter values applied last (e.g. ``--set`` on the command line).
+    base : parameter values replacing the defaults before the sample's own overrides (the
+        ``dem:`` block of config.yaml, with a preset applied on top).
+    samples : the sample table; :data:`SAMPLES` when None (the ``samples:`` block of the config).
+
+    Returns
+    -------
+    The validated, frozen :class:`SimulationParameters`.
+
+    Raises
+    ------
+    ValueError naming the unknown sample, the unknown key, or the wrong type or out-of-range value.
+    """
+    table = SAMPLES if samples is None else samples
+    if sample not in table:
+        raise ValueError(f"unknown sample {sample!r} (known: {', '.join(sorted(table))})")
+    values: dict[str, Any] = {}
+    _apply(values, base, "dem parameters")
+    _apply(values, table[sample], f"sample {sample}")
+    _apply(values, overrides, "overrides")
+    return SimulationParameters(**values)
