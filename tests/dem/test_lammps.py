@@ -9,6 +9,7 @@ packing with fixed edge grains, stirred so that contacts open, close and slide.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -79,3 +80,79 @@ def test_absolute_damping_has_no_lammps_equivalent():
 
     with pytest.raises(ValueError, match="reduced_mass"):
         lammps_io.GranularLaw.from_contact_law(AbsoluteLaw())
+
+
+# --- granet against LAMMPS -------------------------------------------------------------------
+
+
+def run_both(system, law, steps, granet_law=None):
+    """Final states of LAMMPS and granet (``granet_law`` overrides the converted law)."""
+    import granet_side
+
+    from granet.dem import advance
+
+    reference = lammps_io.run_lammps(system, law, steps, time_step=1e-4, lmp=LMP)
+    state, _ = advance(
+        granet_side.granet_state(system), granet_law or granet_side.granet_law(law), steps, 1e-4
+    )
+    return reference, granet_side.system_of(state)
+
+
+def largest_differences(reference, final):
+    return (
+        float(np.abs(final.position - reference.position).max()),
+        float(np.abs(final.velocity - reference.velocity).max()),
+        float(np.abs(final.omega - reference.omega).max()),
+    )
+
+
+@pytest.mark.parametrize("impact_parameter, spin", [(0.0, 0.0), (0.3, 3.0)])
+def test_two_disc_collision_agrees_to_round_off(impact_parameter, spin):
+    import compare_lammps
+
+    system = compare_lammps.two_discs(impact_parameter=impact_parameter, spin=spin)
+    law = lammps_io.GranularLaw()
+    reference, final = run_both(system, law, 600)
+    dx, dv, dw = largest_differences(reference, final)
+    assert dx < 1e-14 and dv < 1e-12 and dw < 1e-12
+    # the collision happened and ended: the discs separate
+    assert final.velocity[0, 0] - final.velocity[1, 0] < 0
+    if impact_parameter == 0.0:
+        expected = compare_lammps.restitution_formula(law, system.mass[0], system.mass[1])
+        assert compare_lammps.restitution(system, final) == pytest.approx(expected, rel=0.01)
+    else:
+        assert abs(final.omega[1]) > 0.1  # friction spun the second disc
+
+
+@pytest.fixture(scope="module")
+def stirred_packing():
+    import dem_states
+
+    packing = dem_states.dense_packing(512, seed=1)
+    statistics = dem_states.contact_statistics(packing)
+    assert 3.0 < statistics["contacts_per_bulk_grain"] < 4.5  # a jammed state, not a gas
+    return dem_states.stir(packing, speed=0.1, seed=1)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.5])
+def test_dense_packing_agrees_to_round_off(stirred_packing, friction):
+    law = lammps_io.GranularLaw(friction=friction)
+    reference, final = run_both(stirred_packing, law, 1000)
+    moved = np.linalg.norm(reference.position - stirred_packing.position, axis=1).max()
+    assert moved > 1e-3  # contacts really changed during the run
+    dx, dv, dw = largest_differences(reference, final)
+    assert dx < 1e-10, f"max |dx| = {dx:.3g} d"
+    assert dv < 1e-8, f"max |dv| = {dv:.3g} d/tau"
+    assert dw < 1e-7, f"max |domega| = {dw:.3g} 1/tau"
+
+
+def test_the_comparison_sees_a_changed_law(stirred_packing):
+    """Clamping the attractive dashpot (granet's default, not LAMMPS') must show up far above
+    the round-off tolerances used above: the comparison can fail."""
+    import granet_side
+
+    law = lammps_io.GranularLaw()
+    clamped = dataclasses.replace(granet_side.granet_law(law), limit_damping=True)
+    reference, final = run_both(stirred_packing, law, 1000, granet_law=clamped)
+    dx, dv, _ = largest_differences(reference, final)
+    assert dx > 1e-8 and dv > 1e-6

@@ -1,0 +1,275 @@
+"""DEM speed: granet.dem.advance against LAMMPS on the same states, in the same run.
+
+    .venv/bin/python benchmarks/dem/speed.py          # all sizes, gas, compile, protocol
+    .venv/bin/python benchmarks/dem/speed.py --sizes 512 2048 --steps 2000 --no-protocol
+
+Cost is reported in ns per particle-step: wall time of the timed run / (steps × N), N counting
+every grain (the fixed edge grains too: both codes compute their contacts, neither moves them).
+
+* dense: a jammed packing at packing fraction 0.82 (sample A's composition; dem_states.
+  dense_packing: built by LAMMPS in a periodic box, edge grains then fixed), N = --sizes.
+* gas: discs at packing fraction 0.1 in a square of fixed wall discs, Gaussian velocities of
+  std 1 d/tau (dem_states.dilute_gas), N = --gas-n.
+
+Both codes run ``--warmup`` untimed steps first (granet: numba compilation and a first call;
+LAMMPS: its atom sort, done every 1000 steps), then ``--steps`` timed steps from there, best of
+``--repeats``, the two codes alternating. LAMMPS: one MPI rank, one OpenMP thread, plain styles
+(``-sf omp`` with ``--lammps-suffix omp``), its own "Loop time". granet: wall time of one
+``advance`` call (its set-up and first list build included), with NUMBA_NUM_THREADS=--threads.
+
+``--compile`` times the first ``advance`` of a fresh process with an empty numba cache (compile)
+and with the cache filled (load); ``--protocol`` runs ``granet simulate --sample A --n 2048`` and
+reports its wall time and step count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+
+def _early_threads(argv: list[str]) -> None:
+    # numba reads NUMBA_NUM_THREADS at import: set it before anything imports granet
+    threads = "1"
+    for k, arg in enumerate(argv):
+        if arg == "--threads" and k + 1 < len(argv):
+            threads = argv[k + 1]
+        elif arg.startswith("--threads="):
+            threads = arg.split("=", 1)[1]
+    os.environ.setdefault("NUMBA_NUM_THREADS", threads)
+
+
+_early_threads(sys.argv[1:])
+
+import json  # noqa: E402
+import platform  # noqa: E402
+import subprocess  # noqa: E402
+import tempfile  # noqa: E402
+import textwrap  # noqa: E402
+import time  # noqa: E402
+from datetime import UTC, datetime  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import dem_states  # noqa: E402
+import granet_side  # noqa: E402
+import lammps_io  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def machine() -> dict:
+    """nproc, CPU model, Python, date: printed with every result."""
+    model = "unknown"
+    try:
+        with open("/proc/cpuinfo") as cpuinfo:
+            for line in cpuinfo:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {
+        "nproc": os.cpu_count(),
+        "cpu": model,
+        "python": platform.python_version(),
+        "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "numba_threads": os.environ.get("NUMBA_NUM_THREADS"),
+    }
+
+
+def time_granet(system, law, steps: int, warmup: int, time_step: float) -> tuple[float, object]:
+    """Seconds of one ``advance`` of ``steps`` steps, started from the state after ``warmup``."""
+    from granet.dem import advance
+
+    granet_law = granet_side.granet_law(law)
+    state = granet_side.granet_state(system)
+    if warmup:
+        state, _ = advance(state, granet_law, warmup, time_step)
+    started = time.perf_counter()
+    state, contacts = advance(state, granet_law, steps, time_step)
+    return time.perf_counter() - started, contacts
+
+
+def time_lammps(system, law, steps: int, warmup: int, time_step: float, suffix: str | None):
+    """LAMMPS' Loop time of the timed run (after a warm-up run of ``warmup`` steps)."""
+    result = lammps_io.run_lammps(
+        system,
+        law,
+        steps,
+        time_step,
+        warmup_steps=warmup,
+        suffix=suffix,
+        threads=1,
+        read_back=False,
+    )
+    return result
+
+
+def bench_case(name, system, law, args) -> dict:
+    """Best-of-repeats timings of one state in both codes."""
+    granet_best = float("inf")
+    lammps_best = None
+    for _ in range(args.repeats):
+        result = time_lammps(system, law, args.steps, args.warmup, args.time_step, args.suffix)
+        if lammps_best is None or result.loop_seconds < lammps_best.loop_seconds:
+            lammps_best = result
+        seconds, contacts = time_granet(system, law, args.steps, args.warmup, args.time_step)
+        granet_best = min(granet_best, seconds)
+    per = 1e9 / (args.steps * system.n)
+    row = {
+        "case": name,
+        "n": system.n,
+        "fixed": int(system.fixed.sum()),
+        "steps": args.steps,
+        "lammps_ns": lammps_best.loop_seconds * per,
+        "lammps_pair_fraction": lammps_best.pair_seconds / lammps_best.loop_seconds,
+        "lammps_neighbour_builds": lammps_best.neighbour_builds,
+        "granet_ns": granet_best * per,
+        "contacts_at_end": int(len(getattr(contacts, "i", []))),
+    }
+    row["ratio"] = row["granet_ns"] / row["lammps_ns"]
+    return row
+
+
+COMPILE_PROBE = textwrap.dedent(
+    """
+    import time
+    t0 = time.perf_counter()
+    import numpy as np
+    from granet.dem import ContactLaw, State, advance
+    t1 = time.perf_counter()
+    position = np.array([[0.0, 0.0], [0.99, 0.0], [0.5, 0.9], [-5.0, -5.0]])
+    state = State.create(position, 0.5, fixed=[False, False, False, True])
+    for law in (ContactLaw(), ContactLaw(damping="reduced_mass", limit_damping=False)):
+        advance(state, law, 10, 1e-4)
+    t2 = time.perf_counter()
+    print(t1 - t0, t2 - t1)
+    """
+)
+
+
+def compile_times() -> dict:
+    """First-call seconds of a fresh process, with an empty and then a filled numba cache."""
+    with tempfile.TemporaryDirectory(prefix="granet-numba-cache-") as cache:
+        environment = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        out = {}
+        for label in ("cold", "cached"):
+            done = subprocess.run(
+                [sys.executable, "-c", COMPILE_PROBE],
+                capture_output=True,
+                text=True,
+                env=environment,
+                check=True,
+            )
+            import_seconds, first_call = (float(x) for x in done.stdout.split())
+            out[f"import_{label}_s"] = import_seconds
+            out[f"first_call_{label}_s"] = first_call
+    return out
+
+
+def protocol_run(n: int, sample: str, seed: int) -> dict:
+    """Wall time and step count of ``granet simulate --sample A --n N`` (a subprocess)."""
+    import xarray as xr
+
+    granet = Path(sys.executable).parent / "granet"
+    with tempfile.TemporaryDirectory(prefix="granet-protocol-") as where:
+        out = Path(where, "packing.nc")
+        command = [str(granet), "simulate", "--sample", sample, "--n", str(n)]
+        command += ["--seed", str(seed), "-o", str(out), "--quiet"]
+        started = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True, text=True)
+        wall = time.perf_counter() - started
+        with xr.open_dataset(out) as packing:
+            attrs = dict(packing.attrs)
+    return {
+        "sample": sample,
+        "n": n,
+        "seed": seed,
+        "wall_s": wall,
+        "steps": int(attrs.get("steps", -1)),
+        "engine_wall_s": float(attrs.get("wall_seconds", float("nan"))),
+        "packing_fraction": float(attrs.get("packing_fraction", float("nan"))),
+        "mean_overlap": float(attrs.get("mean_overlap", float("nan"))),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="*", default=[512, 2048, 8192, 32768])
+    parser.add_argument("--gas-n", type=int, default=2048, help="gas size (0: no gas case)")
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--warmup", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--time-step", type=float, default=1e-4)
+    parser.add_argument("--threads", type=int, default=1, help="granet numba threads")
+    parser.add_argument("--lammps-suffix", dest="suffix", default=None)
+    parser.add_argument("--no-compile", dest="compile", action="store_false")
+    parser.add_argument("--no-protocol", dest="protocol", action="store_false")
+    parser.add_argument("--protocol-n", type=int, default=2048)
+    parser.add_argument("--json", type=Path, help="also write the results there")
+    args = parser.parse_args(argv)
+    if lammps_io.find_lmp() is None:
+        print("LAMMPS not found: pip install '.[bench]' or set GRANET_LMP", file=sys.stderr)
+        return 2
+    info = machine()
+    print(f"machine: {info}")
+    results: dict = {"machine": info, "args": {k: str(v) for k, v in vars(args).items()}}
+    law = lammps_io.GranularLaw()  # the paper's law in LAMMPS' damping convention
+    rows = []
+    print(
+        "| case  |     N | fixed | steps | LAMMPS ns | granet ns | granet/LAMMPS | "
+        "LAMMPS pair % | LAMMPS builds |"
+    )
+    print(
+        "|-------|-------|-------|-------|-----------|-----------|---------------|"
+        "---------------|---------------|"
+    )
+    cases = [("dense", n) for n in args.sizes]
+    if args.gas_n:
+        cases.append(("gas", args.gas_n))
+    for name, n in cases:
+        if name == "dense":
+            system = dem_states.dense_packing(n)
+        else:
+            system = dem_states.dilute_gas(n)
+        row = bench_case(name, system, law, args)
+        rows.append(row)
+        print(
+            f"| {name:<5} | {row['n']:>5} | {row['fixed']:>5} | {row['steps']:>5} | "
+            f"{row['lammps_ns']:9.1f} | {row['granet_ns']:9.1f} | {row['ratio']:13.2f} | "
+            f"{100 * row['lammps_pair_fraction']:13.0f} | {row['lammps_neighbour_builds']:>13} |",
+            flush=True,
+        )
+    results["cases"] = rows
+    dense = {row["n"]: row for row in rows if row["case"] == "dense"}
+    if 2048 in dense and 32768 in dense:
+        growth = dense[32768]["granet_ns"] / dense[2048]["granet_ns"]
+        lammps_growth = dense[32768]["lammps_ns"] / dense[2048]["lammps_ns"]
+        results["growth_2048_to_32768"] = {"granet": growth, "lammps": lammps_growth}
+        print(f"cost per particle 2048 -> 32768: granet x{growth:.2f}, LAMMPS x{lammps_growth:.2f}")
+    if args.compile:
+        compile_info = compile_times()
+        results["compile"] = compile_info
+        print(
+            "numba: first advance in a fresh process "
+            f"{compile_info['first_call_cold_s']:.1f} s with an empty cache (compile), "
+            f"{compile_info['first_call_cached_s']:.2f} s cached; import "
+            f"{compile_info['import_cold_s']:.2f} s / {compile_info['import_cached_s']:.2f} s"
+        )
+    if args.protocol:
+        protocol = protocol_run(args.protocol_n, "A", 0)
+        results["protocol"] = protocol
+        print(
+            f"protocol: granet simulate --sample A --n {protocol['n']} --seed 0: "
+            f"{protocol['wall_s']:.1f} s wall (engine {protocol['engine_wall_s']:.1f} s), "
+            f"{protocol['steps']} steps, packing fraction {protocol['packing_fraction']:.4f}, "
+            f"mean overlap {protocol['mean_overlap']:.2e} d"
+        )
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
