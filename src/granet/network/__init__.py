@@ -1,0 +1,31 @@
+"""Contact-network metrics of 2D granular packings as functions of the force threshold f/<F>.
+
+One topic per module (networkx style):
+
+=================  ==============================================================================
+``graph``          bulk contacts of a packing, the threshold network (CSR arrays), networkx export
+``degree``         degree distribution P(k), mean degree
+``distance``       all-pairs geodesic distances (bit-parallel BFS): mean distance, diameter
+``clusters``       connected components, finite-cluster size distribution, exponent alpha
+``loops``          triangles (trace(A^3)/6), clustering, transitivity
+``fractal``        mass dimensions (Euclidean, chemical), box counting (greedy, CBB)
+``subnetworks``    weak (F <= <F>) and strong (F > <F>) subnetworks
+``analyze``        :func:`analyze_packing`: everything over a threshold grid, as an xarray Dataset
+``synthetic``      packing-like lattice inputs for tests and benchmarks
+=================  ==============================================================================
+
+Reference: R. Arévalo, I. Zuriguel & D. Maza, "Topological properties of the contact network of
+granular packings" (2007). Definitions and choices: ``docs/network.md``.
+"""
+
+from granet.network.analyze import DEFAULT_THRESHOLDS, K_MAX, analyze_packing
+from granet.network.graph import CSRGraph, bulk_contacts, threshold_graph
+
+__all__ = [
+    "DEFAULT_THRESHOLDS",
+    "K_MAX",
+    "CSRGraph",
+    "analyze_packing",
+    "bulk_contacts",
+    "threshold_graph",
+]

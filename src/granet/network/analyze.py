@@ -1,0 +1,404 @@
+"""Every network metric of one packing over a grid of force thresholds, as one xarray Dataset.
+
+:func:`analyze_packing` is the entry point of ``granet analyze`` and of the study workflow. The
+definitions are those of the modules it calls (graph, degree, distance, clusters, loops, fractal,
+subnetworks) and are collected in ``docs/network.md``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from granet.network.clusters import (
+    cluster_exponent,
+    cluster_size_distribution,
+    connected_components,
+    mean_cluster_size,
+)
+from granet.network.degree import degree_distribution, mean_degree
+from granet.network.distance import distance_histograms
+from granet.network.fractal import (
+    DEFAULT_BOX_SIZES,
+    DEFAULT_CHEMICAL_DISTANCES,
+    DEFAULT_RADII,
+    CellList,
+    boundary_distance,
+    box_counts_cbb,
+    box_counts_greedy,
+    box_dimension,
+    chemical_mass_profile,
+    euclidean_mass_profile,
+    mass_dimension,
+)
+from granet.network.graph import BulkContacts, bulk_contacts, check_threshold
+from granet.network.loops import loop_statistics
+from granet.network.subnetworks import weak_strong_subnetworks
+
+#: the default threshold grid f/<F> = 0, 0.05, ..., 3 (61 values)
+DEFAULT_THRESHOLDS = np.round(np.arange(61) * 0.05, 12)
+#: fixed length of the degree axis, so that datasets of different packings concatenate
+K_MAX = 16
+
+
+@dataclass(frozen=True)
+class AnalysisOptions:
+    """Knobs of :func:`analyze_packing` (all stored in the output attributes).
+
+    box_sizes : l_B grid [edges]; box_fit_range : inclusive l_B range of the d_B fits
+    radii : R grid [d]; mass_fit_range : inclusive R range of the Euclidean d_M fit
+    chemical_distances : l grid [edges]; chemical_fit_range : inclusive l range of the chemical fit
+    min_centres : fewest centres for a point of a mass profile to enter a fit
+    cluster_bin_factor : ratio of consecutive logarithmic bin edges for alpha
+    seed : seed of the greedy colouring order and of the CBB random choices
+    cbb_trials : CBB realisations per l_B (the minimum N_B is kept)
+    k_max : length of the degree axis minus one
+    """
+
+    box_sizes: tuple = tuple(int(v) for v in DEFAULT_BOX_SIZES)
+    box_fit_range: tuple = (2, 10)
+    radii: tuple = tuple(float(v) for v in DEFAULT_RADII)
+    mass_fit_range: tuple = (2.0, 8.0)
+    chemical_distances: tuple = tuple(int(v) for v in DEFAULT_CHEMICAL_DISTANCES)
+    chemical_fit_range: tuple = (2, 8)
+    min_centres: int = 10
+    cluster_bin_factor: float = 2.0
+    seed: int = 0
+    cbb_trials: int = 1
+    k_max: int = K_MAX
+
+
+# name -> (dims, long_name, units); every float variable may hold NaN where undefined
+VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "degree_distribution": (("f", "k"), "degree distribution P(k) over the nodes", "1"),
+    "mean_degree": (("f",), "mean degree <k> over the nodes", "1"),
+    "node_count": (("f",), "number of nodes (bulk grains with at least one edge)", "1"),
+    "edge_count": (("f",), "number of edges (bulk-bulk contacts above the threshold)", "1"),
+    "geodesic_distance": (
+        ("f",),
+        "mean geodesic distance over connected node pairs of all clusters",
+        "edges",
+    ),
+    "geodesic_distance_largest": (
+        ("f",),
+        "mean geodesic distance over node pairs of the largest cluster",
+        "edges",
+    ),
+    "geodesic_distance_norm": (("f",), "geodesic distance l / (sqrt(N) / 2)", "1"),
+    "geodesic_distance_largest_norm": (
+        ("f",),
+        "geodesic distance of the largest cluster / (sqrt(N) / 2)",
+        "1",
+    ),
+    "diameter": (("f",), "diameter: longest geodesic distance over all clusters", "edges"),
+    "diameter_largest": (("f",), "diameter of the largest cluster", "edges"),
+    "diameter_norm": (("f",), "diameter D / sqrt(2 N)", "1"),
+    "diameter_largest_norm": (("f",), "diameter of the largest cluster / sqrt(2 N)", "1"),
+    "node_fraction": (("f",), "number of nodes / N", "1"),
+    "largest_cluster_fraction": (("f",), "nodes in the largest cluster / N", "1"),
+    "cluster_count": (("f",), "number of clusters", "1"),
+    "cluster_size_distribution": (
+        ("f", "s"),
+        "clusters of size s per bulk grain, largest cluster removed",
+        "1",
+    ),
+    "mean_cluster_size": (("f",), "sum s n_s / sum n_s, largest cluster removed", "nodes"),
+    "mean_cluster_size_weighted": (
+        ("f",),
+        "sum s^2 n_s / sum s n_s, largest cluster removed",
+        "nodes",
+    ),
+    "cluster_exponent": (("f",), "exponent alpha of n(s) ~ s^alpha (log bins)", "1"),
+    "cluster_exponent_err": (("f",), "standard error of alpha", "1"),
+    "cluster_exponent_smin": (("f",), "smallest cluster size in the alpha fit", "nodes"),
+    "cluster_exponent_smax": (("f",), "largest cluster size in the alpha fit", "nodes"),
+    "triangles": (("f",), "third-order loops trace(A^3) / 6", "1"),
+    "clustering": (("f",), "average local clustering coefficient over the nodes", "1"),
+    "transitivity": (("f",), "transitivity 3 T / connected triples", "1"),
+    "mass_profile": (
+        ("f", "R"),
+        "mean number of same-cluster nodes within Euclidean distance R of a node",
+        "nodes",
+    ),
+    "mass_profile_all": (
+        ("f", "R"),
+        "mean number of nodes (any cluster) within Euclidean distance R of a node",
+        "nodes",
+    ),
+    "mass_profile_centres": (("f", "R"), "number of centres in the mass profile at R", "1"),
+    "mass_dimension": (("f",), "Euclidean mass dimension d_M (same-cluster nodes)", "1"),
+    "mass_dimension_err": (("f",), "standard error of d_M", "1"),
+    "mass_dimension_all": (("f",), "Euclidean mass dimension counting all nodes", "1"),
+    "mass_dimension_all_err": (("f",), "standard error of mass_dimension_all", "1"),
+    "mass_profile_chemical": (
+        ("f", "l"),
+        "mean number of nodes within geodesic distance l of a node (cluster growing)",
+        "nodes",
+    ),
+    "mass_profile_chemical_centres": (
+        ("f", "l"),
+        "number of centres in the chemical mass profile at l",
+        "1",
+    ),
+    "mass_dimension_chemical": (("f",), "chemical (cluster-growing) mass dimension", "1"),
+    "mass_dimension_chemical_err": (("f",), "standard error of the chemical mass dimension", "1"),
+    "box_count": (("f", "l_B"), "boxes N_B of diameter < l_B covering the network, greedy", "1"),
+    "box_dimension": (("f",), "box-counting dimension d_B, greedy colouring", "1"),
+    "box_dimension_err": (("f",), "standard error of d_B, greedy colouring", "1"),
+    "box_count_cbb": (("f", "l_B"), "boxes N_B of diameter < l_B, compact-box-burning", "1"),
+    "box_dimension_cbb": (("f",), "box-counting dimension d_B, compact-box-burning", "1"),
+    "box_dimension_cbb_err": (("f",), "standard error of d_B, compact-box-burning", "1"),
+    "weak_degree_distribution": (("k",), "P(k) of the weak subnetwork (F <= <F>)", "1"),
+    "strong_degree_distribution": (("k",), "P(k) of the strong subnetwork (F > <F>)", "1"),
+    "weak_fraction": ((), "grains with at least one weak contact / N", "1"),
+    "strong_fraction": ((), "grains with at least one strong contact / N", "1"),
+}
+
+INTEGER_VARIABLES = {
+    "node_count",
+    "edge_count",
+    "cluster_count",
+    "triangles",
+    "box_count",
+    "box_count_cbb",
+    "mass_profile_centres",
+    "mass_profile_chemical_centres",
+}
+
+
+def parse_thresholds(thresholds) -> np.ndarray:
+    """Thresholds f/<F> as a float64 array: finite, >= 0, distinct, in the order given."""
+    values = np.atleast_1d(np.asarray(thresholds, dtype=np.float64))
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError("thresholds must be a non-empty one-dimensional list of numbers")
+    for value in values:
+        check_threshold(value)
+    if np.unique(values).size != values.size:
+        raise ValueError("thresholds must be distinct")
+    return values
+
+
+def _options(options: dict) -> AnalysisOptions:
+    known = AnalysisOptions.__dataclass_fields__
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise TypeError(f"unknown analysis option(s): {', '.join(unknown)}")
+    converted = {}
+    for name, value in options.items():
+        if isinstance(value, list | tuple | np.ndarray):
+            value = tuple(np.asarray(value).tolist())
+        converted[name] = value
+    result = AnalysisOptions(**converted)
+    if result.cbb_trials < 1 or result.min_centres < 1 or result.k_max < 1:
+        raise ValueError("cbb_trials, min_centres and k_max must be >= 1")
+    if result.cluster_bin_factor <= 1:
+        raise ValueError("cluster_bin_factor must be > 1")
+    for name in ("box_fit_range", "mass_fit_range", "chemical_fit_range"):
+        low, high = getattr(result, name)
+        if not low < high:
+            raise ValueError(f"{name} must be (low, high) with low < high")
+    return result
+
+
+def _threshold_metrics(contacts: BulkContacts, threshold: float, context: dict, opt) -> dict:
+    """All per-threshold metrics of one network (a dict of scalars and 1-D arrays)."""
+    graph = contacts.network(threshold)
+    n_bulk = contacts.n_bulk
+    out: dict = {}
+    out["degree_distribution"] = degree_distribution(graph, opt.k_max)
+    out["mean_degree"] = mean_degree(graph)
+    out["node_count"] = graph.n_nodes
+    out["edge_count"] = graph.n_edges
+    out["node_fraction"] = graph.n_nodes / n_bulk
+
+    clusters = connected_components(graph)
+    out["cluster_count"] = clusters.count
+    out["largest_cluster_fraction"] = clusters.largest_size / n_bulk
+    out["cluster_size_distribution"] = cluster_size_distribution(clusters, n_bulk)
+    out["mean_cluster_size"], out["mean_cluster_size_weighted"] = mean_cluster_size(clusters)
+    alpha = cluster_exponent(clusters, n_bulk, bin_factor=opt.cluster_bin_factor)
+    out["cluster_exponent"] = alpha.exponent
+    out["cluster_exponent_err"] = alpha.stderr
+    out["cluster_exponent_smin"] = alpha.x_min
+    out["cluster_exponent_smax"] = alpha.x_max
+
+    in_largest = clusters.label == clusters.largest if clusters.largest >= 0 else None
+    every, largest = distance_histograms(graph, in_largest)
+    half_side = np.sqrt(n_bulk) / 2.0
+    diagonal = np.sqrt(2.0 * n_bulk)
+    out["geodesic_distance"] = every.mean
+    out["geodesic_distance_largest"] = largest.mean
+    out["geodesic_distance_norm"] = every.mean / half_side
+    out["geodesic_distance_largest_norm"] = largest.mean / half_side
+    out["diameter"] = every.diameter
+    out["diameter_largest"] = largest.diameter
+    out["diameter_norm"] = every.diameter / diagonal
+    out["diameter_largest_norm"] = largest.diameter / diagonal
+
+    loops = loop_statistics(graph)
+    out["triangles"] = loops.triangles
+    out["clustering"] = loops.clustering
+    out["transitivity"] = loops.transitivity
+
+    radii = np.asarray(opt.radii, dtype=np.float64)
+    same, every_node, centres = euclidean_mass_profile(
+        context["cells"], clusters.label, context["boundary"], radii
+    )
+    out["mass_profile"] = same
+    out["mass_profile_all"] = every_node
+    out["mass_profile_centres"] = centres
+    for name, profile in (("mass_dimension", same), ("mass_dimension_all", every_node)):
+        fit = mass_dimension(radii, profile, centres, opt.mass_fit_range, opt.min_centres)
+        out[name] = fit.exponent
+        out[name + "_err"] = fit.stderr
+
+    chemical = np.asarray(opt.chemical_distances, dtype=np.int64)
+    mass_l, centres_l = chemical_mass_profile(graph, chemical, context["boundary"], context["step"])
+    out["mass_profile_chemical"] = mass_l
+    out["mass_profile_chemical_centres"] = centres_l
+    fit = mass_dimension(chemical, mass_l, centres_l, opt.chemical_fit_range, opt.min_centres)
+    out["mass_dimension_chemical"] = fit.exponent
+    out["mass_dimension_chemical_err"] = fit.stderr
+
+    box_sizes = np.asarray(opt.box_sizes, dtype=np.int64)
+    greedy = box_counts_greedy(graph, box_sizes, seed=opt.seed)
+    cbb = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials)
+    out["box_count"] = greedy
+    out["box_count_cbb"] = cbb
+    for name, counts in (("box_dimension", greedy), ("box_dimension_cbb", cbb)):
+        fit = box_dimension(box_sizes, counts, opt.box_fit_range)
+        out[name] = fit.exponent
+        out[name + "_err"] = fit.stderr
+    return out
+
+
+def _attr_value(value):
+    """A netCDF-storable version of an attribute value."""
+    if isinstance(value, bool | np.bool_):
+        return int(value)
+    if isinstance(value, str | int | float | np.integer | np.floating):
+        return value
+    if isinstance(value, list | tuple | np.ndarray):
+        array = np.asarray(value)
+        if array.dtype.kind in "biuf":
+            return array.astype(np.float64 if array.dtype.kind == "f" else np.int64)
+    return str(value)
+
+
+def analyze_packing(
+    packing: xr.Dataset | str | os.PathLike, thresholds=DEFAULT_THRESHOLDS, **options
+) -> xr.Dataset:
+    """All contact-network metrics of one packing as functions of the force threshold f/<F>.
+
+    Parameters
+    ----------
+    packing : packing file (see :mod:`granet.io`) or packing dataset
+    thresholds : f/<F> values (finite, >= 0, distinct); the ``f`` coordinate holds exactly them
+    **options : fields of :class:`AnalysisOptions` (box_sizes, box_fit_range, radii,
+        mass_fit_range, chemical_distances, chemical_fit_range, min_centres,
+        cluster_bin_factor, seed, cbb_trials, k_max)
+
+    Returns
+    -------
+    xr.Dataset with dims ``f``, ``k`` (0..k_max), ``s`` (1..N), ``R``, ``l``, ``l_B`` and the
+    variables of :data:`VARIABLES`, each with ``long_name`` and ``units``; float variables carry
+    ``allow_nan = 1`` and hold NaN where a quantity is undefined (no node, no pair, too few points
+    to fit). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N), ``n_contacts`` (bulk–bulk),
+    ``source``, the packing's attributes prefixed ``packing_``, and every option.
+
+    Raises
+    ------
+    granet.io.GranetFileError for a missing, truncated or wrong-kind file; ValueError for bad
+    thresholds or options, a packing without bulk–bulk contacts, or a degree above k_max.
+    """
+    opt = _options(options)
+    values = parse_thresholds(thresholds)
+    contacts = bulk_contacts(packing)
+    subnet_weak, subnet_strong = weak_strong_subnetworks(contacts, opt.k_max)
+
+    all_contacts = contacts.network(0.0)
+    rows = np.repeat(np.arange(all_contacts.n_vertices), all_contacts.degree)
+    lengths = np.hypot(*(contacts.position[rows] - contacts.position[all_contacts.indices]).T)
+    context = {
+        "cells": CellList(contacts.position, cell_size=2.0),
+        "boundary": boundary_distance(contacts.position, contacts.wall_position),
+        # the longest contact bounds the Euclidean reach of one edge (chemical mass profile)
+        "step": float(lengths.max()) if lengths.size else 1.0,
+    }
+
+    per_threshold = []
+    cache: dict[int, dict] = {}
+    for value in values:
+        # nested edge sets: equal edge counts mean equal networks
+        n_edges = int(np.count_nonzero(contacts.edge_mask(value)))
+        if n_edges not in cache:
+            cache[n_edges] = _threshold_metrics(contacts, float(value), context, opt)
+        per_threshold.append(cache[n_edges])
+
+    n_bulk = contacts.n_bulk
+    coords = {
+        "f": ("f", values, {"long_name": "force threshold f/<F>", "units": "1"}),
+        "k": ("k", np.arange(opt.k_max + 1), {"long_name": "degree", "units": "1"}),
+        "s": ("s", np.arange(1, n_bulk + 1), {"long_name": "cluster size", "units": "nodes"}),
+        "R": ("R", np.asarray(opt.radii, dtype=np.float64), {"long_name": "radius", "units": "d"}),
+        "l": (
+            "l",
+            np.asarray(opt.chemical_distances, dtype=np.int64),
+            {"long_name": "chemical distance", "units": "edges"},
+        ),
+        "l_B": (
+            "l_B",
+            np.asarray(opt.box_sizes, dtype=np.int64),
+            {"long_name": "box size (box diameter < l_B)", "units": "edges"},
+        ),
+    }
+    scalars = {
+        "weak_degree_distribution": subnet_weak.degree_distribution,
+        "strong_degree_distribution": subnet_strong.degree_distribution,
+        "weak_fraction": subnet_weak.fraction,
+        "strong_fraction": subnet_strong.fraction,
+    }
+    data_vars = {}
+    for name, (dims, long_name, units) in VARIABLES.items():
+        if name in scalars:
+            data = np.asarray(scalars[name], dtype=np.float64)
+        else:
+            data = np.stack([np.asarray(row[name]) for row in per_threshold])
+        attrs = {"long_name": long_name, "units": units}
+        if name in INTEGER_VARIABLES:
+            data = data.astype(np.int64)
+        else:
+            data = data.astype(np.float64)
+            attrs["allow_nan"] = 1
+        data_vars[name] = (dims, data, attrs)
+    ds = xr.Dataset(data_vars, coords=coords)
+
+    ds["box_dimension"].attrs["fit_range"] = np.asarray(opt.box_fit_range, dtype=np.float64)
+    ds["box_dimension_cbb"].attrs["fit_range"] = np.asarray(opt.box_fit_range, dtype=np.float64)
+    for name in ("mass_dimension", "mass_dimension_all"):
+        ds[name].attrs["fit_range"] = np.asarray(opt.mass_fit_range, dtype=np.float64)
+    ds["mass_dimension_chemical"].attrs["fit_range"] = np.asarray(
+        opt.chemical_fit_range, dtype=np.float64
+    )
+    ds["cluster_exponent"].attrs["fit"] = (
+        f"log bins, edge ratio {opt.cluster_bin_factor}, from s = 2 to the first empty bin"
+    )
+
+    attrs = {
+        "mean_force": contacts.mean_force,
+        "n_bulk": n_bulk,
+        "n_contacts": int(contacts.normal_force.size),
+        "source": Path(contacts.source).name if contacts.source else "",
+    }
+    for name, value in contacts.attrs.items():
+        if name == "granet_kind":
+            continue
+        attrs[f"packing_{name}"] = _attr_value(value)
+    for name in AnalysisOptions.__dataclass_fields__:
+        attrs[f"option_{name}"] = _attr_value(getattr(opt, name))
+    ds.attrs.update(attrs)
+    return ds

@@ -1,0 +1,235 @@
+"""Geodesic distances of a contact network: all-pairs breadth-first search, 64 sources per word.
+
+The geodesic (chemical) distance l_ij is the smallest number of edges joining i and j (Arévalo,
+Zuriguel & Maza 2007, section 3.2). All of them are needed for the mean geodesic distance and the
+diameter, but only their *histogram* is kept: h(d) = number of ordered pairs (i, j), i != j, at
+distance d. Memory is O(n) whatever the size.
+
+Algorithm: bit-parallel multi-source BFS. Sources are processed 64 at a time; bit b of the
+uint64 words ``visited[v]`` and ``frontier[v]`` says whether vertex v has been reached by / lies
+on the current BFS front of source b. One level step is ``next[v] = OR_{u ~ v} frontier[u]
+& ~visited[v]`` over the vertices adjacent to the front only, and the pairs found at distance d are
+the population count of the new front. Batches are made of *compact* groups of sources (grown by
+BFS, see :func:`compact_source_order`) so that the 64 fronts overlap and each word operation
+advances many searches at once. See e.g. M. Then et al., "The more the merrier: efficient
+multi-source graph traversal", PVLDB 8, 449 (2014).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+from granet.network.graph import CSRGraph
+
+WORD_BITS = 64
+
+
+@intrinsic
+def _popcount(typingctx, value):
+    """Population count of a uint64 (LLVM ctpop: one POPCNT instruction where available)."""
+    if value != types.uint64:
+        return None
+    signature = types.uint64(types.uint64)
+
+    def codegen(context, builder, sig, args):
+        function = builder.module.declare_intrinsic("llvm.ctpop", [ir.IntType(64)])
+        return builder.call(function, args)
+
+    return signature, codegen
+
+
+@njit(cache=True)
+def popcount(value):
+    """Number of set bits of a uint64."""
+    return _popcount(value)
+
+
+@njit(cache=True)
+def _compact_source_order(indptr, indices, group):
+    """Order the nodes so that consecutive runs of ``group`` form compact blobs.
+
+    Each blob is grown by BFS from the smallest unassigned node through unassigned nodes until
+    the run holds ``group`` nodes; an exhausted blob is continued from the next unassigned node.
+    """
+    n = indptr.size - 1
+    assigned = np.zeros(n, dtype=np.bool_)
+    queued = np.zeros(n, dtype=np.int64)
+    order = np.empty(n, dtype=np.int64)
+    queue = np.empty(n, dtype=np.int64)
+    n_order = 0
+    stamp = 0
+    for seed in range(n):
+        if assigned[seed] or indptr[seed + 1] == indptr[seed]:
+            continue
+        stamp += 1
+        queue[0] = seed
+        queued[seed] = stamp
+        head = 0
+        tail = 1
+        while head < tail:
+            u = queue[head]
+            head += 1
+            assigned[u] = True
+            order[n_order] = u
+            n_order += 1
+            if n_order % group == 0:
+                # run complete: the rest of this queue is released and grows later blobs
+                break
+            for p in range(indptr[u], indptr[u + 1]):
+                v = indices[p]
+                if not assigned[v] and queued[v] != stamp:
+                    queued[v] = stamp
+                    queue[tail] = v
+                    tail += 1
+    return order[:n_order].copy()
+
+
+def compact_source_order(graph: CSRGraph, group: int = WORD_BITS) -> np.ndarray:
+    """All nodes (degree >= 1) ordered in compact runs of ``group`` nodes (int64 array)."""
+    return _compact_source_order(graph.indptr, graph.indices, group)
+
+
+@njit(cache=True)
+def _distance_histograms(indptr, indices, sources, marked):
+    """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``."""
+    n = indptr.size - 1
+    visited = np.zeros(n, dtype=np.uint64)
+    frontier = np.zeros(n, dtype=np.uint64)
+    incoming = np.zeros(n, dtype=np.uint64)
+    is_touched = np.zeros(n, dtype=np.bool_)
+    current = np.empty(n, dtype=np.int64)
+    following = np.empty(n, dtype=np.int64)
+    touched = np.empty(n, dtype=np.int64)
+    reached = np.empty(n, dtype=np.int64)
+    hist_all = np.zeros(n + 1, dtype=np.int64)
+    hist_marked = np.zeros(n + 1, dtype=np.int64)
+    zero = np.uint64(0)
+    one = np.uint64(1)
+    n_sources = sources.size
+    for start in range(0, n_sources, 64):
+        stop = min(start + 64, n_sources)
+        n_current = 0
+        n_reached = 0
+        mask = zero
+        for t in range(stop - start):
+            s = sources[start + t]
+            bit = one << np.uint64(t)
+            visited[s] = bit
+            frontier[s] = bit
+            current[n_current] = s
+            n_current += 1
+            reached[n_reached] = s
+            n_reached += 1
+            if marked[s]:
+                mask |= bit
+        level = 0
+        while n_current > 0:
+            level += 1
+            n_touched = 0
+            for a in range(n_current):
+                u = current[a]
+                front = frontier[u]
+                for p in range(indptr[u], indptr[u + 1]):
+                    v = indices[p]
+                    new = front & ~visited[v]
+                    if new != zero:
+                        if not is_touched[v]:
+                            is_touched[v] = True
+                            touched[n_touched] = v
+                            n_touched += 1
+                        incoming[v] |= new
+            for a in range(n_current):
+                frontier[current[a]] = zero
+            count_all = 0
+            count_marked = 0
+            for a in range(n_touched):
+                v = touched[a]
+                new = incoming[v]
+                incoming[v] = zero
+                is_touched[v] = False
+                if visited[v] == zero:
+                    reached[n_reached] = v
+                    n_reached += 1
+                visited[v] |= new
+                frontier[v] = new
+                following[a] = v
+                count_all += popcount(new)
+                count_marked += popcount(new & mask)
+            hist_all[level] += count_all
+            hist_marked[level] += count_marked
+            current, following = following, current
+            n_current = n_touched
+        for a in range(n_reached):
+            visited[reached[a]] = zero
+    return hist_all, hist_marked
+
+
+@dataclass(frozen=True)
+class DistanceHistogram:
+    """Histogram of geodesic distances and the quantities derived from it.
+
+    Attributes
+    ----------
+    counts : int64 (D + 1,), counts[d] = number of ordered pairs (i, j), i != j, at distance d
+        (counts[0] = 0); each unordered pair counts twice, which leaves means unchanged
+    """
+
+    counts: np.ndarray
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of unordered connected pairs, ``sum_d h(d) / 2``."""
+        return int(self.counts.sum() // 2)
+
+    @property
+    def mean(self) -> float:
+        """Mean geodesic distance ``l = sum_d d h(d) / sum_d h(d)``; NaN without connected pair."""
+        total = self.counts.sum()
+        if total == 0:
+            return float("nan")
+        return float((np.arange(self.counts.size) * self.counts).sum() / total)
+
+    @property
+    def diameter(self) -> float:
+        """Diameter ``D = max {d : h(d) > 0}`` (as float); NaN without connected pair."""
+        nonzero = np.flatnonzero(self.counts)
+        return float(nonzero[-1]) if nonzero.size else float("nan")
+
+
+def _trim(counts: np.ndarray) -> np.ndarray:
+    nonzero = np.flatnonzero(counts)
+    return counts[: (nonzero[-1] + 1 if nonzero.size else 1)].copy()
+
+
+def distance_histograms(
+    graph: CSRGraph, marked: np.ndarray | None = None
+) -> tuple[DistanceHistogram, DistanceHistogram]:
+    """All-pairs geodesic distance histograms by bit-parallel multi-source BFS.
+
+    Parameters
+    ----------
+    graph : the network
+    marked : bool (n,) flags a subset of nodes (e.g. the largest cluster); None marks none
+
+    Returns
+    -------
+    (over all nodes, over the marked nodes as sources). If the marked set is a union of clusters
+    the second histogram is exactly that of the subgraph it induces.
+
+    Cost: O((n / 64) * (n + E)) word operations at worst, far less on spatial networks because
+    compact source groups share their fronts; memory O(n).
+    """
+    n = graph.n_vertices
+    if marked is None:
+        marked = np.zeros(n, dtype=np.bool_)
+    marked = np.ascontiguousarray(marked, dtype=np.bool_)
+    if marked.shape != (n,):
+        raise ValueError(f"marked must have shape ({n},), got {marked.shape}")
+    sources = compact_source_order(graph)
+    hist_all, hist_marked = _distance_histograms(graph.indptr, graph.indices, sources, marked)
+    return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked))

@@ -1,0 +1,514 @@
+"""Fractal dimensions of a contact network: mass (Euclidean and chemical) and box counting.
+
+Definitions (Arévalo, Zuriguel & Maza 2007, section 3.5; C. Song, S. Havlin & H. A. Makse,
+Nature 433, 392 (2005); C. Song, L. K. Gallos, S. Havlin & H. A. Makse, J. Stat. Mech. P03006
+(2007)):
+
+* Euclidean mass dimension d_M: ``M_i(R)`` = number of nodes of the cluster of node i whose centres
+  lie within Euclidean distance R of the centre of i (i itself included); ``<M(R)>`` is its mean
+  over the centres i; ``<M(R)> ∝ R^{d_M}``. Variant ``_all``: every node of the network within R is
+  counted, whatever its cluster. To keep the discs outside the cell out of the average, centre i
+  enters ``<M(R)>`` only if its distance to the boundary (nearest wall-grain centre) is >= R.
+* Chemical mass dimension (cluster growing): ``M_i(l)`` = number of nodes within geodesic distance
+  l of node i, ``<M(l)> ∝ l^{d_f}``; centre i enters ``<M(l)>`` only if its distance to the
+  boundary is >= l * b with b the longest contact (centre distance) of the packing, so that the
+  whole chemical ball lies in the cell.
+* Box counting d_B: the smallest number N_B(l_B) of boxes of diameter < l_B (any two nodes of a
+  box at geodesic distance <= l_B - 1) that cover all nodes; ``N_B ∝ l_B^{-d_B}``. The minimum is
+  estimated by the two methods of Song et al. (2007): greedy colouring of the dual graph (i and j
+  joined when l_ij >= l_B) and compact-box-burning (CBB). Neither forms the distance matrix: both
+  use one BFS bounded at depth l_B - 1 per node (memory O(n)). Nodes of different clusters are at
+  infinite distance, so a box never spans two clusters.
+
+Every dimension comes from an ordinary least-squares fit in log–log over a fixed range of R, l or
+l_B (see :func:`granet.network.clusters.fit_power_law`); too few usable points give NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from granet.network.clusters import NO_FIT, PowerLawFit, fit_power_law
+from granet.network.graph import CSRGraph
+
+#: default box sizes l_B (edges)
+DEFAULT_BOX_SIZES = np.array(
+    [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16, 18, 20, 22, 25], dtype=np.int64
+)
+#: default radii R for the Euclidean mass profile, in units of the large diameter d: 2^(i/4)
+DEFAULT_RADII = 2.0 ** (np.arange(17) / 4.0)
+#: default chemical distances l for the cluster-growing profile
+DEFAULT_CHEMICAL_DISTANCES = np.arange(1, 33, dtype=np.int64)
+
+
+@njit(cache=True)
+def _bounded_ball(indptr, indices, source, depth, distance, ball):
+    """BFS from ``source`` up to ``depth``; fills ``ball`` (returns its length) and ``distance``.
+
+    ``distance`` must be -1 everywhere on entry; the caller resets it on the ball afterwards.
+    """
+    distance[source] = 0
+    ball[0] = source
+    head = 0
+    tail = 1
+    while head < tail:
+        u = ball[head]
+        head += 1
+        du = distance[u]
+        if du == depth:
+            continue
+        for p in range(indptr[u], indptr[u + 1]):
+            v = indices[p]
+            if distance[v] < 0:
+                distance[v] = du + 1
+                ball[tail] = v
+                tail += 1
+    return tail
+
+
+@njit(cache=True)
+def _greedy_box_counts(indptr, indices, order, box_sizes):
+    n = indptr.size - 1
+    n_sizes = box_sizes.size
+    depth = box_sizes[n_sizes - 1] - 1
+    # first size index with l_B > d, for every distance d <= depth
+    first_size = np.empty(depth + 1, dtype=np.int64)
+    for d in range(depth + 1):
+        k = 0
+        while k < n_sizes and box_sizes[k] <= d:
+            k += 1
+        first_size[d] = k
+    colour = np.full((n, n_sizes), -1, dtype=np.int64)
+    members = np.zeros((n, n_sizes), dtype=np.int64)
+    near = np.zeros((n, n_sizes), dtype=np.int64)
+    n_colours = np.zeros(n_sizes, dtype=np.int64)
+    best = np.empty(n_sizes, dtype=np.int64)
+    distance = np.full(n, -1, dtype=np.int64)
+    ball = np.empty(n, dtype=np.int64)
+    for i in order:
+        size = _bounded_ball(indptr, indices, i, depth, distance, ball)
+        # colour c is allowed for i at l_B iff every earlier node of colour c is within l_B - 1
+        for a in range(1, size):
+            j = ball[a]
+            if colour[j, 0] < 0:
+                continue
+            for k in range(first_size[distance[j]], n_sizes):
+                near[colour[j, k], k] += 1
+        for k in range(n_sizes):
+            best[k] = n
+        for a in range(1, size):
+            j = ball[a]
+            if colour[j, 0] < 0:
+                continue
+            for k in range(first_size[distance[j]], n_sizes):
+                c = colour[j, k]
+                if c < best[k] and near[c, k] == members[c, k]:
+                    best[k] = c
+        for k in range(n_sizes):
+            c = best[k]
+            if c == n:
+                c = n_colours[k]
+                n_colours[k] += 1
+            colour[i, k] = c
+            members[c, k] += 1
+        for a in range(1, size):
+            j = ball[a]
+            if colour[j, 0] >= 0 and j != i:
+                for k in range(first_size[distance[j]], n_sizes):
+                    near[colour[j, k], k] = 0
+        for a in range(size):
+            distance[ball[a]] = -1
+    return n_colours, colour
+
+
+def _check_box_sizes(box_sizes) -> np.ndarray:
+    box_sizes = np.asarray(box_sizes, dtype=np.int64)
+    if box_sizes.ndim != 1 or box_sizes.size == 0:
+        raise ValueError("box sizes must be a non-empty one-dimensional array")
+    if box_sizes.min() < 1 or np.any(np.diff(box_sizes) <= 0):
+        raise ValueError(f"box sizes must be increasing integers >= 1, got {box_sizes.tolist()}")
+    return box_sizes
+
+
+def greedy_node_order(graph: CSRGraph, seed: int = 0) -> np.ndarray:
+    """The nodes of ``graph`` in a random order drawn from ``seed`` (greedy colouring order)."""
+    nodes = np.flatnonzero(graph.degree > 0)
+    return np.random.default_rng(seed).permutation(nodes)
+
+
+def box_counts_greedy(
+    graph: CSRGraph, box_sizes=DEFAULT_BOX_SIZES, order: np.ndarray | None = None, seed: int = 0
+) -> np.ndarray:
+    """Number of boxes N_B(l_B) by greedy colouring (Song et al. 2007, section 3.1).
+
+    Nodes are visited in ``order`` (default :func:`greedy_node_order` with ``seed``); node i gets,
+    for each l_B, the smallest colour that no earlier node j with ``l_ij >= l_B`` carries. The
+    colours are the boxes: nodes of one colour are pairwise closer than l_B. This is exactly the
+    greedy colouring of the dual graph, computed with one BFS bounded at l_B,max - 1 per node
+    instead of the distance matrix: a colour is allowed iff all its earlier nodes lie in the ball.
+
+    Returns
+    -------
+    int64 array (len(box_sizes),): N_B for each l_B (0 for a network without nodes).
+    """
+    box_sizes = _check_box_sizes(box_sizes)
+    if order is None:
+        order = greedy_node_order(graph, seed)
+    order = np.ascontiguousarray(order, dtype=np.int64)
+    n_colours, _ = _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
+    return n_colours
+
+
+@njit(cache=True)
+def _next_random(state):
+    """splitmix64 step: returns (new state, 64 random bits)."""
+    state = state + np.uint64(0x9E3779B97F4A7C15)
+    z = state
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return state, z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
+    n = indptr.size - 1
+    n_sizes = box_sizes.size
+    counts = np.zeros(n_sizes, dtype=np.int64)
+    uncovered = np.empty(nodes.size, dtype=np.int64)
+    where = np.full(n, -1, dtype=np.int64)
+    candidates = np.empty(n, dtype=np.int64)
+    distance = np.full(n, -1, dtype=np.int64)
+    ball = np.empty(n, dtype=np.int64)
+    in_ball = np.zeros(n, dtype=np.int64)
+    stamp = 0
+    state = np.uint64(seed)
+    for k in range(n_sizes):
+        depth = box_sizes[k] - 1
+        for a in range(nodes.size):
+            uncovered[a] = nodes[a]
+            where[nodes[a]] = a
+        n_uncovered = nodes.size
+        n_boxes = 0
+        while n_uncovered > 0:
+            # a random uncovered node opens the box ...
+            state, bits = _next_random(state)
+            r = np.int64(bits % np.uint64(n_uncovered))
+            p = uncovered[r]
+            last = uncovered[n_uncovered - 1]
+            uncovered[r] = last
+            where[last] = r
+            where[p] = -1
+            n_uncovered -= 1
+            n_boxes += 1
+            if depth == 0:
+                continue
+            # ... the candidates are the uncovered nodes within l_B - 1 of it ...
+            size = _bounded_ball(indptr, indices, p, depth, distance, ball)
+            n_candidates = 0
+            for a in range(1, size):
+                v = ball[a]
+                if where[v] >= 0:
+                    candidates[n_candidates] = v
+                    n_candidates += 1
+            for a in range(size):
+                distance[ball[a]] = -1
+            while n_candidates > 0:
+                # ... a random candidate joins, and those farther than l_B - 1 from it drop out
+                state, bits = _next_random(state)
+                r = np.int64(bits % np.uint64(n_candidates))
+                q = candidates[r]
+                candidates[r] = candidates[n_candidates - 1]
+                n_candidates -= 1
+                slot = where[q]
+                last = uncovered[n_uncovered - 1]
+                uncovered[slot] = last
+                where[last] = slot
+                where[q] = -1
+                n_uncovered -= 1
+                size = _bounded_ball(indptr, indices, q, depth, distance, ball)
+                stamp += 1
+                for a in range(size):
+                    in_ball[ball[a]] = stamp
+                    distance[ball[a]] = -1
+                kept = 0
+                for a in range(n_candidates):
+                    v = candidates[a]
+                    if in_ball[v] == stamp:
+                        candidates[kept] = v
+                        kept += 1
+                n_candidates = kept
+        counts[k] = n_boxes
+    return counts
+
+
+def box_counts_cbb(
+    graph: CSRGraph, box_sizes=DEFAULT_BOX_SIZES, seed: int = 0, trials: int = 1
+) -> np.ndarray:
+    """Number of boxes N_B(l_B) by compact-box-burning (Song et al. 2007, section 3.2).
+
+    For each l_B, until every node is covered: a random uncovered node p opens a box; the candidate
+    set C is the uncovered nodes within distance l_B - 1 of p; repeatedly a random q in C joins the
+    box and the nodes at distance >= l_B from q leave C. Boxes are compact (diameter < l_B). The
+    random choices come from a splitmix64 stream seeded with ``seed`` (deterministic); with
+    ``trials`` > 1 the minimum over trials with seeds seed, seed + 1, ... is returned.
+
+    Returns
+    -------
+    int64 array (len(box_sizes),): N_B for each l_B.
+    """
+    box_sizes = _check_box_sizes(box_sizes)
+    if trials < 1:
+        raise ValueError(f"trials must be >= 1, got {trials}")
+    nodes = np.flatnonzero(graph.degree > 0).astype(np.int64)
+    best = None
+    for trial in range(trials):
+        counts = _cbb_box_counts(graph.indptr, graph.indices, nodes, box_sizes, seed + trial)
+        best = counts if best is None else np.minimum(best, counts)
+    return best
+
+
+def box_dimension(box_sizes, box_counts, fit_range=(2, 10)) -> PowerLawFit:
+    """Box-counting dimension from ``N_B ∝ l_B^{-d_B}``.
+
+    Fit of log N_B on log l_B over l_B in ``fit_range`` (inclusive), using the points with
+    N_B >= 2 (one box carries no information on the scaling); needs 3 points, else NaN.
+
+    Returns
+    -------
+    PowerLawFit with exponent = d_B (sign flipped so that d_B > 0) and its standard error.
+    """
+    box_sizes = np.asarray(box_sizes, dtype=np.float64)
+    box_counts = np.asarray(box_counts, dtype=np.float64)
+    use = (box_sizes >= fit_range[0]) & (box_sizes <= fit_range[1]) & (box_counts >= 2)
+    fit = fit_power_law(box_sizes[use], box_counts[use])
+    if fit.n_points == 0:
+        return NO_FIT
+    return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
+
+
+@njit(cache=True)
+def _boundary_distance(position, wall_position):
+    n = position.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    for i in range(n):
+        best = np.inf
+        for w in range(wall_position.shape[0]):
+            dx = position[i, 0] - wall_position[w, 0]
+            dy = position[i, 1] - wall_position[w, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+        out[i] = np.sqrt(best)
+    return out
+
+
+def boundary_distance(position: np.ndarray, wall_position: np.ndarray) -> np.ndarray:
+    """Distance [d] of every grain centre to the cell boundary.
+
+    The boundary is the set of wall-grain centres when there are wall grains; without them, the
+    bounding box of ``position``.
+    """
+    position = np.ascontiguousarray(position, dtype=np.float64)
+    wall_position = np.ascontiguousarray(wall_position, dtype=np.float64).reshape(-1, 2)
+    if wall_position.shape[0]:
+        return _boundary_distance(position, wall_position)
+    low = position.min(axis=0)
+    high = position.max(axis=0)
+    return np.minimum(position - low, high - position).min(axis=1)
+
+
+class CellList:
+    """Grains sorted into square cells of side ``cell_size`` (built once per packing).
+
+    Attributes: origin (2,), cell_size, shape (n_x, n_y), start (n_x * n_y + 1,) and items (n,) so
+    that the grains of cell c = ix * n_y + iy are ``items[start[c]:start[c + 1]]`` (ascending).
+    """
+
+    def __init__(self, position: np.ndarray, cell_size: float = 2.0):
+        position = np.ascontiguousarray(position, dtype=np.float64)
+        self.position = position
+        self.cell_size = float(cell_size)
+        if position.shape[0] == 0:
+            self.origin = np.zeros(2)
+            self.shape = (1, 1)
+        else:
+            self.origin = position.min(axis=0)
+            extent = position.max(axis=0) - self.origin
+            self.shape = tuple(int(e // self.cell_size) + 1 for e in extent)
+        cell_xy = np.floor((position - self.origin) / self.cell_size).astype(np.int64)
+        cell = cell_xy[:, 0] * self.shape[1] + cell_xy[:, 1]
+        n_cells = self.shape[0] * self.shape[1]
+        self.items = np.argsort(cell, kind="stable").astype(np.int64)
+        self.start = np.zeros(n_cells + 1, dtype=np.int64)
+        np.cumsum(np.bincount(cell, minlength=n_cells), out=self.start[1:])
+
+
+@njit(cache=True)
+def _euclidean_mass(position, label, boundary, radii, origin, cell_size, n_x, n_y, start, items):
+    n_radii = radii.size
+    radii2 = radii * radii
+    sum_same = np.zeros(n_radii, dtype=np.float64)
+    sum_all = np.zeros(n_radii, dtype=np.float64)
+    n_centres = np.zeros(n_radii, dtype=np.int64)
+    local_same = np.zeros(n_radii, dtype=np.int64)
+    local_all = np.zeros(n_radii, dtype=np.int64)
+    for i in range(position.shape[0]):
+        if label[i] < 0 or boundary[i] < radii[0]:
+            continue
+        reach = min(radii[n_radii - 1], boundary[i])
+        reach2 = reach * reach
+        local_same[:] = 0
+        local_all[:] = 0
+        cx = int((position[i, 0] - origin[0]) // cell_size)
+        cy = int((position[i, 1] - origin[1]) // cell_size)
+        span = int(np.ceil(reach / cell_size))
+        for ix in range(max(cx - span, 0), min(cx + span + 1, n_x)):
+            for iy in range(max(cy - span, 0), min(cy + span + 1, n_y)):
+                c = ix * n_y + iy
+                for a in range(start[c], start[c + 1]):
+                    j = items[a]
+                    if label[j] < 0:
+                        continue
+                    dx = position[j, 0] - position[i, 0]
+                    dy = position[j, 1] - position[i, 1]
+                    d2 = dx * dx + dy * dy
+                    if d2 > reach2:
+                        continue
+                    r = np.searchsorted(radii2, d2)
+                    local_all[r] += 1
+                    if label[j] == label[i]:
+                        local_same[r] += 1
+        cum_same = 0
+        cum_all = 0
+        for r in range(n_radii):
+            cum_same += local_same[r]
+            cum_all += local_all[r]
+            if radii[r] <= boundary[i]:
+                sum_same[r] += cum_same
+                sum_all[r] += cum_all
+                n_centres[r] += 1
+    return sum_same, sum_all, n_centres
+
+
+def euclidean_mass_profile(
+    cells: CellList, label: np.ndarray, boundary: np.ndarray, radii=DEFAULT_RADII
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean number of nodes within Euclidean distance R of a node (the node itself included).
+
+    Parameters
+    ----------
+    cells : cell list of all grain centres (see :class:`CellList`)
+    label : int64 (n,) cluster of each grain, -1 for grains that are not nodes
+    boundary : float (n,) distance of each grain to the boundary; centre i enters R only if
+        ``boundary[i] >= R``
+    radii : increasing radii R [d]
+
+    Returns
+    -------
+    (M_same, M_all, n_centres): ``<M(R)>`` counting the nodes of the centre's cluster, counting
+    all nodes, and the number of centres at each R; NaN where no centre qualifies.
+    """
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if radii.ndim != 1 or radii.size == 0 or radii[0] <= 0 or np.any(np.diff(radii) <= 0):
+        raise ValueError("radii must be positive and increasing")
+    sum_same, sum_all, n_centres = _euclidean_mass(
+        cells.position,
+        np.ascontiguousarray(label, dtype=np.int64),
+        np.ascontiguousarray(boundary, dtype=np.float64),
+        radii,
+        cells.origin,
+        cells.cell_size,
+        cells.shape[0],
+        cells.shape[1],
+        cells.start,
+        cells.items,
+    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_same = np.where(n_centres > 0, sum_same / np.maximum(n_centres, 1), np.nan)
+        mean_all = np.where(n_centres > 0, sum_all / np.maximum(n_centres, 1), np.nan)
+    return mean_same, mean_all, n_centres
+
+
+@njit(cache=True)
+def _chemical_mass(indptr, indices, eligible_depth, max_depth):
+    n = indptr.size - 1
+    total = np.zeros(max_depth + 1, dtype=np.float64)
+    n_centres = np.zeros(max_depth + 1, dtype=np.int64)
+    per_level = np.zeros(max_depth + 1, dtype=np.int64)
+    distance = np.full(n, -1, dtype=np.int64)
+    ball = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        if indptr[i + 1] == indptr[i]:
+            continue
+        depth = min(max_depth, eligible_depth[i])
+        if depth < 1:
+            continue
+        size = _bounded_ball(indptr, indices, i, depth, distance, ball)
+        per_level[: depth + 1] = 0
+        for a in range(size):
+            per_level[distance[ball[a]]] += 1
+            distance[ball[a]] = -1
+        cumulative = 0
+        for d in range(depth + 1):
+            cumulative += per_level[d]
+            total[d] += cumulative
+            n_centres[d] += 1
+    return total, n_centres
+
+
+def chemical_mass_profile(
+    graph: CSRGraph,
+    distances=DEFAULT_CHEMICAL_DISTANCES,
+    boundary: np.ndarray | None = None,
+    step: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Cluster growing: mean number of nodes within geodesic distance l of a node.
+
+    Formula: ``<M(l)> = (1/n_l) sum_i #{j : l_ij <= l}`` over the n_l centres i allowed at l; with
+    ``boundary`` given, centre i is allowed at l iff ``boundary[i] >= l * step``; else every node.
+
+    Returns
+    -------
+    (M, n_centres) at each l in ``distances``; M is NaN where no centre qualifies.
+
+    Reference: Song, Havlin & Makse, Nature 433, 392 (2005), "cluster-growing method".
+    """
+    distances = np.asarray(distances, dtype=np.int64)
+    if distances.ndim != 1 or distances.size == 0 or distances.min() < 1:
+        raise ValueError("chemical distances must be integers >= 1")
+    max_depth = int(distances.max())
+    n = graph.n_vertices
+    if boundary is None:
+        eligible = np.full(n, max_depth, dtype=np.int64)
+    else:
+        if step <= 0:
+            raise ValueError(f"step must be positive, got {step}")
+        eligible = np.floor(np.asarray(boundary, dtype=np.float64) / step).astype(np.int64)
+        eligible = np.clip(eligible, -1, max_depth)
+    total, n_centres = _chemical_mass(graph.indptr, graph.indices, eligible, max_depth)
+    centres = n_centres[distances]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(centres > 0, total[distances] / np.maximum(centres, 1), np.nan)
+    return mean, centres
+
+
+def mass_dimension(
+    scale, mass, n_centres, fit_range=(2.0, 8.0), min_centres: int = 10
+) -> PowerLawFit:
+    """Mass dimension from ``<M> ∝ scale^{d_M}`` (scale = R or l).
+
+    Fit of log <M> on log scale over ``fit_range`` (inclusive), at the points with at least
+    ``min_centres`` centres and ``<M>`` > 0; needs 3 points, else NaN.
+    """
+    scale = np.asarray(scale, dtype=np.float64)
+    mass = np.asarray(mass, dtype=np.float64)
+    n_centres = np.asarray(n_centres)
+    use = (
+        (scale >= fit_range[0] - 1e-12)
+        & (scale <= fit_range[1] + 1e-12)
+        & (n_centres >= min_centres)
+        & np.isfinite(mass)
+        & (mass > 0)
+    )
+    return fit_power_law(scale[use], mass[use])
