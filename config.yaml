@@ -1,0 +1,59 @@
+# The study of Arévalo, Zuriguel & Maza (2007): samples A–E, the paper's sizes, 20 seeds, the
+# network metrics over the force threshold f/<F>. Checked by workflow/schemas/config.schema.yaml
+# and granet.study.study_design before any job runs. Units: m, d, tau = sqrt(d/g) (docs/dem.md).
+
+# DEM settings: presets.<preset> is applied on top of dem:, then each sample's overrides.
+preset: paper
+presets:
+  paper: {}
+  # fast: to be measured by the speed/accuracy trade study (issue 5); equal to paper until then.
+  fast: {}
+
+# Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
+# Protocol knobs not listed here (wall speeds, target pressure, tolerances) take the documented
+# defaults of granet.dem.parameters; the resolved values are stored in every packing file.
+dem:
+  diameter_large: 1.0
+  diameter_small: 0.7777777777777778   # 7/9 d
+  fraction_large: 0.15
+  friction: 0.5
+  normal_stiffness: 1.0e+5              # k_n [m g / d]
+  tangential_stiffness_ratio: 0.2857142857142857   # k_s / k_n = 2/7
+  normal_damping: 150.0                 # gamma_n [m sqrt(g/d)]
+  tangential_damping: 300.0             # gamma_s [m sqrt(g/d)]
+  damping: absolute
+  time_step: 1.0e-4                     # [tau]
+  cell: square
+
+# Samples: overrides on top of dem: (docs/architecture.md).
+samples:
+  A: {}
+  B: {fraction_large: 1.0}
+  C: {friction: 0.25}
+  D: {friction: 0.25, pressure_factor: 1.5}
+  E: {cell: circle}
+
+# Sizes N (bulk grains) per sample; a sample without sizes is not run.
+sizes:
+  A: [512, 1024, 2048]
+  B: [512, 1024, 2048]
+  C: [2048]
+  D: [2048]
+  E: [2048]
+
+# Seeds 0 .. seeds-1 (or an explicit list); the simulation seed is the seed itself.
+seeds: 20
+
+# Force thresholds f/<F> (exact thousandths): 0..3 every 0.05, every 0.025 around the features
+# near f/<F> = 1 (drop of the largest cluster, peaks of l* and <s>, minimum of alpha at 1.5).
+thresholds:
+  ranges:
+    - {start: 0.0, stop: 3.0, step: 0.05}
+    - {start: 0.7, stop: 1.6, step: 0.025}
+  values: []
+
+# Workflow knobs: metric-job granularity (docs/study.md) and the packing drawn in Fig. 1.
+workflow:
+  seed_block: 20
+  threshold_batch_width: 1.0
+  figure_packing: {sample: A, size: 2048, seed: 0}

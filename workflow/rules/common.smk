@@ -1,0 +1,74 @@
+# Shared definitions: config check, the study design, code dependencies, file names.
+
+from pathlib import Path
+
+import granet
+import granet.study as study
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+
+# 1. JSON schema (fills in the workflow defaults), 2. semantic check: both before any job runs.
+try:
+    validate(config, "../schemas/config.schema.yaml")
+except WorkflowError as exc:
+    raise WorkflowError(study.schema_error_message(config, "workflow/schemas/config.schema.yaml", exc))
+try:
+    DESIGN = study.study_design(config)
+except study.StudyConfigError as exc:
+    raise WorkflowError(f"invalid config: {exc}")
+
+
+# The granet source each step depends on is declared as its input, so that edits rerun it
+# (Snakemake does not track modules imported by scripts). The tree next to the Snakefile is the
+# one tracked; without it, the installed package.
+SOURCE = Path(workflow.basedir) / "src" / "granet"
+if not SOURCE.is_dir():
+    SOURCE = Path(granet.__file__).resolve().parent
+
+
+def source_files(*names):
+    """The .py files of the given granet subpackages or modules, sorted."""
+    found = []
+    for name in names:
+        path = SOURCE / name
+        found.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
+    return [str(p) for p in found if p.exists()]
+
+
+DEM_CODE = source_files("dem")
+NETWORK_CODE = source_files("network", "study.py")
+GATHER_CODE = source_files("study.py", "io.py")
+FIGURES_CODE = source_files("figures.py")
+
+SAMPLE_PARAMETERS = {
+    sample: study.parameter_record(study.simulation_parameters(config, sample))
+    for sample in DESIGN.samples
+}
+SEED_BLOCKS = DESIGN.seed_blocks()
+BATCHES = DESIGN.batches()
+
+PACKING = "results/packings/{sample}/N{n}/seed{seed}.nc"
+METRICS = "results/metrics/{sample}/N{n}/block{block}/f{batch}.nc"
+
+
+def block_packings(wildcards):
+    """Packing files of the seed block of a metric job."""
+    return [
+        PACKING.format(sample=wildcards.sample, n=wildcards.n, seed=seed)
+        for seed in SEED_BLOCKS[int(wildcards.block)]
+    ]
+
+
+def batch_thresholds(wildcards):
+    """Thresholds f/<F> of a batch (exact thousandths, as floats)."""
+    return [milli / study.THRESHOLD_RESOLUTION for milli in BATCHES[wildcards.batch]]
+
+
+METRIC_FILES = [
+    METRICS.format(sample=sample, n=n, block=block, batch=batch)
+    for sample, n, block, batch in DESIGN.metric_jobs()
+]
+FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = study.figure_packing(config, DESIGN)
+FIGURE_NUMBERS = [f"{number:02d}" for number in range(1, 11)]
+FIGURES = [f"results/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]

@@ -1,0 +1,28 @@
+# The paper's ten figures from the dataset (and one packing for Fig. 1), PNG and PDF.
+
+
+rule figures:
+    input:
+        dataset="results/dataset.nc",
+        packing=PACKING.format(sample=FIGURE_SAMPLE, n=FIGURE_N, seed=FIGURE_SEED),
+        code=FIGURES_CODE,
+    output:
+        [
+            report(
+                f"results/figures/fig{number}.png",
+                caption=f"../report/fig{number}.rst",
+                category="Figures",
+            )
+            for number in FIGURE_NUMBERS
+        ],
+        [f"results/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
+    params:
+        reference_sample=FIGURE_SAMPLE,
+    log:
+        "results/logs/figures.log",
+    benchmark:
+        "results/benchmarks/figures.tsv"
+    conda:
+        "../envs/granet.yaml"
+    script:
+        "../scripts/figures.py"

@@ -1,0 +1,126 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+$id: "https://granet.invalid/schemas/config.schema.yaml"
+title: granet study config
+description: >
+  The study design (samples, sizes, seeds, thresholds), the DEM parameters (dem: base block,
+  presets applied on top of it, per-sample overrides) and workflow knobs. Checked with
+  snakemake.utils.validate before any job; granet.study.study_design adds the semantic checks.
+type: object
+additionalProperties: false
+required: [dem, samples, sizes, seeds, thresholds]
+properties:
+  preset:
+    type: string
+    description: "name of an entry of presets, e.g. paper"
+    default: paper
+  presets:
+    type: object
+    description: "preset name -> DEM overrides applied on top of dem: (before each sample's overrides)"
+    default: {paper: {}}
+    additionalProperties: {$ref: "#/$defs/dem_parameters"}
+  dem:
+    $ref: "#/$defs/dem_parameters"
+    description: "base DEM parameters (granet.dem.SimulationParameters field names)"
+  samples:
+    type: object
+    description: "sample name -> DEM overrides, e.g. {A: {}, C: {friction: 0.25}}"
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    additionalProperties: {$ref: "#/$defs/dem_parameters"}
+  sizes:
+    type: object
+    description: "sample name -> list of N (bulk grains), e.g. {A: [512, 1024, 2048]}"
+    minProperties: 1
+    additionalProperties:
+      type: array
+      minItems: 1
+      uniqueItems: true
+      items: {type: integer, minimum: 1, description: "N, an integer >= 1"}
+  seeds:
+    description: "number of seeds (0 .. n-1) or an explicit list of distinct seeds >= 0"
+    oneOf:
+      - {type: integer, minimum: 1}
+      - type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+  thresholds:
+    type: object
+    description: "f/<F> grid in exact thousandths: ranges (inclusive) and extra values (ascending)"
+    additionalProperties: false
+    properties:
+      ranges:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [start, stop, step]
+          properties:
+            start: {type: number, minimum: 0}
+            stop: {type: number, minimum: 0}
+            step: {type: number, exclusiveMinimum: 0}
+      values:
+        type: array
+        items: {type: number, minimum: 0}
+  workflow:
+    type: object
+    description: "workflow knobs (job granularity, the packing drawn in Fig. 1)"
+    additionalProperties: false
+    default: {}
+    properties:
+      seed_block:
+        type: integer
+        minimum: 1
+        default: 20
+        description: "seeds per metric job (block b holds seeds s with s // seed_block == b)"
+      threshold_batch_width:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: "width in f/<F> of a threshold batch: [0, w], (w, 2w], ..."
+      figure_packing:
+        description: "the packing drawn in Fig. 1; null: first sample, largest N, first seed"
+        oneOf:
+          - {type: "null"}
+          - type: object
+            additionalProperties: false
+            required: [sample, size, seed]
+            properties:
+              sample: {type: string}
+              size: {type: integer, minimum: 1}
+              seed: {type: integer, minimum: 0}
+      report_caption_dir:
+        type: string
+        description: "folder of the report captions, relative to the Snakefile"
+$defs:
+  dem_parameters:
+    type: object
+    description: "granet.dem.SimulationParameters fields (units: m, d, tau = sqrt(d/g))"
+    additionalProperties: false
+    properties:
+      diameter_large: {type: number, exclusiveMinimum: 0}
+      diameter_small: {type: number, exclusiveMinimum: 0}
+      fraction_large: {type: number, minimum: 0, maximum: 1}
+      friction: {type: number, minimum: 0}
+      normal_stiffness: {type: number, exclusiveMinimum: 0}
+      tangential_stiffness_ratio: {type: number, minimum: 0}
+      normal_damping: {type: number, minimum: 0}
+      tangential_damping: {type: number, minimum: 0}
+      damping: {type: string, enum: [absolute, reduced_mass]}
+      limit_damping: {type: boolean}
+      frictionless_reduction: {type: boolean}
+      time_step: {type: number, exclusiveMinimum: 0}
+      stability_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      cell: {type: string, enum: [square, circle]}
+      initial_packing_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      initial_speed: {type: number, minimum: 0}
+      wall_speed: {type: number, exclusiveMinimum: 0}
+      wall_speed_far: {type: number, exclusiveMinimum: 0}
+      far_packing_fraction: {type: number, minimum: 0, maximum: 1}
+      target_pressure: {type: number, exclusiveMinimum: 0}
+      pressure_factor: {type: number, exclusiveMinimum: 0}
+      pressure_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      kinetic_energy_tolerance: {type: number, exclusiveMinimum: 0}
+      neighbour_skin: {type: number, exclusiveMinimum: 0}
+      max_steps: {type: integer, minimum: 1}
+      check_interval: {type: integer, minimum: 1}
