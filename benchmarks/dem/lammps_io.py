@@ -193,8 +193,10 @@ class LammpsResult:
     """What a LAMMPS run gives back, in the grain order of the input system.
 
     ``position``, ``velocity``, ``force`` are (n, 2), ``omega``, ``torque`` (n,). ``loop_seconds``
-    is LAMMPS' own "Loop time" of the last ``run`` (the timed one), ``pair_seconds`` the Pair row
-    of its timing breakdown, ``neighbour_builds`` the number of neighbour-list rebuilds in it.
+    is LAMMPS' own "Loop time" of the last ``run`` (the timed one), ``cpu_fraction`` its "% CPU
+    use" / 100 (below 1 when the machine is shared: loop_seconds * cpu_fraction is the CPU time),
+    ``pair_seconds`` the Pair row of its timing breakdown, ``neighbour_builds`` the number of
+    neighbour-list rebuilds in it.
     """
 
     position: np.ndarray
@@ -206,6 +208,7 @@ class LammpsResult:
     loop_seconds: float
     pair_seconds: float = float("nan")
     neighbour_builds: int = -1
+    cpu_fraction: float = float("nan")
     log: str = field(default="", repr=False)
 
     def system(self, template: DiscSystem) -> DiscSystem:
@@ -373,6 +376,7 @@ def write_input_script(
 
 
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
+_CPU = re.compile(r"([0-9.]+)% CPU use with")
 _PAIR = re.compile(r"^Pair\s*\|\s*([0-9.eE+-]+)", re.MULTILINE)
 _BUILDS = re.compile(r"Neighbor list builds = (\d+)")
 
@@ -481,6 +485,8 @@ def run_lammps(
         loop_seconds = float(loops[-1][0])
         pairs = _PAIR.findall(log)
         pair_seconds = float(pairs[-1]) if pairs else float("nan")
+        cpu = _CPU.findall(log)
+        cpu_fraction = float(cpu[-1]) / 100.0 if cpu else float("nan")
         builds = _BUILDS.findall(log)
         neighbour_builds = int(builds[-1]) if builds else -1
         n = system.n
@@ -504,5 +510,6 @@ def run_lammps(
             loop_seconds=loop_seconds,
             pair_seconds=pair_seconds,
             neighbour_builds=neighbour_builds,
+            cpu_fraction=cpu_fraction,
             log=log,
         )

@@ -78,8 +78,9 @@ def machine() -> dict:
     }
 
 
-def time_granet(system, law, steps: int, warmup: int, time_step: float) -> tuple[float, object]:
-    """Seconds of one ``advance`` of ``steps`` steps, started from the state after ``warmup``."""
+def time_granet(system, law, steps: int, warmup: int, time_step: float):
+    """(wall seconds, CPU seconds, contacts) of one ``advance`` of ``steps`` steps, started from
+    the state after ``warmup``."""
     from granet.dem import advance
 
     granet_law = granet_side.granet_law(law)
@@ -87,8 +88,10 @@ def time_granet(system, law, steps: int, warmup: int, time_step: float) -> tuple
     if warmup:
         state, _ = advance(state, granet_law, warmup, time_step)
     started = time.perf_counter()
+    cpu_started = time.process_time()
     state, contacts = advance(state, granet_law, steps, time_step)
-    return time.perf_counter() - started, contacts
+    cpu = time.process_time() - cpu_started
+    return time.perf_counter() - started, cpu, contacts
 
 
 def time_lammps(system, law, steps: int, warmup: int, time_step: float, suffix: str | None):
@@ -108,14 +111,16 @@ def time_lammps(system, law, steps: int, warmup: int, time_step: float, suffix: 
 
 def bench_case(name, system, law, args) -> dict:
     """Best-of-repeats timings of one state in both codes."""
-    granet_best = float("inf")
+    granet_wall = granet_cpu = lammps_cpu = float("inf")
     lammps_best = None
     for _ in range(args.repeats):
         result = time_lammps(system, law, args.steps, args.warmup, args.time_step, args.suffix)
         if lammps_best is None or result.loop_seconds < lammps_best.loop_seconds:
             lammps_best = result
-        seconds, contacts = time_granet(system, law, args.steps, args.warmup, args.time_step)
-        granet_best = min(granet_best, seconds)
+        lammps_cpu = min(lammps_cpu, result.loop_seconds * result.cpu_fraction)
+        wall, cpu, contacts = time_granet(system, law, args.steps, args.warmup, args.time_step)
+        granet_wall = min(granet_wall, wall)
+        granet_cpu = min(granet_cpu, cpu)
     per = 1e9 / (args.steps * system.n)
     row = {
         "case": name,
@@ -123,12 +128,15 @@ def bench_case(name, system, law, args) -> dict:
         "fixed": int(system.fixed.sum()),
         "steps": args.steps,
         "lammps_ns": lammps_best.loop_seconds * per,
+        "lammps_cpu_ns": lammps_cpu * per,
         "lammps_pair_fraction": lammps_best.pair_seconds / lammps_best.loop_seconds,
         "lammps_neighbour_builds": lammps_best.neighbour_builds,
-        "granet_ns": granet_best * per,
-        "contacts_at_end": int(len(getattr(contacts, "i", []))),
+        "granet_ns": granet_wall * per,
+        "granet_cpu_ns": granet_cpu * per,
+        "contacts_at_end": len(contacts),
     }
     row["ratio"] = row["granet_ns"] / row["lammps_ns"]
+    row["cpu_ratio"] = row["granet_cpu_ns"] / row["lammps_cpu_ns"]
     return row
 
 
@@ -218,13 +226,10 @@ def main(argv: list[str] | None = None) -> int:
     law = lammps_io.GranularLaw()  # the paper's law in LAMMPS' damping convention
     rows = []
     print(
-        "| case  |     N | fixed | steps | LAMMPS ns | granet ns | granet/LAMMPS | "
-        "LAMMPS pair % | LAMMPS builds |"
+        "| case  |     N | fixed | steps | LAMMPS ns | granet ns | ratio (wall) | "
+        "LAMMPS CPU ns | granet CPU ns | ratio (CPU) | LAMMPS pair % | LAMMPS builds |"
     )
-    print(
-        "|-------|-------|-------|-------|-----------|-----------|---------------|"
-        "---------------|---------------|"
-    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     cases = [("dense", n) for n in args.sizes]
     if args.gas_n:
         cases.append(("gas", args.gas_n))
@@ -237,17 +242,22 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(
             f"| {name:<5} | {row['n']:>5} | {row['fixed']:>5} | {row['steps']:>5} | "
-            f"{row['lammps_ns']:9.1f} | {row['granet_ns']:9.1f} | {row['ratio']:13.2f} | "
-            f"{100 * row['lammps_pair_fraction']:13.0f} | {row['lammps_neighbour_builds']:>13} |",
+            f"{row['lammps_ns']:9.1f} | {row['granet_ns']:9.1f} | {row['ratio']:12.2f} | "
+            f"{row['lammps_cpu_ns']:13.1f} | {row['granet_cpu_ns']:13.1f} | "
+            f"{row['cpu_ratio']:11.2f} | {100 * row['lammps_pair_fraction']:13.0f} | "
+            f"{row['lammps_neighbour_builds']:>13} |",
             flush=True,
         )
     results["cases"] = rows
     dense = {row["n"]: row for row in rows if row["case"] == "dense"}
     if 2048 in dense and 32768 in dense:
-        growth = dense[32768]["granet_ns"] / dense[2048]["granet_ns"]
-        lammps_growth = dense[32768]["lammps_ns"] / dense[2048]["lammps_ns"]
+        growth = dense[32768]["granet_cpu_ns"] / dense[2048]["granet_cpu_ns"]
+        lammps_growth = dense[32768]["lammps_cpu_ns"] / dense[2048]["lammps_cpu_ns"]
         results["growth_2048_to_32768"] = {"granet": growth, "lammps": lammps_growth}
-        print(f"cost per particle 2048 -> 32768: granet x{growth:.2f}, LAMMPS x{lammps_growth:.2f}")
+        print(
+            f"CPU cost per particle-step 2048 -> 32768: granet x{growth:.2f}, "
+            f"LAMMPS x{lammps_growth:.2f}"
+        )
     if args.compile:
         compile_info = compile_times()
         results["compile"] = compile_info
