@@ -617,6 +617,19 @@ def write_block(block: xr.Dataset, path: str | os.PathLike) -> Path:
 
 def _load_block(path: str | os.PathLike) -> xr.Dataset:
     block = load_metrics(path)
+    if "seed" not in block.dims:
+        # a single packing's metrics (granet analyze): sample, N and seed from its attributes
+        missing = [k for k in ("packing_sample", "packing_seed", "n_bulk") if k not in block.attrs]
+        if missing:
+            raise ValueError(
+                f"{path}: a metrics file without a seed dim needs attribute(s) {', '.join(missing)}"
+            )
+        return block_from_metrics(
+            [block],
+            [int(block.attrs["packing_seed"])],
+            str(block.attrs["packing_sample"]),
+            int(block.attrs["n_bulk"]),
+        )
     for key in ("sample", "N"):
         if key not in block.attrs:
             raise ValueError(f"{path}: a metric block needs attribute {key!r}")

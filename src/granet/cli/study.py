@@ -1,0 +1,76 @@
+"""``granet gather`` and ``granet figures``: the study dataset and the paper's ten figures.
+
+Examples::
+
+    granet gather results/metrics/*/*/*/*.nc -o results/dataset.nc --config config.yaml
+    granet figures results/dataset.nc --packing results/packings/A/N2048/seed0.nc -o results/figures
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    """Register both subcommands of this module."""
+    gather = subparsers.add_parser(
+        "gather",
+        help="combine metric files into the study dataset",
+        description="Combine metric blocks (or granet analyze outputs) into one dataset indexed "
+        "by sample, N, seed and f/<F>, with seed means and standard errors.",
+    )
+    gather.add_argument("metrics", nargs="+", help="metric files (netCDF)")
+    gather.add_argument("-o", "--output", required=True, help="dataset file to write (netCDF)")
+    gather.add_argument(
+        "--config",
+        help="study config (YAML): checked against the metric files and stored in the dataset",
+    )
+    gather.set_defaults(func=run)
+
+    figures = subparsers.add_parser(
+        "figures",
+        help="the paper's ten figures from the study dataset",
+        description="Draw fig01..fig10 (PNG and PDF) from a study dataset and one packing.",
+    )
+    figures.add_argument("dataset", help="study dataset written by granet gather")
+    figures.add_argument("--packing", required=True, help="packing file drawn in Fig. 1")
+    figures.add_argument("-o", "--output", required=True, help="folder for the figures")
+    figures.add_argument(
+        "--reference-sample", default="A", help="sample of the size comparisons (default A)"
+    )
+    figures.add_argument(
+        "--format",
+        action="append",
+        dest="formats",
+        choices=("png", "pdf", "svg"),
+        help="file format, repeatable (default: png and pdf)",
+    )
+    figures.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``granet gather`` or ``granet figures``; returns the exit status."""
+    if args.command == "gather":
+        import yaml
+
+        from granet.study import gather, write_dataset
+
+        config = None
+        if args.config:
+            with open(args.config) as handle:
+                config = yaml.safe_load(handle)
+        dataset = gather(args.metrics, config)
+        write_dataset(dataset, args.output)
+        print(f"wrote {args.output}: {dict(dataset.sizes)}")
+        return 0
+    from granet.figures import make_figures
+
+    written = make_figures(
+        args.dataset,
+        args.packing,
+        args.output,
+        reference_sample=args.reference_sample,
+        formats=tuple(args.formats or ("png", "pdf")),
+    )
+    print(f"wrote {len(written)} files to {args.output}")
+    return 0

@@ -1,0 +1,477 @@
+"""The ten figures of Arévalo, Zuriguel & Maza (2007) from the study dataset.
+
+Each ``figureNN`` function returns a :class:`matplotlib.figure.Figure` laid out like the paper's
+figure of that number (panels, insets, axis scales, normalisations); :func:`make_figures` writes all
+ten as PNG and PDF. Curves are seed means with the standard error of the mean as error bars
+(``<name>_mean``, ``<name>_sem`` of :func:`granet.study.gather`).
+
+Which data each figure shows (the paper's "sample A" is ``reference_sample``; "all samples with
+N = 2048" is every sample at its largest size in the dataset):
+
+====  ============================================================================================
+fig   content
+====  ============================================================================================
+1     one packing: discs, wall grains, contact lines of width proportional to the normal force
+2     P(k) at f = 0: (a) reference sample at each N, (b) all samples at their largest N
+3     <k> against f/<F>: (a) reference sample at each N, (b) all samples
+4     (a) l* = l / (sqrt(N)/2) for the reference sample, inset all samples; (b) D* = D / sqrt(2N)
+5     (a) largest cluster / N for the reference sample, inset node fraction (semilog) with the
+      reference line of slope -1.9; (b) the same for all samples
+6     n(s, f/<F> = 1.2) for all samples, log-log, with the reference slope -1.9
+7     <s> (largest cluster removed) against f/<F>; inset the exponent alpha of n(s)
+8     (a) mass dimension d_M, (b) box-counting dimension d_B, all samples
+9     triangles (third-order loops) against f/<F>, inset in semilog scale
+10    P(k) of the weak (F <= <F>) and strong (F > <F>) subnetworks of the reference sample
+====  ============================================================================================
+
+Figures are built on :class:`matplotlib.figure.Figure` directly (Agg canvas, no pyplot state).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.figure import Figure
+
+#: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
+REFERENCE_SLOPE = 1.9
+#: threshold of Fig. 6
+CLUSTER_FIGURE_THRESHOLD = 1.2
+MARKERS = ("o", "s", "^", "D", "v", "<", ">", "p", "h", "*")
+F_LABEL = r"$f/\langle F\rangle$"
+
+
+# --------------------------------------------------------------------------------------------------
+# selection helpers
+
+
+def _new_figure(width: float, height: float) -> Figure:
+    figure = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def run_sizes(ds: xr.Dataset, sample: str) -> list[int]:
+    """The sizes N at which ``sample`` is run (``run == 1``), ascending."""
+    run = ds["run"].sel(sample=sample).values
+    return [int(n) for n, flag in zip(ds["N"].values, run, strict=True) if flag]
+
+
+def run_samples(ds: xr.Dataset) -> list[str]:
+    """Samples run at some size, in dataset order."""
+    return [str(s) for s in ds["sample"].values if run_sizes(ds, str(s))]
+
+
+def _curve(ds: xr.Dataset, name: str, sample: str, n: int, **sel) -> tuple[np.ndarray, np.ndarray]:
+    """Seed mean and SEM of ``name`` at (sample, N), optionally further selected."""
+    mean = ds[f"{name}_mean"].sel(sample=sample, N=n, **sel)
+    sem = ds[f"{name}_sem"].sel(sample=sample, N=n, **sel)
+    return np.asarray(mean.values, dtype=float), np.nan_to_num(np.asarray(sem.values, dtype=float))
+
+
+def _nearest_f(ds: xr.Dataset, value: float) -> float:
+    f = ds["f"].values
+    return float(f[np.argmin(np.abs(f - value))])
+
+
+def _series(ds: xr.Dataset, reference_sample: str, by: str) -> list[tuple[str, int, str]]:
+    """(sample, N, label) of the curves of a panel: ``by="size"`` the reference sample at each N
+    (largest first, as in the paper's legends), ``by="sample"`` every sample at its largest N."""
+    if by == "size":
+        return [
+            (reference_sample, n, f"N = {n}") for n in reversed(run_sizes(ds, reference_sample))
+        ]
+    return [(s, run_sizes(ds, s)[-1], f"{s} (N = {run_sizes(ds, s)[-1]})") for s in run_samples(ds)]
+
+
+def _plot_against_f(ax, ds, name, series, logy: bool = False, markersize: float = 3.5) -> None:
+    f = ds["f"].values
+    for index, (sample, n, label) in enumerate(series):
+        mean, sem = _curve(ds, name, sample, n)
+        if logy:
+            keep = mean > 0
+            mean, sem, x = mean[keep], sem[keep], f[keep]
+        else:
+            x = f
+        ax.errorbar(
+            x,
+            mean,
+            yerr=sem,
+            marker=MARKERS[index % len(MARKERS)],
+            markersize=markersize,
+            linewidth=1,
+            capsize=1.5,
+            label=label,
+        )
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(F_LABEL)
+
+
+def _panel_label(ax, text: str) -> None:
+    ax.set_title(text, loc="left", fontweight="bold", fontsize=10)
+
+
+def _exponential_reference(ax, ds, name, series, slope: float, start: float = 1.0) -> None:
+    """A line y = y(start) e^{-slope (f - start)} for f >= start, anchored on the first curve."""
+    if not series:
+        return
+    f = ds["f"].values
+    sample, n, _ = series[0]
+    mean, _ = _curve(ds, name, sample, n)
+    anchor = np.argmin(np.abs(f - start))
+    if not np.isfinite(mean[anchor]) or mean[anchor] <= 0:
+        return
+    x = f[f >= f[anchor]]
+    ax.plot(
+        x,
+        mean[anchor] * np.exp(-slope * (x - f[anchor])),
+        color="black",
+        linestyle="--",
+        linewidth=1.2,
+        zorder=5,
+        label=f"slope {-slope:g}",
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# the figures
+
+
+def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure:
+    """Fig. 1: a packing with its force chains.
+
+    Discs are drawn at their radius (bulk light, wall grains dark); every contact is a line between
+    the two centres with width w = w_max F_n / max(F_n), so the thickness is proportional to the
+    normal force (w_max = 2.5 points for 2000 grains, scaled as 1/sqrt(N)).
+    """
+    position = np.asarray(packing["position"].values, dtype=float)
+    radius = np.asarray(packing["radius"].values, dtype=float)
+    wall = np.asarray(packing["wall"].values).astype(bool)
+    ci = np.asarray(packing["contact_i"].values, dtype=np.int64)
+    cj = np.asarray(packing["contact_j"].values, dtype=np.int64)
+    force = np.asarray(packing["normal_force"].values, dtype=float)
+
+    figure = _new_figure(6.0, 6.0)
+    ax = figure.add_subplot()
+    colours = np.where(wall[:, None], [[0.35, 0.35, 0.4, 1.0]], [[0.85, 0.85, 0.88, 1.0]])
+    discs = EllipseCollection(
+        2 * radius,
+        2 * radius,
+        np.zeros_like(radius),
+        units="xy",
+        offsets=position,
+        offset_transform=ax.transData,
+        facecolors=colours,
+        edgecolors="none",
+    )
+    ax.add_collection(discs)
+    if force.size and force.max() > 0:
+        if max_line_width is None:
+            max_line_width = 2.5 * np.sqrt(2000.0 / max(int((~wall).sum()), 1))
+        segments = np.stack([position[ci], position[cj]], axis=1)
+        widths = max_line_width * force / force.max()
+        keep = widths > 0
+        chains = LineCollection(
+            segments[keep], linewidths=widths[keep], colors="black", capstyle="round"
+        )
+        ax.add_collection(chains)
+    low = (position - radius[:, None]).min(axis=0)
+    high = (position + radius[:, None]).max(axis=0)
+    margin = 0.02 * (high - low).max()
+    ax.set_xlim(low[0] - margin, high[0] + margin)
+    ax.set_ylim(low[1] - margin, high[1] + margin)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    title = "compressed packing, line width ∝ normal force"
+    if "packing_fraction" in packing.attrs:
+        title += f" (φ = {float(packing.attrs['packing_fraction']):.3f})"
+    ax.set_title(title, fontsize=10)
+    return figure
+
+
+def figure02(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Figure:
+    """Fig. 2: degree distribution P(k) of the full network (f = 0), (a) the reference sample at
+    each N, (b) all samples at their largest N."""
+    figure = _new_figure(10.0, 4.2)
+    f0 = _nearest_f(ds, 0.0)
+    k = ds["k"].values
+    keep = k <= k_max
+    for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
+        for index, (sample, n, text) in enumerate(_series(ds, reference_sample, by)):
+            mean, sem = _curve(ds, "degree_distribution", sample, n, f=f0)
+            ax.errorbar(
+                k[keep],
+                mean[keep],
+                yerr=sem[keep],
+                marker=MARKERS[index % len(MARKERS)],
+                markersize=4,
+                capsize=2,
+                linewidth=1,
+                label=text,
+            )
+        ax.set_xlabel("$k$")
+        ax.set_ylabel("$P(k)$")
+        ax.legend(fontsize=8, title=reference_sample if by == "size" else None)
+        _panel_label(ax, f"({label})")
+    return figure
+
+
+def figure03(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 3: mean degree <k> against f/<F>, (a) reference sample at each N, (b) all samples."""
+    figure = _new_figure(10.0, 4.2)
+    for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
+        _plot_against_f(ax, ds, "mean_degree", _series(ds, reference_sample, by))
+        ax.set_ylabel(r"$\langle k\rangle$")
+        ax.legend(fontsize=8)
+        _panel_label(ax, f"({label})")
+    return figure
+
+
+def figure04(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 4: (a) l* = l / (sqrt(N)/2) of the reference sample, inset all samples; (b) D* =
+    D / sqrt(2N), inset all samples. l and D over all clusters (``geodesic_distance_norm``,
+    ``diameter_norm``)."""
+    figure = _new_figure(10.0, 4.2)
+    axes = figure.subplots(1, 2)
+    panels = (("geodesic_distance_norm", "$l^*$"), ("diameter_norm", "$D^*$"))
+    for ax, (name, ylabel), label in zip(axes, panels, "ab", strict=True):
+        _plot_against_f(ax, ds, name, _series(ds, reference_sample, "size"))
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7, loc="lower left", title=reference_sample)
+        inset = ax.inset_axes((0.58, 0.55, 0.4, 0.42))
+        _plot_against_f(inset, ds, name, _series(ds, reference_sample, "sample"), markersize=2)
+        inset.tick_params(labelsize=6)
+        inset.set_xlabel(F_LABEL, fontsize=6)
+        inset.legend(fontsize=5)
+        _panel_label(ax, f"({label})")
+    return figure
+
+
+def figure05(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 5: (a) largest cluster / N of the reference sample at each N, inset node fraction in
+    semilog scale; (b) the same for all samples. The insets carry the paper's reference line
+    e^{-1.9 (f - 1)} (slope -1.9 in ln), anchored at f/<F> = 1 on the first curve."""
+    figure = _new_figure(10.0, 4.2)
+    for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
+        series = _series(ds, reference_sample, by)
+        _plot_against_f(ax, ds, "largest_cluster_fraction", series)
+        ax.set_ylabel("largest cluster / $N$")
+        ax.legend(fontsize=7, loc="lower left")
+        inset = ax.inset_axes((0.55, 0.5, 0.43, 0.47))
+        _plot_against_f(inset, ds, "node_fraction", series, logy=True, markersize=2)
+        _exponential_reference(inset, ds, "node_fraction", series, REFERENCE_SLOPE)
+        inset.legend(handles=inset.get_lines()[-1:], fontsize=6, loc="lower left")
+        inset.set_ylabel("nodes / $N$", fontsize=6)
+        inset.set_xlabel(F_LABEL, fontsize=6)
+        inset.tick_params(labelsize=6)
+        _panel_label(ax, f"({label})")
+    return figure
+
+
+def figure06(
+    ds: xr.Dataset, reference_sample: str = "A", threshold: float = CLUSTER_FIGURE_THRESHOLD
+) -> Figure:
+    """Fig. 6: cluster size distribution n(s, f/<F> = 1.2) (largest cluster removed, per bulk
+    grain) for all samples in log-log scale, with the reference power law s^-1.9 anchored at s = 1
+    on the first sample."""
+    figure = _new_figure(5.5, 4.5)
+    ax = figure.add_subplot()
+    f_value = _nearest_f(ds, threshold)
+    s = ds["s"].values.astype(float)
+    first = None
+    for index, (sample, n, text) in enumerate(_series(ds, reference_sample, "sample")):
+        mean, sem = _curve(ds, "cluster_size_distribution", sample, n, f=f_value)
+        keep = np.isfinite(mean) & (mean > 0)
+        if not keep.any():
+            continue
+        lower = np.minimum(sem[keep], mean[keep] * 0.999)  # error bars stay positive on a log axis
+        ax.errorbar(
+            s[keep],
+            mean[keep],
+            yerr=(lower, sem[keep]),
+            marker=MARKERS[index % len(MARKERS)],
+            markersize=4,
+            linestyle="none",
+            capsize=1.5,
+            label=text,
+        )
+        if first is None:
+            first = (s[keep], mean[keep])
+    if first is not None:
+        x = np.geomspace(first[0][0], max(first[0][-1], first[0][0] * 10), 50)
+        ax.plot(
+            x,
+            first[1][0] * (x / first[0][0]) ** -REFERENCE_SLOPE,
+            "k--",
+            linewidth=1,
+            label=f"slope {-REFERENCE_SLOPE:g}",
+        )
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("$s$")
+    ax.set_ylabel(f"$n(s, {f_value:g})$")
+    ax.legend(fontsize=8)
+    return figure
+
+
+def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 7: mean cluster size <s> = Σ s n_s / Σ n_s (largest cluster removed) against f/<F>
+    for all samples; inset the exponent alpha of n(s) ∝ s^alpha (``cluster_exponent``) where it
+    is defined (the paper: 1 <= f/<F> <= 3)."""
+    figure = _new_figure(5.5, 4.5)
+    ax = figure.add_subplot()
+    series = _series(ds, reference_sample, "sample")
+    _plot_against_f(ax, ds, "mean_cluster_size", series)
+    ax.set_ylabel(r"$\langle s\rangle$")
+    ax.legend(fontsize=7, loc="upper left")
+    inset = ax.inset_axes((0.58, 0.52, 0.4, 0.45))
+    _plot_against_f(inset, ds, "cluster_exponent", series, markersize=2)
+    inset.set_xlim(1.0, float(ds["f"].values.max()))
+    inset.set_ylabel(r"$\alpha$", fontsize=7)
+    inset.set_xlabel(F_LABEL, fontsize=6)
+    inset.tick_params(labelsize=6)
+    return figure
+
+
+def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 8: (a) Euclidean mass dimension d_M, (b) box-counting dimension d_B (greedy
+    colouring), against f/<F>, all samples; undefined points (network too small) are left out."""
+    figure = _new_figure(10.0, 4.2)
+    panels = (("mass_dimension", "$d_M$"), ("box_dimension", "$d_B$"))
+    series = _series(ds, reference_sample, "sample")
+    for ax, (name, ylabel), label in zip(figure.subplots(1, 2), panels, "ab", strict=True):
+        _plot_against_f(ax, ds, name, series)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7, loc="lower left")
+        _panel_label(ax, f"({label})")
+    return figure
+
+
+def figure09(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Fig. 9: number of triangles (third-order loops, trace(A^3)/6) against f/<F> for all
+    samples; inset the same in semilog scale."""
+    figure = _new_figure(5.5, 4.5)
+    ax = figure.add_subplot()
+    series = _series(ds, reference_sample, "sample")
+    _plot_against_f(ax, ds, "triangles", series)
+    ax.set_ylabel("triangles")
+    ax.legend(fontsize=7, loc="center right")
+    inset = ax.inset_axes((0.45, 0.55, 0.5, 0.42))
+    _plot_against_f(inset, ds, "triangles", series, logy=True, markersize=2)
+    inset.set_xlabel(F_LABEL, fontsize=6)
+    inset.tick_params(labelsize=6)
+    return figure
+
+
+def figure10(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Figure:
+    """Fig. 10: degree distributions of the weak (F <= <F>) and strong (F > <F>) subnetworks of the
+    reference sample at its largest N."""
+    figure = _new_figure(5.5, 4.5)
+    ax = figure.add_subplot()
+    n = run_sizes(ds, reference_sample)[-1]
+    k = ds["k"].values
+    keep = k <= k_max
+    for index, (name, text) in enumerate(
+        (
+            ("weak_degree_distribution", r"$f/\langle F\rangle \leq 1$ (weak)"),
+            ("strong_degree_distribution", r"$f/\langle F\rangle > 1$ (strong)"),
+        )
+    ):
+        mean, sem = _curve(ds, name, reference_sample, n)
+        ax.errorbar(
+            k[keep],
+            mean[keep],
+            yerr=sem[keep],
+            marker=MARKERS[index],
+            markersize=4,
+            capsize=2,
+            linewidth=1,
+            label=text,
+        )
+    ax.set_xlabel("$k$")
+    ax.set_ylabel("$P(k)$")
+    ax.legend(fontsize=8, title=f"{reference_sample}, N = {n}")
+    return figure
+
+
+DATASET_FIGURES = {
+    2: figure02,
+    3: figure03,
+    4: figure04,
+    5: figure05,
+    6: figure06,
+    7: figure07,
+    8: figure08,
+    9: figure09,
+    10: figure10,
+}
+
+
+def _save(figure: Figure, path: Path, dpi: int) -> Path:
+    """Save through a temporary file and a rename, so a figure file is never half-written."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        figure.savefig(tmp, format=path.suffix.lstrip("."), dpi=dpi)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def make_figures(
+    dataset: xr.Dataset | str | os.PathLike,
+    packing: xr.Dataset | str | os.PathLike,
+    outdir: str | os.PathLike,
+    reference_sample: str = "A",
+    formats: Sequence[str] = ("png", "pdf"),
+    dpi: int = 150,
+) -> list[Path]:
+    """Write ``fig01`` … ``fig10`` in each format to ``outdir``.
+
+    Parameters
+    ----------
+    dataset : the study dataset (:func:`granet.study.gather`) or its file
+    packing : the packing drawn in Fig. 1, or its file (``granet.io`` packing format)
+    outdir : output folder (created)
+    reference_sample : the paper's "sample A" (panels that compare sizes)
+    formats : file formats, e.g. ("png", "pdf")
+    dpi : resolution of raster formats
+
+    Returns
+    -------
+    The paths written, in figure order.
+    """
+    from granet.io import load_packing
+
+    if not isinstance(dataset, xr.Dataset):
+        with xr.open_dataset(dataset) as opened:
+            dataset = opened.load()
+    if not isinstance(packing, xr.Dataset):
+        packing = load_packing(packing)
+    if reference_sample not in run_samples(dataset):
+        raise ValueError(
+            f"reference sample {reference_sample!r} is not in the dataset "
+            f"(samples: {', '.join(run_samples(dataset))})"
+        )
+    outdir = Path(outdir)
+    figures = {1: figure01(packing)}
+    figures.update(
+        {number: make(dataset, reference_sample) for number, make in DATASET_FIGURES.items()}
+    )
+    written = []
+    for number in sorted(figures):
+        for fmt in formats:
+            written.append(_save(figures[number], outdir / f"fig{number:02d}.{fmt}", dpi))
+    return written
