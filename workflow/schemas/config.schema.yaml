@@ -120,6 +120,7 @@ $defs:
       target_pressure: {type: number, exclusiveMinimum: 0}
       pressure_factor: {type: number, exclusiveMinimum: 0}
       pressure_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      servo_gain: {type: number, exclusiveMinimum: 0}
       kinetic_energy_tolerance: {type: number, exclusiveMinimum: 0}
       neighbour_skin: {type: number, exclusiveMinimum: 0}
       max_steps: {type: integer, minimum: 1}

@@ -1,0 +1,116 @@
+"""granet.figures: the ten figures from a synthetic study dataset."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.collections import LineCollection
+
+from granet import figures, study
+from granet.network.synthetic import lattice_packing
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    config = {
+        "preset": "paper",
+        "presets": {"paper": {}},
+        "dem": {},
+        "samples": {"A": {}, "C": {"friction": 0.25}},
+        "sizes": {"A": [50, 100], "C": [100]},
+        "seeds": 3,
+        "thresholds": {"ranges": [{"start": 0.0, "stop": 2.5, "step": 0.1}]},
+        "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
+    }
+    design = study.study_design(config, check_parameters=False)
+    folder = tmp_path_factory.mktemp("blocks")
+    paths = []
+    for sample, n, block, batch in design.metric_jobs():
+        seeds = design.seed_blocks()[block]
+        thresholds = np.array(design.batches()[batch]) / 1000
+        metrics = [study.synthetic_metrics(n, seed, thresholds) for seed in seeds]
+        path = folder / f"{sample}-{n}-{block}.nc"
+        study.write_block(study.block_from_metrics(metrics, seeds, sample, n), path)
+        paths.append(path)
+    return study.gather(paths, config)
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return lattice_packing(120, seed=5)
+
+
+def test_make_figures_writes_ten_png_and_pdf(dataset, packing, tmp_path):
+    written = figures.make_figures(dataset, packing, tmp_path / "figs", reference_sample="A")
+    names = sorted(p.name for p in written)
+    assert names == sorted(f"fig{i:02d}.{ext}" for i in range(1, 11) for ext in ("png", "pdf"))
+    for path in written:
+        head = path.read_bytes()[:8]
+        assert head.startswith(b"\x89PNG") if path.suffix == ".png" else head.startswith(b"%PDF")
+    assert not list((tmp_path / "figs").glob(".*tmp"))
+
+
+def test_figure01_line_width_is_proportional_to_normal_force(packing):
+    figure = figures.figure01(packing)
+    chains = [c for c in figure.axes[0].collections if isinstance(c, LineCollection)]
+    assert len(chains) == 1
+    widths = np.asarray(chains[0].get_linewidths())
+    force = packing["normal_force"].values
+    force = force[force > 0]
+    assert widths.size == force.size
+    ratio = widths / force
+    np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)
+    # wall grains are drawn: the discs include every grain, walls in a darker colour
+    discs = figure.axes[0].collections[0]
+    assert len(discs.get_offsets()) == packing.sizes["grain"]
+    colours = np.unique(np.round(discs.get_facecolors()[:, 0], 3))
+    assert colours.size == 2
+
+
+def test_figure03_plots_seed_means_with_sem_error_bars(dataset):
+    figure = figures.figure03(dataset, "A")
+    left, right = figure.axes[:2]
+    assert len(left.containers) == 2  # sample A at N = 100 and 50
+    assert len(right.containers) == 2  # samples A and C at their largest N
+    line = left.containers[0].lines[0]
+    np.testing.assert_allclose(
+        line.get_ydata(), dataset["mean_degree_mean"].sel(sample="A", N=100).values
+    )
+    # the error bar of each point spans mean +- sem
+    segments = left.containers[0].lines[2][0].get_segments()
+    heights = np.array([seg[1, 1] - seg[0, 1] for seg in segments])
+    np.testing.assert_allclose(
+        heights, 2 * dataset["mean_degree_sem"].sel(sample="A", N=100).values, rtol=1e-9
+    )
+
+
+def test_figure05_and_06_draw_the_reference_slopes(dataset):
+    figure = figures.figure05(dataset, "A")
+    inset = figure.axes[0].child_axes[0]
+    assert inset.get_yscale() == "log"
+    reference = [line for line in inset.get_lines() if line.get_linestyle() == "--"]
+    assert len(reference) == 1
+    x, y = reference[0].get_xdata(), reference[0].get_ydata()
+    assert x.min() == pytest.approx(1.0)
+    np.testing.assert_allclose(np.diff(np.log(y)) / np.diff(x), -1.9, rtol=1e-9)
+
+    figure = figures.figure06(dataset, "A")
+    ax = figure.axes[0]
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+    reference = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    x, y = reference[0].get_xdata(), reference[0].get_ydata()
+    np.testing.assert_allclose(np.diff(np.log(y)) / np.diff(np.log(x)), -1.9, rtol=1e-9)
+
+
+def test_figures_use_each_sample_at_its_largest_size(dataset):
+    assert figures.run_sizes(dataset, "A") == [50, 100]
+    assert figures.run_sizes(dataset, "C") == [100]
+    figure = figures.figure08(dataset, "A")
+    labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert labels == ["A (N = 100)", "C (N = 100)"]
+
+
+def test_unknown_reference_sample_is_refused(dataset, packing, tmp_path):
+    with pytest.raises(ValueError, match="reference sample 'B'"):
+        figures.make_figures(dataset, packing, tmp_path, reference_sample="B")
+    assert not list(tmp_path.iterdir())
