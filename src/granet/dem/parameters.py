@@ -60,6 +60,9 @@ class SimulationParameters:
         far_packing_fraction (walls fast while far from a dense state).
     far_packing_fraction : bulk packing fraction of the cell below which walls move at
         wall_speed_far.
+    servo_gain : dimensionless loop gain of the pressure servo that holds the walls at the
+        target once the pressure reached half of it: maximum servo speed
+        servo_gain · P*/√(k_n m) [d/τ] (see granet.dem.protocol; keep it well below 1).
     target_pressure : 2D wall pressure of the jammed state [m g / d], before pressure_factor.
     pressure_factor : multiplies target_pressure (sample D: 1.5).
     pressure_tolerance : relative tolerance on the wall pressure for a packing to count as done.
@@ -87,13 +90,14 @@ class SimulationParameters:
     cell: str = "square"
     initial_packing_fraction: float = 0.1
     initial_speed: float = 1.0
-    wall_speed: float = 1.0
+    wall_speed: float = 0.5
     wall_speed_far: float = 10.0
     far_packing_fraction: float = 0.6
+    servo_gain: float = 0.3
     target_pressure: float = 100.0
     pressure_factor: float = 1.0
     pressure_tolerance: float = 0.02
-    kinetic_energy_tolerance: float = 1.0e-6
+    kinetic_energy_tolerance: float = 1.0e-5
     max_steps: int = 2_000_000
     check_interval: int = 50
 
@@ -147,6 +151,7 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "wall_speed": (0.0, math.inf, False, False),
     "wall_speed_far": (0.0, math.inf, False, False),
     "far_packing_fraction": (0.0, 1.0, True, True),
+    "servo_gain": (0.0, math.inf, False, False),
     "target_pressure": (0.0, math.inf, False, False),
     "pressure_factor": (0.0, math.inf, False, False),
     "pressure_tolerance": (0.0, 1.0, False, False),
@@ -198,9 +203,17 @@ def _validate(params: SimulationParameters) -> None:
 
 
 def _coerce(name: str, value: Any) -> Any:
-    """Accept an int where a float is expected (YAML writes 1e5 as a float but 100 as an int)."""
-    if _FIELD_TYPES[name] == "float" and isinstance(value, int) and not isinstance(value, bool):
+    """Accept an int where a float is expected, and a numeric string such as "1e5" (YAML 1.1
+    reads 1e5, without a dot, as a string)."""
+    if _FIELD_TYPES[name] != "float" or isinstance(value, bool):
+        return value
+    if isinstance(value, int):
         return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
     return value
 
 
