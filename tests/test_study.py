@@ -199,6 +199,9 @@ def test_gather_builds_the_cube_with_seed_means_and_nan_for_runs_not_made(tmp_pa
     assert ds["N"].values.tolist() == [40, 60]
     assert ds["f_milli"].values.tolist() == [0, 250, 500, 750, 1000, 1100, 1250, 1500, 1750, 2000]
     assert ds["mean_degree"].dims == ("sample", "N", "seed", "f")
+    assert ds["mean_degree"].attrs["long_name"] == "mean_degree"  # the metric's attributes kept
+    assert ds["mean_degree_sem"].attrs["units"] == "1"
+    assert ds["pressure"].attrs["units"] == "m g / d"
     assert ds["degree_distribution"].dims == ("sample", "N", "seed", "f", "k")
     assert ds["run"].values.tolist() == [[1, 1], [0, 1]]
     assert "E/N=40" in ds.attrs["missing_combinations"]

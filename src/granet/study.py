@@ -71,7 +71,7 @@ PACKING_QUANTITIES: dict[str, tuple[str, str, str]] = {
 REQUIRED_PACKING_QUANTITIES = ("packing_fraction", "pressure", "mean_force")
 
 #: metric dims that are distributions (besides the threshold f)
-DISTRIBUTION_DIMS = ("k", "s", "l_B", "R")
+DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R")
 
 
 class StudyConfigError(ValueError):
@@ -371,8 +371,8 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     for sample, values in sizes_config.items():
         if sample not in samples:
             raise StudyConfigError(
-                f"sizes.{sample}: unknown sample {sample!r} (defined in samples: "
-                f"{', '.join(map(str, samples))})"
+                f"sizes.{sample}: unknown sample {sample!r} (expected one of the samples "
+                f"defined under samples: {', '.join(map(str, samples))})"
             )
         if not isinstance(values, list) or not values:
             raise StudyConfigError(f"sizes.{sample}: expected a non-empty list of integers N >= 1")
@@ -559,7 +559,8 @@ def block_from_metrics(
         and key not in ("mean_force", "n_bulk", "source", "granet_kind")
         and all(_attr_equal(p.attrs.get(key), value) for p in parts[1:])
     }
-    block = xr.concat(parts, dim="seed", combine_attrs="drop", join="exact")
+    # "override": variables keep their attributes (units, long_name); dataset attrs set below
+    block = xr.concat(parts, dim="seed", combine_attrs="override", join="exact")
     block.attrs = common
     block.attrs.update(sample=str(sample), N=int(n))
     block = block.assign_coords(seed=block["seed"].astype(np.int32))
@@ -781,11 +782,13 @@ def gather(
         if "s" in group.dims:
             group = group.reindex(s=np.arange(1, s_max + 1), fill_value=0.0)
         # float64 everywhere so that absent combinations can be NaN (counts included)
-        group = group.map(lambda v: v.astype(np.float64) if v.dtype.kind in "iufb" else v)
+        group = group.map(
+            lambda v: v.astype(np.float64) if v.dtype.kind in "iufb" else v, keep_attrs=True
+        )
         cube_parts.append(group.expand_dims(sample=[sample], N=[n]))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        cube = xr.merge(cube_parts, join="outer", compat="no_conflicts", combine_attrs="drop")
+        cube = xr.merge(cube_parts, join="outer", compat="no_conflicts", combine_attrs="override")
     cube = cube.reindex(sample=samples, N=sizes)
     # keep the metric variables' attributes (units, long_name) from the first block
     reference = cube_parts[0]
@@ -867,7 +870,8 @@ def _coordinate_attrs(ds: xr.Dataset) -> None:
         "f_milli": ("force threshold f/<F> in exact thousandths", "1e-3"),
         "k": ("degree (contacts per node)", "1"),
         "s": ("cluster size (nodes)", "1"),
-        "l_B": ("box size of the box covering (chemical distance)", "1"),
+        "l": ("geodesic (chemical) distance of the cluster-growing mass profile", "edges"),
+        "l_B": ("box size of the box covering (chemical distance)", "edges"),
         "R": ("radius of the mass-dimension circles", "d"),
     }
     for name, (long_name, unit) in units.items():
@@ -918,6 +922,27 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
         if name in ds.coords and ds[name].dtype.kind in "iuf":
             ds[name].encoding["_FillValue"] = None
     return write_netcdf_atomic(ds, path)
+
+
+def variable_table(ds: xr.Dataset) -> str:
+    """A Markdown table of the dataset's per-seed variables and coordinates: name, dims, units,
+    meaning (from the ``long_name`` and ``units`` attributes). The ``_mean`` and ``_sem``
+    companions of each variable have its dims without ``seed`` and the same units."""
+    rows = ["| name | dims | units | meaning |", "|---|---|---|---|"]
+    for name in ds.coords:
+        var = ds[name]
+        rows.append(
+            f"| `{name}` | ({', '.join(var.dims)}) | {var.attrs.get('units', '-')} | "
+            f"{var.attrs.get('long_name', '')} (coordinate) |"
+        )
+    for name, var in ds.data_vars.items():
+        if name.endswith(("_mean", "_sem")) and name.rsplit("_", 1)[0] in ds.data_vars:
+            continue
+        rows.append(
+            f"| `{name}` | ({', '.join(var.dims)}) | {var.attrs.get('units', '-')} | "
+            f"{var.attrs.get('long_name', '')} |"
+        )
+    return "\n".join(rows)
 
 
 def open_dataset(path: str | os.PathLike) -> xr.Dataset:
