@@ -16,6 +16,8 @@ LAMMPS: its atom sort, done every 1000 steps), then ``--steps`` timed steps from
 ``--repeats``, the two codes alternating. LAMMPS: one MPI rank, one OpenMP thread, plain styles
 (``-sf omp`` with ``--lammps-suffix omp``), its own "Loop time". granet: wall time of one
 ``advance`` call (its set-up and first list build included), with NUMBA_NUM_THREADS=--threads.
+Both wall and CPU times are reported (LAMMPS: Loop time x its "% CPU use"; granet: process
+time): on a shared machine the CPU-time ratio is the steadier one.
 
 ``--compile`` times the first ``advance`` of a fresh process with an empty numba cache (compile)
 and with the cache filled (load); ``--protocol`` runs ``granet simulate --sample A --n 2048`` and
