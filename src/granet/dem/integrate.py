@@ -32,7 +32,6 @@ from granet.dem.neighbours import (
     carry_history,
     first_nonfinite,
     history_rows,
-    list_expired,
     spatial_order,
 )
 from granet.dem.state import State
@@ -111,12 +110,32 @@ def half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving,
 
 
 @njit(cache=True)
-def drift(position, velocity, time_step, moving):
-    """x += dt · v for the grains in ``moving``."""
+def kick_drift(
+    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+    time_step, reference, half_skin,
+):  # fmt: skip
+    """Steps 1 and 2 in one pass over the moving grains: half kick, drift, and the Verlet-list
+    check. Returns True when one of them moved more than half_skin since ``reference`` (or holds
+    a non-finite position, which also expires the list)."""
+    limit = half_skin * half_skin
+    expired = False
     for k in range(moving.shape[0]):
         i = moving[k]
-        position[i, 0] += time_step * velocity[i, 0]
-        position[i, 1] += time_step * velocity[i, 1]
+        vx = velocity[i, 0] + velocity_kick[i] * force[i, 0]
+        vy = velocity[i, 1] + velocity_kick[i] * force[i, 1]
+        velocity[i, 0] = vx
+        velocity[i, 1] = vy
+        if rotate:
+            omega[i] += omega_kick[i] * torque[i]
+        x = position[i, 0] + time_step * vx
+        y = position[i, 1] + time_step * vy
+        position[i, 0] = x
+        position[i, 1] = y
+        dx = x - reference[i, 0]
+        dy = y - reference[i, 1]
+        if not (dx * dx + dy * dy <= limit):
+            expired = True
+    return expired
 
 
 @njit(cache=True)
@@ -166,16 +185,19 @@ def _advance_kernel(
     done = 0
     bad = contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, time_step, False, force, torque,
+        pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
+        force, torque,
     )  # fmt: skip
     if bad >= 0:
         status = 2
         where = bad
     else:
         for step in range(1, steps + 1):
-            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
-            drift(position, velocity, time_step, moving)
-            if list_expired(position, reference, 0.5 * skin):
+            expired = kick_drift(
+                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+                rotate, time_step, reference, 0.5 * skin,
+            )  # fmt: skip
+            if expired:
                 grain = first_nonfinite(position, velocity)
                 if grain >= 0:
                     status = 1
@@ -192,7 +214,7 @@ def _advance_kernel(
             bad = contact_forces(
                 position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
                 pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-                force, torque,
+                step == steps, force, torque,
             )  # fmt: skip
             done = step
             if bad >= 0:

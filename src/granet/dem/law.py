@@ -130,6 +130,7 @@ def contact_forces(
     coefficients,
     time_step,
     update_history,
+    store_pairs,
     force,
     torque,
 ):
@@ -146,6 +147,8 @@ def contact_forces(
     time_step : dt, for the history increment ξ += v_t dt.
     update_history : False at the set-up evaluation before a run (as LAMMPS' setup): the
         displacement is neither incremented nor projected.
+    store_pairs : whether to write pair_normal_force and pair_tangential_force (only needed at
+        the evaluations whose contacts are read).
     force (n, 2), torque (n,) : outputs, overwritten.
 
     Returns
@@ -178,8 +181,9 @@ def contact_forces(
         if rsq >= radsum * radsum:
             history[p, 0] = 0.0
             history[p, 1] = 0.0
-            pair_normal_force[p] = 0.0
-            pair_tangential_force[p] = 0.0
+            if store_pairs:
+                pair_normal_force[p] = 0.0
+                pair_tangential_force[p] = 0.0
             continue
         r = np.sqrt(rsq)
         rinv = 1.0 / r
@@ -249,6 +253,7 @@ def contact_forces(
         force[i, 1] += fy
         force[j, 0] -= fx
         force[j, 1] -= fy
-        pair_normal_force[p] = ccel * r
-        pair_tangential_force[p] = tangential_force
+        if store_pairs:
+            pair_normal_force[p] = ccel * r
+            pair_tangential_force[p] = tangential_force
     return bad_pair

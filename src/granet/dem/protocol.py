@@ -14,13 +14,15 @@
    wall moves inward at wall_speed_far (walls fast while far from a dense state), then at
    wall_speed. When the wall pressure first reaches half the target P* = target_pressure ·
    pressure_factor while the packing is quasi-static (kinetic pressure n·E_k < 0.01 P*; a gas
-   just swept by fast walls is hot), a pressure servo takes over for good: each wall moves at
+   just swept by fast walls is hot), a pressure servo takes over: each wall moves at
    v = v_s · clip(1 − P_wall/P*, −1, 1) (inward when below the target, outward above), with
-   v_s = servo_gain · P*/√(k_n m). Why so slow: the wall feels the packing's answer to its motion
-   only after a sound crossing time T = L/c (c ≈ d √(k_n/m)); with the packing's stiffness
-   E ≈ k_n the loop gain of the servo is λT ≈ E v_s/(P* c) = servo_gain, and a delayed loop
-   oscillates (pumping kinetic energy into the packing for ever) when λT approaches π/2. The
-   servo stays on during relaxation, so the pressure is held while the grains settle.
+   v_s = servo_gain · P*/√(k_n m). If the jam gives way and the pressure falls below 0.1 P*, the
+   walls go back to wall_speed until the next hand-over. Why the servo is slow: the wall feels
+   the packing's answer to its motion only after a sound crossing time T = L/c
+   (c ≈ d √(k_n/m)); with the packing's stiffness E ≈ k_n the loop gain of the servo is
+   λT ≈ E v_s/(P* c) = servo_gain, and a delayed loop oscillates (pumping kinetic energy into
+   the packing for ever) when λT approaches π/2. The servo stays on during relaxation, so the
+   pressure is held while the grains settle.
 4. Relaxation ends when, at a check (every check_interval steps), the kinetic energy per bulk grain
    (translation of all, rotation of those touching something: see
    :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and the wall pressure is
@@ -46,8 +48,8 @@ from granet.dem.integrate import (
     SimulationError,
     check_time_step,
     contacts_from_pairs,
-    drift,
     half_kick,
+    kick_drift,
     refresh_pairs,
 )
 from granet.dem.law import ContactLaw, contact_forces
@@ -63,6 +65,8 @@ _PLACEMENT_ATTEMPTS = 2000
 
 #: the servo takes over when the wall pressure first reaches this fraction of the target ...
 SERVO_SWITCH = 0.5
+#: and gives the walls back to wall_speed when the pressure falls below this fraction
+SERVO_RELEASE = 0.1
 #: ... while the kinetic pressure (grains per area × kinetic energy per grain) is below this
 #: fraction of the target (the packing is then quasi-static)
 QUASI_STATIC = 0.01
@@ -320,6 +324,8 @@ def _protocol_kernel(
     kinetic energy per grain, packing fraction, pair arrays...). status 0: chunk ended, 3: jammed
     (done), 1/2: blow-up at grain / pair ``where``."""
     rotate = coefficients[7] != 0.0
+    # the moving (bulk) grains come first, the wall grains after them
+    n_moving = moving.shape[0]
     touched = np.zeros(position.shape[0], np.bool_)
     n_walls = offset.shape[0]
     wall_force = np.zeros(n_walls)
@@ -331,15 +337,17 @@ def _protocol_kernel(
     length, area = _cell_geometry(offset, circle, line0, face)
     fraction = bulk_area / area
     for step in range(1, max_chunk + 1):
-        half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
-        drift(position, velocity, time_step, moving)
+        expired = kick_drift(
+            position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+            time_step, reference, 0.5 * skin,
+        )  # fmt: skip
         for g in range(n_walls):
             offset[g] += speed[g] * time_step
         _move_walls(
             position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset, speed,
             circle, line0,
         )  # fmt: skip
-        if list_expired(position, reference, 0.5 * skin):
+        if expired or list_expired(position[n_moving:], reference[n_moving:], 0.5 * skin):
             grain = first_nonfinite(position, velocity)
             if grain >= 0:
                 status = 1
@@ -356,7 +364,7 @@ def _protocol_kernel(
         bad = contact_forces(
             position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
             pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-            force, torque,
+            step % check_interval == 0 or step == max_chunk, force, torque,
         )  # fmt: skip
         done = step
         if bad >= 0:
@@ -393,6 +401,8 @@ def _protocol_kernel(
             and n_bulk / area * energy < QUASI_STATIC * target
         ):
             latched[0] = 1
+        elif latched[0] != 0 and pressure < SERVO_RELEASE * target:
+            latched[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
         if latched[0] != 0:
             phase = 1
             for g in range(n_walls):
@@ -538,7 +548,7 @@ def simulate_packing(
     reference = position.copy()
     bad = contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, params.time_step, False,
+        pair_normal_force, pair_tangential_force, coefficients, params.time_step, False, True,
         force, torque,
     )  # fmt: skip
     if bad >= 0:
