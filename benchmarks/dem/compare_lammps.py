@@ -8,6 +8,8 @@ attractive dashpot, as LAMMPS' default):
 * ``head-on``: two discs (diameters 1 and 7/9) colliding head-on, followed through the collision;
   also the restitution coefficient of both codes against the damped-oscillator formula.
 * ``oblique``: the same with an impact parameter and spin (tangential spring, sliding, rolling).
+* ``--packing FILE``: a packing written by ``granet simulate`` (its wall grains held fixed),
+  stirred and as it is, without and with friction.
 * ``dense``: a jammed packing of ``--n`` grains with fixed edge grains (dem_states.dense_packing),
   stirred with random velocities of ``--stir`` d/tau so that contacts open, close and slide,
   advanced ``--steps`` steps without friction (mu = 0) and with friction (mu = 0.5).
@@ -109,6 +111,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=2000, help="steps of the dense runs")
     parser.add_argument("--stir", type=float, default=0.1, help="stirring speed [d/tau]")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--packing",
+        action="append",
+        default=[],
+        help="also compare on this granet packing file (walls held fixed), stirred and as is",
+    )
     args = parser.parse_args(argv)
     lmp = lammps_io.find_lmp()
     if lmp is None:
@@ -137,6 +145,17 @@ def main(argv: list[str] | None = None) -> int:
     still = dem_states.dense_packing(args.n, seed=args.seed)
     diff, _, _ = compare(still, law, args.steps, lmp=lmp)
     print(diff.row("dense, as is", still.n, args.steps, law.friction))
+    for path in args.packing:
+        packing = dem_states.packing_system(path)
+        for label, system in (
+            ("packing, stir", dem_states.stir(packing, args.stir, args.seed)),
+            ("packing, as is", packing),
+        ):
+            for friction in (0.0, 0.5):
+                friction_law = lammps_io.GranularLaw(friction=friction)
+                diff, _, _ = compare(system, friction_law, args.steps, lmp=lmp)
+                print(diff.row(label, system.n, args.steps, friction))
+        lines.append(f"packing file {path}: {packing.n} grains, {int(packing.fixed.sum())} walls")
     print()
     print("\n".join(lines))
     statistics = dem_states.contact_statistics(still)

@@ -354,3 +354,24 @@ def contact_statistics(system: DiscSystem) -> dict[str, float]:
         "rattler_fraction": float(np.mean(contacts[bulk] < 2)),
         "fixed_fraction": float(np.mean(system.fixed)),
     }
+
+
+def packing_system(path: str | Path) -> DiscSystem:
+    """The disc system of a granet packing file (``granet simulate`` output): wall grains become
+    fixed grains with zero velocity and spin (in the protocol they moved as rigid walls)."""
+    from granet.io import load_packing
+
+    with load_packing(path) as packing:
+        fixed = packing["wall"].values.astype(bool)
+        velocity = np.array(packing["velocity"].values, dtype=np.float64)
+        omega = np.array(packing["omega"].values, dtype=np.float64)
+        velocity[fixed] = 0.0
+        omega[fixed] = 0.0
+        return DiscSystem(
+            position=np.array(packing["position"].values, dtype=np.float64),
+            velocity=velocity,
+            omega=omega,
+            radius=np.array(packing["radius"].values, dtype=np.float64),
+            mass=np.array(packing["mass"].values, dtype=np.float64),
+            fixed=fixed,
+        )

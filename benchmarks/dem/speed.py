@@ -20,8 +20,9 @@ Both wall and CPU times are reported (LAMMPS: Loop time x its "% CPU use"; grane
 time): on a shared machine the CPU-time ratio is the steadier one.
 
 ``--compile`` times the first ``advance`` of a fresh process with an empty numba cache (compile)
-and with the cache filled (load); ``--protocol`` runs ``granet simulate --sample A --n 2048`` and
-reports its wall time and step count.
+and with the cache filled (load); the protocol part runs ``simulate_packing`` for sample A at
+``--protocol-n`` (what ``granet simulate --sample A --n 2048 --seed 0`` runs) and reports its wall
+time, step count and steps per phase (``--no-protocol`` skips it).
 """
 
 from __future__ import annotations
@@ -178,29 +179,43 @@ def compile_times() -> dict:
     return out
 
 
-def protocol_run(n: int, sample: str, seed: int) -> dict:
-    """Wall time and step count of ``granet simulate --sample A --n N`` (a subprocess)."""
-    import xarray as xr
+def protocol_run(n: int, sample: str, seed: int, keep: Path | None = None) -> dict:
+    """Wall time, step count and steps per phase of one full protocol: ``simulate_packing`` (the
+    function behind ``granet simulate --sample A --n N --seed S``), in this process (numba cache
+    warm); ``keep``: also write the packing file there."""
+    from granet.dem import sample_parameters
+    from granet.dem.protocol import simulate_packing
 
-    granet = Path(sys.executable).parent / "granet"
-    with tempfile.TemporaryDirectory(prefix="granet-protocol-") as where:
-        out = Path(where, "packing.nc")
-        command = [str(granet), "simulate", "--sample", sample, "--n", str(n)]
-        command += ["--seed", str(seed), "-o", str(out), "--quiet"]
-        started = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True, text=True)
-        wall = time.perf_counter() - started
-        with xr.open_dataset(out) as packing:
-            attrs = dict(packing.attrs)
+    last_step: dict[str, int] = {}
+
+    def record(report: dict) -> None:
+        last_step[report["phase"]] = int(report["step"])
+
+    started = time.perf_counter()
+    packing = simulate_packing(sample_parameters(sample), n, seed, progress=record)
+    wall = time.perf_counter() - started
+    attrs = dict(packing.attrs)
+    if keep is not None:
+        from granet.io import write_packing
+
+        write_packing(packing, keep)
+    phases, previous = {}, 0
+    for phase, step in last_step.items():  # reports arrive in phase order
+        # "done" is the last chunk, the one in which the relaxation criterion was met
+        name = "relax" if phase == "done" else phase
+        phases[name] = phases.get(name, 0) + step - previous
+        previous = step
     return {
         "sample": sample,
         "n": n,
         "seed": seed,
         "wall_s": wall,
         "steps": int(attrs.get("steps", -1)),
-        "engine_wall_s": float(attrs.get("wall_seconds", float("nan"))),
+        "phase_steps": phases,
+        "n_wall": int(attrs.get("n_wall", -1)),
         "packing_fraction": float(attrs.get("packing_fraction", float("nan"))),
         "mean_overlap": float(attrs.get("mean_overlap", float("nan"))),
+        "mean_contacts_per_grain": float(attrs.get("mean_contacts_per_grain", float("nan"))),
     }
 
 
@@ -217,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-compile", dest="compile", action="store_false")
     parser.add_argument("--no-protocol", dest="protocol", action="store_false")
     parser.add_argument("--protocol-n", type=int, default=2048)
+    parser.add_argument("--protocol-output", type=Path, help="keep the protocol's packing there")
     parser.add_argument("--json", type=Path, help="also write the results there")
     args = parser.parse_args(argv)
     if lammps_io.find_lmp() is None:
@@ -270,13 +286,14 @@ def main(argv: list[str] | None = None) -> int:
             f"{compile_info['import_cold_s']:.2f} s / {compile_info['import_cached_s']:.2f} s"
         )
     if args.protocol:
-        protocol = protocol_run(args.protocol_n, "A", 0)
+        protocol = protocol_run(args.protocol_n, "A", 0, args.protocol_output)
         results["protocol"] = protocol
         print(
-            f"protocol: granet simulate --sample A --n {protocol['n']} --seed 0: "
-            f"{protocol['wall_s']:.1f} s wall (engine {protocol['engine_wall_s']:.1f} s), "
-            f"{protocol['steps']} steps, packing fraction {protocol['packing_fraction']:.4f}, "
-            f"mean overlap {protocol['mean_overlap']:.2e} d"
+            f"protocol: simulate_packing(sample A, n={protocol['n']}, seed=0): "
+            f"{protocol['wall_s']:.1f} s wall, {protocol['steps']} steps "
+            f"({protocol['phase_steps']}), {protocol['n_wall']} wall grains, packing fraction "
+            f"{protocol['packing_fraction']:.4f}, mean overlap {protocol['mean_overlap']:.2e} d, "
+            f"{protocol['mean_contacts_per_grain']:.2f} contacts per grain"
         )
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
