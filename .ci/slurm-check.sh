@@ -62,6 +62,21 @@ stop_pid() {
     fi
 }
 
+# Stop a workflow run: `timeout` leads its own process group (its PID is the group's ID), so
+# TERM to the group reaches Snakemake, which cancels its Slurm jobs; KILL after 15 s.
+stop_run_group() {
+    local pid="$1" waited=0
+    kill -0 -- "-$pid" 2>/dev/null || return 0
+    kill -TERM -- "-$pid" 2>/dev/null || true
+    while kill -0 -- "-$pid" 2>/dev/null && [ "$waited" -lt 150 ]; do
+        sleep 0.1
+        waited=$((waited + 1))
+    done
+    kill -KILL -- "-$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || true
+    log "stopped the workflow run (process group $pid)"
+}
+
 show_logs() {
     [ -n "$WORK" ] && [ -d "$WORK" ] || return 0
     local file
@@ -82,8 +97,8 @@ cleanup() {
     set +e
     trap - EXIT INT TERM
     [ -z "$PASSED" ] && [ "$status" -eq 0 ] && status=1
-    if [ -n "$RUN_PID" ] && kill -0 "$RUN_PID" 2>/dev/null; then
-        stop_pid "snakemake" "$RUN_PID"
+    if [ -n "$RUN_PID" ]; then
+        stop_run_group "$RUN_PID"
     fi
     # Jobs still known to our controller: cancel them so that no job step outlives slurmd.
     if [ -n "$SLURMCTLD_PID" ] && kill -0 "$SLURMCTLD_PID" 2>/dev/null; then
