@@ -13,9 +13,11 @@ every grain (the fixed edge grains too: both codes compute their contacts, neith
 
 Both codes run ``--warmup`` untimed steps first (granet: numba compilation and a first call;
 LAMMPS: its atom sort, done every 1000 steps), then ``--steps`` timed steps from there, best of
-``--repeats``, the two codes alternating. LAMMPS: one MPI rank, one OpenMP thread, plain styles
-(``-sf omp`` with ``--lammps-suffix omp``), its own "Loop time". granet: wall time of one
-``advance`` call (its set-up and first list build included), with NUMBA_NUM_THREADS=--threads.
+``--repeats``, the two codes alternating. LAMMPS: one MPI rank, one OpenMP thread, ``-sf omp``
+(``gran/hooke/history/omp``; 5-10 % faster than the plain style with one thread here, and there is
+no ``opt`` variant; ``--lammps-suffix plain`` for the plain one), its own "Loop time". granet:
+wall time of one ``advance`` call (its set-up and first list build included), with
+NUMBA_NUM_THREADS=--threads.
 Both wall and CPU times are reported (LAMMPS: Loop time x its "% CPU use"; granet: process
 time): on a shared machine the CPU-time ratio is the steadier one.
 
@@ -228,13 +230,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--time-step", type=float, default=1e-4)
     parser.add_argument("--threads", type=int, default=1, help="granet numba threads")
-    parser.add_argument("--lammps-suffix", dest="suffix", default=None)
+    parser.add_argument(
+        "--lammps-suffix",
+        dest="suffix",
+        default="omp",
+        help="LAMMPS accelerator suffix, 'plain' for none (default omp: with one thread it was "
+        "5-10 %% faster than plain here; gran styles have no opt variant)",
+    )
     parser.add_argument("--no-compile", dest="compile", action="store_false")
     parser.add_argument("--no-protocol", dest="protocol", action="store_false")
     parser.add_argument("--protocol-n", type=int, default=2048)
     parser.add_argument("--protocol-output", type=Path, help="keep the protocol's packing there")
     parser.add_argument("--json", type=Path, help="also write the results there")
     args = parser.parse_args(argv)
+    if args.suffix in ("plain", "none", ""):
+        args.suffix = None
     if lammps_io.find_lmp() is None:
         print("LAMMPS not found: pip install '.[bench]' or set GRANET_LMP", file=sys.stderr)
         return 2
