@@ -6,7 +6,7 @@ preset: quick
 presets:
   paper: {}
   quick:
-    time_step: 4.0e-4
+    time_step: 2.0e-4
     kinetic_energy_tolerance: 1.0e-4
 dem:
   diameter_large: 1.0
