@@ -80,7 +80,17 @@ def machine() -> dict:
         "python": platform.python_version(),
         "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "numba_threads": os.environ.get("NUMBA_NUM_THREADS"),
+        "granet_commit": _granet_commit(),
     }
+
+
+def _granet_commit() -> str:
+    try:
+        from granet.io import git_commit
+
+        return git_commit()
+    except ImportError:
+        return "unknown"
 
 
 def time_granet(system, law, steps: int, warmup: int, time_step: float):
