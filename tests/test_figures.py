@@ -62,7 +62,7 @@ def test_figure01_line_width_is_proportional_to_normal_force(packing):
     np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)
     # wall grains are drawn: the discs include every grain, walls in a darker colour
     discs = figure.axes[0].collections[0]
-    assert len(discs.get_offsets()) == packing.sizes["grain"]
+    assert len(discs.get_paths()) == packing.sizes["grain"]
     colours = np.unique(np.round(discs.get_facecolors()[:, 0], 3))
     assert colours.size == 2
 

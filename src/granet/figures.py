@@ -37,8 +37,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
+from matplotlib.patches import Circle
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
 REFERENCE_SLOPE = 1.9
@@ -150,7 +151,8 @@ def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure
 
     Discs are drawn at their radius (bulk light, wall grains dark); every contact is a line between
     the two centres with width w = w_max F_n / max(F_n), so the thickness is proportional to the
-    normal force (w_max = 2.5 points for 2000 grains, scaled as 1/sqrt(N)).
+    normal force (w_max = 2.5 points for 2000 grains, scaled as 1/sqrt(N), at most 4 points). The
+    view frames the bulk and the wall grains next to it.
     """
     position = np.asarray(packing["position"].values, dtype=float)
     radius = np.asarray(packing["radius"].values, dtype=float)
@@ -162,20 +164,15 @@ def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure
     figure = _new_figure(6.0, 6.0)
     ax = figure.add_subplot()
     colours = np.where(wall[:, None], [[0.35, 0.35, 0.4, 1.0]], [[0.85, 0.85, 0.88, 1.0]])
-    discs = EllipseCollection(
-        2 * radius,
-        2 * radius,
-        np.zeros_like(radius),
-        units="xy",
-        offsets=position,
-        offset_transform=ax.transData,
+    discs = PatchCollection(
+        [Circle((x, y), r) for (x, y), r in zip(position, radius, strict=True)],
         facecolors=colours,
         edgecolors="none",
     )
     ax.add_collection(discs)
     if force.size and force.max() > 0:
         if max_line_width is None:
-            max_line_width = 2.5 * np.sqrt(2000.0 / max(int((~wall).sum()), 1))
+            max_line_width = min(4.0, 2.5 * np.sqrt(2000.0 / max(int((~wall).sum()), 1)))
         segments = np.stack([position[ci], position[cj]], axis=1)
         widths = max_line_width * force / force.max()
         keep = widths > 0
@@ -183,9 +180,11 @@ def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure
             segments[keep], linewidths=widths[keep], colors="black", capstyle="round"
         )
         ax.add_collection(chains)
-    low = (position - radius[:, None]).min(axis=0)
-    high = (position + radius[:, None]).max(axis=0)
-    margin = 0.02 * (high - low).max()
+    # frame the bulk and the wall grains next to it; wall rows may reach far past the corners
+    bulk = ~wall if (~wall).any() else np.ones_like(wall)
+    low = (position[bulk] - radius[bulk, None]).min(axis=0)
+    high = (position[bulk] + radius[bulk, None]).max(axis=0)
+    margin = 2.2 * float(radius.max()) + 0.01 * (high - low).max()
     ax.set_xlim(low[0] - margin, high[0] + margin)
     ax.set_ylim(low[1] - margin, high[1] + margin)
     ax.set_aspect("equal")
