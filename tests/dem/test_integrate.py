@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from dem_states import boxed_state
+from engine_states import boxed_state
 
 from granet.dem import ContactLaw, SimulationError, State, advance, stability_limit
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from dem_states import boxed_state
+from engine_states import boxed_state
 
 from granet.dem import ContactLaw, State, advance
 from granet.dem.law import contact_forces

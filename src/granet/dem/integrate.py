@@ -38,7 +38,14 @@ from granet.dem.state import State
 
 
 class SimulationError(RuntimeError):
-    """A run that cannot go on or cannot start: unstable time step, blow-up, impossible setup."""
+    """A run that cannot go on or cannot start: unstable time step, blow-up, impossible setup.
+
+    ``details`` (a dict, possibly empty) holds the grains' state when the run stopped.
+    """
+
+    def __init__(self, message: str, details: dict | None = None):
+        super().__init__(message)
+        self.details = details or {}
 
 
 @dataclass

@@ -17,8 +17,9 @@
    just swept by fast walls is hot), a pressure servo takes over: each wall moves at
    v = v_s · clip(1 − P_wall/P*, −1, 1) (inward when below the target, outward above), with
    v_s = servo_gain · P*/√(k_n m). If the jam gives way and the pressure falls below 0.1 P*, the
-   walls go back to wall_speed until the next hand-over. Why the servo is slow: the wall feels
-   the packing's answer to its motion only after a sound crossing time T = L/c
+   walls go back to wall_speed until the next hand-over. A wall whose pressure is above P* is
+   always driven by the servo (it never pushes on past the target). Why the servo is slow: the
+   wall feels the packing's answer to its motion only after a sound crossing time T = L/c
    (c ≈ d √(k_n/m)); with the packing's stiffness E ≈ k_n the loop gain of the servo is
    λT ≈ E v_s/(P* c) = servo_gain, and a delayed loop oscillates (pumping kinetic energy into
    the packing for ever) when λT approaches π/2. The servo stays on during relaxation, so the
@@ -403,19 +404,15 @@ def _protocol_kernel(
             latched[0] = 1
         elif latched[0] != 0 and pressure < SERVO_RELEASE * target:
             latched[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
-        if latched[0] != 0:
-            phase = 1
-            for g in range(n_walls):
-                ratio = 1.0 - wall_force[g] / (length[g] * target)
+        phase = 0 if latched[0] == 0 and fraction < far_fraction else 1
+        free_speed = wall_speed_far if phase == 0 else wall_speed
+        for g in range(n_walls):
+            ratio = 1.0 - wall_force[g] / (length[g] * target)
+            if latched[0] != 0 or ratio < 0.0:
+                # the servo; also, never push a wall on while its pressure is above the target
                 speed[g] = servo_speed * min(max(ratio, -1.0), 1.0)
-        elif fraction < far_fraction:
-            phase = 0
-            for g in range(n_walls):
-                speed[g] = wall_speed_far
-        else:
-            phase = 1
-            for g in range(n_walls):
-                speed[g] = wall_speed
+            else:
+                speed[g] = free_speed
         if step % check_interval == 0:
             energy = kinetic_energy_per_grain(
                 velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
@@ -554,6 +551,11 @@ def simulate_packing(
     if bad >= 0:
         raise SimulationError("initial placement has overlapping grains")  # cannot happen
 
+    def snapshot() -> dict:
+        # what the grains looked like when the run stopped, for a post-mortem
+        return {"position": position.copy(), "velocity": velocity.copy(), "radius": radius,
+                "wall": np.arange(n + n_wall) >= n, "steps": steps}  # fmt: skip
+
     steps = 0
     energy0 = None
     pressure = 0.0
@@ -566,7 +568,8 @@ def simulate_packing(
                 f"no jammed state after max_steps = {params.max_steps} steps "
                 f"(pressure {pressure:.4g} for a target {params.pressure:.4g}, kinetic energy "
                 f"per grain {energy:.3g} for a tolerance {params.kinetic_energy_tolerance:.3g}, "
-                f"packing fraction {fraction:.4f}); raise max_steps or the tolerances"
+                f"packing fraction {fraction:.4f}); raise max_steps or the tolerances",
+                snapshot(),
             )
         (
             status, where, done, phase, pressure, energy, fraction,
@@ -588,13 +591,15 @@ def simulate_packing(
             if status == 1:
                 raise SimulationError(
                     f"blow-up at step {step}: grain {where} has a non-finite position or "
-                    "velocity (time step too large for the contact stiffness?)"
+                    "velocity (time step too large for the contact stiffness?)",
+                    snapshot(),
                 )
             i, j = int(pair_i[where]), int(pair_j[where])
             overlap = radius[i] + radius[j] - float(np.hypot(*(position[i] - position[j])))
             raise SimulationError(
                 f"blow-up at step {step}: grains {i} and {j} overlap by {overlap:.4g} d, more "
-                f"than the smaller radius (wall speed or time step too large?)"
+                f"than the smaller radius (wall speed or time step too large?)",
+                snapshot(),
             )
         if phase >= 2 and energy0 is None:
             energy0 = energy
