@@ -3,11 +3,12 @@
     .venv/bin/python benchmarks/dem/profile_granet.py --sizes 2048 --steps 2000
 
 It prepares the arrays the way ``advance`` does (spatial order, Verlet list) and times, separately,
-the pieces of one step called in a compiled loop: the pair force (``contact_forces``), the two
-half kicks and the drift, the list-expiry check, plus one list rebuild and the Python-side
-set-up and tear-down of ``advance`` (``steps = 0``). Reports ns per particle-step of each and the
-full ``advance`` for comparison. It reads granet.dem's internal kernels: a diagnostic for the
-engine, not an interface.
+the pieces of one step called in a compiled loop: the pair force (``contact_forces``, per-pair
+outputs off as inside a run), the fused half kick + drift + list-expiry check (``kick_drift``) and
+the second half kick, plus one list rebuild and the Python-side set-up and tear-down of
+``advance`` (``steps = 0``). Reports ns per particle-step of each and of the full ``advance``, in
+CPU time of this process. It reads granet.dem's internal kernels: a diagnostic for the engine, not
+an interface.
 """
 
 from __future__ import annotations
@@ -26,9 +27,8 @@ import lammps_io  # noqa: E402
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-from granet.dem.integrate import drift, half_kick  # noqa: E402
+from granet.dem.integrate import half_kick, kick_drift  # noqa: E402
 from granet.dem.law import contact_forces  # noqa: E402
-from granet.dem.neighbours import list_expired  # noqa: E402
 
 
 @njit
@@ -37,7 +37,7 @@ def _loop_forces(steps, position, velocity, omega, radius, mass, pair_i, pair_j,
     for _ in range(steps):
         contact_forces(
             position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-            normal, tangential, coefficients, time_step, True, force, torque,
+            normal, tangential, coefficients, time_step, True, False, force, torque,
         )  # fmt: skip
 
 
@@ -46,10 +46,11 @@ def _loop_integrate(steps, position, velocity, omega, force, torque, velocity_ki
                     moving, time_step, reference, half_skin):  # fmt: skip
     expired = 0
     for _ in range(steps):
+        expired += kick_drift(
+            position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, True,
+            time_step, reference, half_skin,
+        )  # fmt: skip
         half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, True)
-        drift(position, velocity, time_step, moving)
-        half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, True)
-        expired += list_expired(position, reference, half_skin)
     return expired
 
 
@@ -64,13 +65,13 @@ def profile(system: lammps_io.DiscSystem, steps: int, time_step: float = 1e-4) -
     skin = 0.2
     per = 1e9 / (steps * system.n)
     advance(state, law, 10, time_step)  # compile everything once
-    started = time.perf_counter()
+    started = time.process_time()
     advance(state, law, steps, time_step)
-    full = (time.perf_counter() - started) * per
-    started = time.perf_counter()
+    full = (time.process_time() - started) * per
+    started = time.process_time()
     for _ in range(5):
         advance(state, law, 0, time_step)
-    overhead = (time.perf_counter() - started) / 5 * 1e9 / system.n
+    overhead = (time.process_time() - started) / 5 * 1e9 / system.n
     order = spatial_order(state.position, 2.0 * float(state.radius.max()) + skin)
     work = permuted(state, order)
     pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(work, skin)
@@ -82,24 +83,26 @@ def profile(system: lammps_io.DiscSystem, steps: int, time_step: float = 1e-4) -
                  pair_j, n_pairs, history, normal, tangential, law.coefficients(), time_step,
                  force, torque)  # fmt: skip
     _loop_forces(1, *arguments)
-    started = time.perf_counter()
+    started = time.process_time()
     _loop_forces(steps, *arguments)
-    forces = (time.perf_counter() - started) * per
-    touching = int(np.count_nonzero(normal[:n_pairs]))
+    forces = (time.process_time() - started) * per
+    gap = work.position[pair_i[:n_pairs]] - work.position[pair_j[:n_pairs]]
+    reach = work.radius[pair_i[:n_pairs]] + work.radius[pair_j[:n_pairs]]
+    touching = int(np.count_nonzero(np.einsum("ij,ij->i", gap, gap) < reach**2))
     moving = np.flatnonzero(~work.fixed).astype(np.int64)
     kicks = (
         work.velocity, work.omega, force * 0.0, torque * 0.0, 0.5 * time_step / work.mass,
         0.5 * time_step / work.inertia, moving, time_step, work.position.copy(), 0.1,
     )  # fmt: skip
     _loop_integrate(1, work.position.copy(), *kicks)
-    started = time.perf_counter()
+    started = time.process_time()
     _loop_integrate(steps, work.position.copy(), *kicks)
-    integrate = (time.perf_counter() - started) * per
+    integrate = (time.process_time() - started) * per
     build_pairs(work.position, work.radius, work.fixed, skin, 8 * work.n)
-    started = time.perf_counter()
+    started = time.process_time()
     for _ in range(5):
         build_pairs(work.position, work.radius, work.fixed, skin, 8 * work.n)
-    rebuild = (time.perf_counter() - started) / 5 * 1e9 / system.n
+    rebuild = (time.process_time() - started) / 5 * 1e9 / system.n
     return {
         "n": system.n,
         "pairs_listed": int(n_pairs),
