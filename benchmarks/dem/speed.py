@@ -204,7 +204,9 @@ def protocol_run(n: int, sample: str, seed: int, keep: Path | None = None) -> di
         last_step[report["phase"]] = int(report["step"])
 
     started = time.perf_counter()
+    cpu_started = time.process_time()
     packing = simulate_packing(sample_parameters(sample), n, seed, progress=record)
+    cpu = time.process_time() - cpu_started
     wall = time.perf_counter() - started
     attrs = dict(packing.attrs)
     if keep is not None:
@@ -222,6 +224,7 @@ def protocol_run(n: int, sample: str, seed: int, keep: Path | None = None) -> di
         "n": n,
         "seed": seed,
         "wall_s": wall,
+        "cpu_s": cpu,
         "steps": int(attrs.get("steps", -1)),
         "phase_steps": phases,
         "n_wall": int(attrs.get("n_wall", -1)),
@@ -310,7 +313,8 @@ def main(argv: list[str] | None = None) -> int:
         results["protocol"] = protocol
         print(
             f"protocol: simulate_packing(sample A, n={protocol['n']}, seed=0): "
-            f"{protocol['wall_s']:.1f} s wall, {protocol['steps']} steps "
+            f"{protocol['wall_s']:.1f} s wall ({protocol['cpu_s']:.1f} s CPU), "
+            f"{protocol['steps']} steps "
             f"({protocol['phase_steps']}), {protocol['n_wall']} wall grains, packing fraction "
             f"{protocol['packing_fraction']:.4f}, mean overlap {protocol['mean_overlap']:.2e} d, "
             f"{protocol['mean_contacts_per_grain']:.2f} contacts per grain"
