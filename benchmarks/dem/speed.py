@@ -193,8 +193,8 @@ def compile_times() -> dict:
 
 def protocol_run(n: int, sample: str, seed: int, keep: Path | None = None) -> dict:
     """Wall time, step count and steps per phase of one full protocol: ``simulate_packing`` (the
-    function behind ``granet simulate --sample A --n N --seed S``), in this process (numba cache
-    warm); ``keep``: also write the packing file there."""
+    function behind ``granet simulate --sample A --n N --seed S``), in this process, after a run at
+    N = 64 that compiles the kernels; ``keep``: also write the packing file there."""
     from granet.dem import sample_parameters
     from granet.dem.protocol import simulate_packing
 
@@ -203,6 +203,8 @@ def protocol_run(n: int, sample: str, seed: int, keep: Path | None = None) -> di
     def record(report: dict) -> None:
         last_step[report["phase"]] = int(report["step"])
 
+    # compile (or load from the cache) every kernel of the protocol first, on a tiny system
+    simulate_packing(sample_parameters(sample), 64, seed)
     started = time.perf_counter()
     cpu_started = time.process_time()
     packing = simulate_packing(sample_parameters(sample), n, seed, progress=record)
