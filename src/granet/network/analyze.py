@@ -8,6 +8,7 @@ subnetworks) and are collected in ``docs/network.md``.
 from __future__ import annotations
 
 import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -57,6 +58,7 @@ class AnalysisOptions:
     seed : seed of the greedy colouring order and of the CBB random choices
     cbb_trials : CBB realisations per l_B (the minimum N_B is kept)
     k_max : length of the degree axis minus one
+    threads : worker threads (the per-threshold kernels run concurrently; same results)
     """
 
     box_sizes: tuple = tuple(int(v) for v in DEFAULT_BOX_SIZES)
@@ -70,6 +72,7 @@ class AnalysisOptions:
     seed: int = 0
     cbb_trials: int = 1
     k_max: int = K_MAX
+    threads: int = 1
 
 
 # name -> (dims, long_name, units); every float variable may hold NaN where undefined
@@ -193,8 +196,8 @@ def _options(options: dict) -> AnalysisOptions:
             value = tuple(np.asarray(value).tolist())
         converted[name] = value
     result = AnalysisOptions(**converted)
-    if result.cbb_trials < 1 or result.min_centres < 1 or result.k_max < 1:
-        raise ValueError("cbb_trials, min_centres and k_max must be >= 1")
+    if min(result.cbb_trials, result.min_centres, result.k_max, result.threads) < 1:
+        raise ValueError("cbb_trials, min_centres, k_max and threads must be >= 1")
     if result.cluster_bin_factor <= 1:
         raise ValueError("cluster_bin_factor must be > 1")
     for name in ("box_fit_range", "mass_fit_range", "chemical_fit_range"):
@@ -204,9 +207,8 @@ def _options(options: dict) -> AnalysisOptions:
     return result
 
 
-def _threshold_metrics(contacts: BulkContacts, threshold: float, context: dict, opt) -> dict:
-    """All per-threshold metrics of one network (a dict of scalars and 1-D arrays)."""
-    graph = contacts.network(threshold)
+def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
+    """Per-threshold metrics other than box covering (a dict of scalars and 1-D arrays)."""
     n_bulk = contacts.n_bulk
     out: dict = {}
     out["degree_distribution"] = degree_distribution(graph, opt.k_max)
@@ -263,17 +265,35 @@ def _threshold_metrics(contacts: BulkContacts, threshold: float, context: dict, 
     fit = mass_dimension(chemical, mass_l, centres_l, opt.chemical_fit_range, opt.min_centres)
     out["mass_dimension_chemical"] = fit.exponent
     out["mass_dimension_chemical_err"] = fit.stderr
-
-    box_sizes = np.asarray(opt.box_sizes, dtype=np.int64)
-    greedy = box_counts_greedy(graph, box_sizes, seed=opt.seed)
-    cbb = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials)
-    out["box_count"] = greedy
-    out["box_count_cbb"] = cbb
-    for name, counts in (("box_dimension", greedy), ("box_dimension_cbb", cbb)):
-        fit = box_dimension(box_sizes, counts, opt.box_fit_range)
-        out[name] = fit.exponent
-        out[name + "_err"] = fit.stderr
     return out
+
+
+def _box_metrics(graph, opt, method: str) -> dict:
+    """N_B(l_B) and d_B by one covering method ("greedy" or "cbb")."""
+    box_sizes = np.asarray(opt.box_sizes, dtype=np.int64)
+    if method == "greedy":
+        counts = box_counts_greedy(graph, box_sizes, seed=opt.seed)
+        count_name, dimension_name = "box_count", "box_dimension"
+    else:
+        counts = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials)
+        count_name, dimension_name = "box_count_cbb", "box_dimension_cbb"
+    fit = box_dimension(box_sizes, counts, opt.box_fit_range)
+    return {count_name: counts, dimension_name: fit.exponent, dimension_name + "_err": fit.stderr}
+
+
+def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt, pool=None) -> dict:
+    """All per-threshold metrics of one network; with a thread pool, as three futures."""
+    parts = (
+        (_base_metrics, (contacts, graph, context, opt)),
+        (_box_metrics, (graph, opt, "greedy")),
+        (_box_metrics, (graph, opt, "cbb")),
+    )
+    if pool is None:
+        out = {}
+        for function, arguments in parts:
+            out.update(function(*arguments))
+        return out
+    return [pool.submit(function, *arguments) for function, arguments in parts]
 
 
 def _attr_value(value):
@@ -300,7 +320,7 @@ def analyze_packing(
     thresholds : f/<F> values (finite, >= 0, distinct); the ``f`` coordinate holds exactly them
     **options : fields of :class:`AnalysisOptions` (box_sizes, box_fit_range, radii,
         mass_fit_range, chemical_distances, chemical_fit_range, min_centres,
-        cluster_bin_factor, seed, cbb_trials, k_max)
+        cluster_bin_factor, seed, cbb_trials, k_max, threads)
 
     Returns
     -------
@@ -330,14 +350,29 @@ def analyze_packing(
         "step": float(lengths.max()) if lengths.size else 1.0,
     }
 
-    per_threshold = []
-    cache: dict[int, dict] = {}
-    for value in values:
-        # nested edge sets: equal edge counts mean equal networks
-        n_edges = int(np.count_nonzero(contacts.edge_mask(value)))
-        if n_edges not in cache:
-            cache[n_edges] = _threshold_metrics(contacts, float(value), context, opt)
-        per_threshold.append(cache[n_edges])
+    # nested edge sets: equal edge counts mean equal networks, computed once
+    edge_counts = [int(np.count_nonzero(contacts.edge_mask(value))) for value in values]
+    first_of = {}
+    for value, n_edges in zip(values, edge_counts, strict=True):
+        first_of.setdefault(n_edges, float(value))
+    if opt.threads == 1:
+        results = {
+            n_edges: _threshold_metrics(contacts, contacts.network(value), context, opt)
+            for n_edges, value in first_of.items()
+        }
+    else:
+        # the compiled kernels release the GIL; results do not depend on the execution order
+        with ThreadPoolExecutor(max_workers=opt.threads) as pool:
+            futures = {
+                n_edges: _threshold_metrics(contacts, contacts.network(value), context, opt, pool)
+                for n_edges, value in first_of.items()
+            }
+            results = {}
+            for n_edges, parts in futures.items():
+                results[n_edges] = {}
+                for part in parts:
+                    results[n_edges].update(part.result())
+    per_threshold = [results[n_edges] for n_edges in edge_counts]
 
     n_bulk = contacts.n_bulk
     coords = {

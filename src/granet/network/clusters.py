@@ -16,7 +16,7 @@ from numba import njit
 from granet.network.graph import CSRGraph
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _label_components(indptr, indices):
     n = indptr.size - 1
     label = np.full(n, -1, dtype=np.int64)

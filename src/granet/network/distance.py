@@ -43,13 +43,13 @@ def _popcount(typingctx, value):
     return signature, codegen
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def popcount(value):
     """Number of set bits of a uint64."""
     return _popcount(value)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _compact_source_order(indptr, indices, group):
     """Order the nodes so that consecutive runs of ``group`` form compact blobs.
 
@@ -94,78 +94,93 @@ def compact_source_order(graph: CSRGraph, group: int = WORD_BITS) -> np.ndarray:
     return _compact_source_order(graph.indptr, graph.indices, group)
 
 
-@njit(cache=True)
+#: uint64 words per vertex and batch: 64 * WORDS sources advance together (a compile-time
+#: constant, so that the per-word loops below unroll and vectorise)
+WORDS = 8
+BATCH = WORD_BITS * WORDS
+
+
+@njit(cache=True, nogil=True)
 def _distance_histograms(indptr, indices, sources, marked):
     """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``."""
     n = indptr.size - 1
-    visited = np.zeros(n, dtype=np.uint64)
-    frontier = np.zeros(n, dtype=np.uint64)
-    incoming = np.zeros(n, dtype=np.uint64)
+    visited = np.zeros((n, WORDS), dtype=np.uint64)
+    frontier = np.zeros((n, WORDS), dtype=np.uint64)
+    incoming = np.zeros((n, WORDS), dtype=np.uint64)
     is_touched = np.zeros(n, dtype=np.bool_)
+    reached_in = np.full(n, -1, dtype=np.int64)
     current = np.empty(n, dtype=np.int64)
     following = np.empty(n, dtype=np.int64)
-    touched = np.empty(n, dtype=np.int64)
     reached = np.empty(n, dtype=np.int64)
+    mask = np.zeros(WORDS, dtype=np.uint64)
     hist_all = np.zeros(n + 1, dtype=np.int64)
     hist_marked = np.zeros(n + 1, dtype=np.int64)
     zero = np.uint64(0)
     one = np.uint64(1)
     n_sources = sources.size
-    for start in range(0, n_sources, 64):
-        stop = min(start + 64, n_sources)
+    for batch, start in enumerate(range(0, n_sources, BATCH)):
+        stop = min(start + BATCH, n_sources)
         n_current = 0
         n_reached = 0
-        mask = zero
+        mask[:] = zero
         for t in range(stop - start):
             s = sources[start + t]
-            bit = one << np.uint64(t)
-            visited[s] = bit
-            frontier[s] = bit
+            word = t // WORD_BITS
+            bit = one << np.uint64(t % WORD_BITS)
+            visited[s, word] = bit
+            frontier[s, word] = bit
             current[n_current] = s
             n_current += 1
             reached[n_reached] = s
             n_reached += 1
+            reached_in[s] = batch
             if marked[s]:
-                mask |= bit
+                mask[word] |= bit
         level = 0
         while n_current > 0:
             level += 1
             n_touched = 0
             for a in range(n_current):
                 u = current[a]
-                front = frontier[u]
                 for p in range(indptr[u], indptr[u + 1]):
                     v = indices[p]
-                    new = front & ~visited[v]
-                    if new != zero:
-                        if not is_touched[v]:
-                            is_touched[v] = True
-                            touched[n_touched] = v
-                            n_touched += 1
-                        incoming[v] |= new
+                    any_new = zero
+                    for w in range(WORDS):
+                        new = frontier[u, w] & ~visited[v, w]
+                        incoming[v, w] |= new
+                        any_new |= new
+                    if any_new != zero and not is_touched[v]:
+                        is_touched[v] = True
+                        following[n_touched] = v
+                        n_touched += 1
             for a in range(n_current):
-                frontier[current[a]] = zero
+                u = current[a]
+                for w in range(WORDS):
+                    frontier[u, w] = zero
             count_all = 0
             count_marked = 0
             for a in range(n_touched):
-                v = touched[a]
-                new = incoming[v]
-                incoming[v] = zero
+                v = following[a]
                 is_touched[v] = False
-                if visited[v] == zero:
+                if reached_in[v] != batch:
+                    reached_in[v] = batch
                     reached[n_reached] = v
                     n_reached += 1
-                visited[v] |= new
-                frontier[v] = new
-                following[a] = v
-                count_all += popcount(new)
-                count_marked += popcount(new & mask)
+                for w in range(WORDS):
+                    new = incoming[v, w]
+                    incoming[v, w] = zero
+                    visited[v, w] |= new
+                    frontier[v, w] = new
+                    count_all += popcount(new)
+                    count_marked += popcount(new & mask[w])
             hist_all[level] += count_all
             hist_marked[level] += count_marked
             current, following = following, current
             n_current = n_touched
         for a in range(n_reached):
-            visited[reached[a]] = zero
+            v = reached[a]
+            for w in range(WORDS):
+                visited[v, w] = zero
     return hist_all, hist_marked
 
 
@@ -230,6 +245,6 @@ def distance_histograms(
     marked = np.ascontiguousarray(marked, dtype=np.bool_)
     if marked.shape != (n,):
         raise ValueError(f"marked must have shape ({n},), got {marked.shape}")
-    sources = compact_source_order(graph)
+    sources = compact_source_order(graph, BATCH)
     hist_all, hist_marked = _distance_histograms(graph.indptr, graph.indices, sources, marked)
     return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked))

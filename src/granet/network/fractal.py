@@ -42,7 +42,7 @@ DEFAULT_RADII = 2.0 ** (np.arange(17) / 4.0)
 DEFAULT_CHEMICAL_DISTANCES = np.arange(1, 33, dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _bounded_ball(indptr, indices, source, depth, distance, ball):
     """BFS from ``source`` up to ``depth``; fills ``ball`` (returns its length) and ``distance``.
 
@@ -67,7 +67,7 @@ def _bounded_ball(indptr, indices, source, depth, distance, ball):
     return tail
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _greedy_box_counts(indptr, indices, order, box_sizes):
     n = indptr.size - 1
     n_sizes = box_sizes.size
@@ -79,32 +79,41 @@ def _greedy_box_counts(indptr, indices, order, box_sizes):
         while k < n_sizes and box_sizes[k] <= d:
             k += 1
         first_size[d] = k
-    colour = np.full((n, n_sizes), -1, dtype=np.int64)
-    members = np.zeros((n, n_sizes), dtype=np.int64)
-    near = np.zeros((n, n_sizes), dtype=np.int64)
+    # int32 tables: half the memory traffic of the scattered updates below
+    colour = np.full((n, n_sizes), -1, dtype=np.int32)
+    members = np.zeros((n, n_sizes), dtype=np.int32)
+    near = np.zeros((n, n_sizes), dtype=np.int32)
     n_colours = np.zeros(n_sizes, dtype=np.int64)
     best = np.empty(n_sizes, dtype=np.int64)
     distance = np.full(n, -1, dtype=np.int64)
     ball = np.empty(n, dtype=np.int64)
+    # distinct (colour, size) pairs met in the current ball
+    pair_colour = np.empty(n * n_sizes, dtype=np.int64)
+    pair_size = np.empty(n * n_sizes, dtype=np.int64)
     for i in order:
         size = _bounded_ball(indptr, indices, i, depth, distance, ball)
-        # colour c is allowed for i at l_B iff every earlier node of colour c is within l_B - 1
-        for a in range(1, size):
-            j = ball[a]
-            if colour[j, 0] < 0:
-                continue
-            for k in range(first_size[distance[j]], n_sizes):
-                near[colour[j, k], k] += 1
-        for k in range(n_sizes):
-            best[k] = n
+        # colour c is allowed for i at l_B iff every earlier node of colour c is within l_B - 1,
+        # i.e. iff the members of c met in the ball at distance < l_B are all its members
+        n_pairs = 0
         for a in range(1, size):
             j = ball[a]
             if colour[j, 0] < 0:
                 continue
             for k in range(first_size[distance[j]], n_sizes):
                 c = colour[j, k]
-                if c < best[k] and near[c, k] == members[c, k]:
-                    best[k] = c
+                if near[c, k] == 0:
+                    pair_colour[n_pairs] = c
+                    pair_size[n_pairs] = k
+                    n_pairs += 1
+                near[c, k] += 1
+        for k in range(n_sizes):
+            best[k] = n
+        for a in range(n_pairs):
+            c = pair_colour[a]
+            k = pair_size[a]
+            if c < best[k] and near[c, k] == members[c, k]:
+                best[k] = c
+            near[c, k] = 0
         for k in range(n_sizes):
             c = best[k]
             if c == n:
@@ -112,11 +121,6 @@ def _greedy_box_counts(indptr, indices, order, box_sizes):
                 n_colours[k] += 1
             colour[i, k] = c
             members[c, k] += 1
-        for a in range(1, size):
-            j = ball[a]
-            if colour[j, 0] >= 0 and j != i:
-                for k in range(first_size[distance[j]], n_sizes):
-                    near[colour[j, k], k] = 0
         for a in range(size):
             distance[ball[a]] = -1
     return n_colours, colour
@@ -160,7 +164,7 @@ def box_counts_greedy(
     return n_colours
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _next_random(state):
     """splitmix64 step: returns (new state, 64 random bits)."""
     state = state + np.uint64(0x9E3779B97F4A7C15)
@@ -170,7 +174,7 @@ def _next_random(state):
     return state, z ^ (z >> np.uint64(31))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     n = indptr.size - 1
     n_sizes = box_sizes.size
@@ -180,7 +184,9 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     candidates = np.empty(n, dtype=np.int64)
     distance = np.full(n, -1, dtype=np.int64)
     ball = np.empty(n, dtype=np.int64)
-    in_ball = np.zeros(n, dtype=np.int64)
+    is_candidate = np.zeros(n, dtype=np.int64)
+    from_p = np.full(n, -1, dtype=np.int64)
+    ball_p = np.empty(n, dtype=np.int64)
     stamp = 0
     state = np.uint64(seed)
     for k in range(n_sizes):
@@ -204,15 +210,13 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
             if depth == 0:
                 continue
             # ... the candidates are the uncovered nodes within l_B - 1 of it ...
-            size = _bounded_ball(indptr, indices, p, depth, distance, ball)
+            size_p = _bounded_ball(indptr, indices, p, depth, from_p, ball_p)
             n_candidates = 0
-            for a in range(1, size):
-                v = ball[a]
+            for a in range(1, size_p):
+                v = ball_p[a]
                 if where[v] >= 0:
                     candidates[n_candidates] = v
                     n_candidates += 1
-            for a in range(size):
-                distance[ball[a]] = -1
             while n_candidates > 0:
                 # ... a random candidate joins, and those farther than l_B - 1 from it drop out
                 state, bits = _next_random(state)
@@ -226,18 +230,50 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                 where[last] = slot
                 where[q] = -1
                 n_uncovered -= 1
-                size = _bounded_ball(indptr, indices, q, depth, distance, ball)
+                # l_qc <= l_pq + l_pc: candidates with l_pq + l_pc <= l_B - 1 surely stay; only
+                # the others need the BFS from q, stopped as soon as all of them are reached
                 stamp += 1
-                for a in range(size):
-                    in_ball[ball[a]] = stamp
-                    distance[ball[a]] = -1
-                kept = 0
+                reach_q = depth - from_p[q]
+                n_uncertain = 0
                 for a in range(n_candidates):
                     v = candidates[a]
-                    if in_ball[v] == stamp:
-                        candidates[kept] = v
-                        kept += 1
-                n_candidates = kept
+                    if from_p[v] > reach_q:
+                        is_candidate[v] = stamp
+                        n_uncertain += 1
+                if n_uncertain == 0:
+                    continue
+                found = 0
+                distance[q] = 0
+                ball[0] = q
+                head = 0
+                tail = 1
+                while head < tail and found < n_uncertain:
+                    u = ball[head]
+                    head += 1
+                    du = distance[u]
+                    if du == depth:
+                        continue
+                    for e in range(indptr[u], indptr[u + 1]):
+                        v = indices[e]
+                        if distance[v] < 0:
+                            distance[v] = du + 1
+                            ball[tail] = v
+                            tail += 1
+                            if is_candidate[v] == stamp:
+                                is_candidate[v] = -stamp
+                                found += 1
+                for a in range(tail):
+                    distance[ball[a]] = -1
+                if found < n_uncertain:
+                    kept = 0
+                    for a in range(n_candidates):
+                        v = candidates[a]
+                        if is_candidate[v] != stamp:
+                            candidates[kept] = v
+                            kept += 1
+                    n_candidates = kept
+            for a in range(size_p):
+                from_p[ball_p[a]] = -1
         counts[k] = n_boxes
     return counts
 
@@ -287,7 +323,7 @@ def box_dimension(box_sizes, box_counts, fit_range=(2, 10)) -> PowerLawFit:
     return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _boundary_distance(position, wall_position):
     n = position.shape[0]
     out = np.empty(n, dtype=np.float64)
@@ -319,14 +355,14 @@ def boundary_distance(position: np.ndarray, wall_position: np.ndarray) -> np.nda
 
 
 class CellList:
-    """Grains sorted into square cells of side ``cell_size`` (built once per packing).
+    """Square cells of side ``cell_size`` over the grain centres (built once per packing).
 
-    Attributes: origin (2,), cell_size, shape (n_x, n_y), start (n_x * n_y + 1,) and items (n,) so
-    that the grains of cell c = ix * n_y + iy are ``items[start[c]:start[c + 1]]`` (ascending).
+    Attributes: position (n, 2), origin (2,), cell_size, shape (n_x, n_y) and cell (n,), the cell
+    ``ix * n_y + iy`` of every grain.
     """
 
     def __init__(self, position: np.ndarray, cell_size: float = 2.0):
-        position = np.ascontiguousarray(position, dtype=np.float64)
+        position = np.ascontiguousarray(position, dtype=np.float64).reshape(-1, 2)
         self.position = position
         self.cell_size = float(cell_size)
         if position.shape[0] == 0:
@@ -337,47 +373,67 @@ class CellList:
             extent = position.max(axis=0) - self.origin
             self.shape = tuple(int(e // self.cell_size) + 1 for e in extent)
         cell_xy = np.floor((position - self.origin) / self.cell_size).astype(np.int64)
-        cell = cell_xy[:, 0] * self.shape[1] + cell_xy[:, 1]
-        n_cells = self.shape[0] * self.shape[1]
-        self.items = np.argsort(cell, kind="stable").astype(np.int64)
-        self.start = np.zeros(n_cells + 1, dtype=np.int64)
-        np.cumsum(np.bincount(cell, minlength=n_cells), out=self.start[1:])
+        self.cell = cell_xy[:, 0] * self.shape[1] + cell_xy[:, 1]
 
 
-@njit(cache=True)
-def _euclidean_mass(position, label, boundary, radii, origin, cell_size, n_x, n_y, start, items):
+@njit(cache=True, nogil=True)
+def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y):
+    n = position.shape[0]
     n_radii = radii.size
     radii2 = radii * radii
-    sum_same = np.zeros(n_radii, dtype=np.float64)
-    sum_all = np.zeros(n_radii, dtype=np.float64)
+    # cell lists of the nodes only (grains that are not nodes never count)
+    n_cells = n_x * n_y
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    for i in range(n):
+        if label[i] >= 0:
+            start[cell[i] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(start[n_cells], dtype=np.int64)
+    for i in range(n):
+        if label[i] >= 0:
+            items[fill[cell[i]]] = i
+            fill[cell[i]] += 1
+    sum_same = np.zeros(n_radii, dtype=np.int64)
+    sum_all = np.zeros(n_radii, dtype=np.int64)
     n_centres = np.zeros(n_radii, dtype=np.int64)
     local_same = np.zeros(n_radii, dtype=np.int64)
     local_all = np.zeros(n_radii, dtype=np.int64)
-    for i in range(position.shape[0]):
+    # lookup of the first radius index with R^2 >= d^2 from d^2 on a fine grid (then a short scan)
+    n_table = 4096
+    table_step = radii2[n_radii - 1] / n_table
+    table = np.empty(n_table + 1, dtype=np.int64)
+    for q in range(n_table + 1):
+        table[q] = np.searchsorted(radii2, q * table_step)
+    for i in range(n):
         if label[i] < 0 or boundary[i] < radii[0]:
             continue
         reach = min(radii[n_radii - 1], boundary[i])
         reach2 = reach * reach
         local_same[:] = 0
         local_all[:] = 0
-        cx = int((position[i, 0] - origin[0]) // cell_size)
-        cy = int((position[i, 1] - origin[1]) // cell_size)
+        cx = cell[i] // n_y
+        cy = cell[i] % n_y
         span = int(np.ceil(reach / cell_size))
+        xi = position[i, 0]
+        yi = position[i, 1]
+        li = label[i]
         for ix in range(max(cx - span, 0), min(cx + span + 1, n_x)):
             for iy in range(max(cy - span, 0), min(cy + span + 1, n_y)):
                 c = ix * n_y + iy
                 for a in range(start[c], start[c + 1]):
                     j = items[a]
-                    if label[j] < 0:
-                        continue
-                    dx = position[j, 0] - position[i, 0]
-                    dy = position[j, 1] - position[i, 1]
+                    dx = position[j, 0] - xi
+                    dy = position[j, 1] - yi
                     d2 = dx * dx + dy * dy
                     if d2 > reach2:
                         continue
-                    r = np.searchsorted(radii2, d2)
+                    r = table[int(d2 / table_step)]
+                    while radii2[r] < d2:
+                        r += 1
                     local_all[r] += 1
-                    if label[j] == label[i]:
+                    if label[j] == li:
                         local_same[r] += 1
         cum_same = 0
         cum_all = 0
@@ -417,12 +473,10 @@ def euclidean_mass_profile(
         np.ascontiguousarray(label, dtype=np.int64),
         np.ascontiguousarray(boundary, dtype=np.float64),
         radii,
-        cells.origin,
+        cells.cell,
         cells.cell_size,
         cells.shape[0],
         cells.shape[1],
-        cells.start,
-        cells.items,
     )
     with np.errstate(invalid="ignore", divide="ignore"):
         mean_same = np.where(n_centres > 0, sum_same / np.maximum(n_centres, 1), np.nan)
@@ -430,7 +484,7 @@ def euclidean_mass_profile(
     return mean_same, mean_all, n_centres
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _chemical_mass(indptr, indices, eligible_depth, max_depth):
     n = indptr.size - 1
     total = np.zeros(max_depth + 1, dtype=np.float64)

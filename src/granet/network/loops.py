@@ -16,7 +16,7 @@ from numba import njit
 from granet.network.graph import CSRGraph
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _triangles_per_vertex(indptr, indices):
     n = indptr.size - 1
     per_vertex = np.zeros(n, dtype=np.int64)
