@@ -55,5 +55,5 @@ thresholds:
 # Workflow knobs: metric-job granularity (docs/study.md) and the packing drawn in Fig. 1.
 workflow:
   seed_block: 20
-  threshold_batch_width: 1.0
+  threshold_batch_width: 1.5
   figure_packing: {sample: A, size: 2048, seed: 0}

@@ -292,3 +292,33 @@ def test_analyze_block_equals_analyze_packing_per_seed(tmp_path):
     xr.testing.assert_equal(
         block["degree_distribution"].sel(seed=4, drop=True), direct["degree_distribution"]
     )
+
+
+def test_granet_gather_command(tmp_path):
+    from granet.cli import main
+
+    config = small_config()
+    paths = write_blocks(config, tmp_path / "blocks")
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(config))
+    output = tmp_path / "dataset.nc"
+    args = [
+        "gather",
+        *map(str, paths),
+        "-o",
+        str(output),
+        "--config",
+        str(tmp_path / "config.yaml"),
+    ]
+    assert main(args) == 0
+    with xr.open_dataset(output) as ds:
+        assert ds.attrs["granet_kind"] == "granet-study"
+        assert ds.sizes["seed"] == 3
+    # a block missing from the config's design: an error naming the problem, no output written
+    output.unlink()
+    assert (
+        main(
+            ["gather", str(paths[0]), "-o", str(output), "--config", str(tmp_path / "config.yaml")]
+        )
+        == 2
+    )
+    assert not output.exists()

@@ -48,7 +48,7 @@ CONFIG_KEYS = ("preset", "presets", "dem", "samples", "sizes", "seeds", "thresho
 #: keys of the ``workflow:`` block with their defaults
 WORKFLOW_DEFAULTS: dict[str, Any] = {
     "seed_block": 20,
-    "threshold_batch_width": 1.0,
+    "threshold_batch_width": 1.5,
     "figure_packing": None,
     "report_caption_dir": "workflow/report",
 }

@@ -76,7 +76,7 @@ properties:
       threshold_batch_width:
         type: number
         exclusiveMinimum: 0
-        default: 1.0
+        default: 1.5
         description: "width in f/<F> of a threshold batch: [0, w], (w, 2w], ..."
       figure_packing:
         description: "the packing drawn in Fig. 1; null: first sample, largest N, first seed"
