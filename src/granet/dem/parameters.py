@@ -90,10 +90,10 @@ class SimulationParameters:
     cell: str = "square"
     initial_packing_fraction: float = 0.1
     initial_speed: float = 1.0
-    wall_speed: float = 0.5
-    wall_speed_far: float = 10.0
-    far_packing_fraction: float = 0.6
-    servo_gain: float = 0.3
+    wall_speed: float = 2.0
+    wall_speed_far: float = 20.0
+    far_packing_fraction: float = 0.7
+    servo_gain: float = 0.6
     target_pressure: float = 100.0
     pressure_factor: float = 1.0
     pressure_tolerance: float = 0.02

@@ -25,7 +25,7 @@
    the packing for ever) when λT approaches π/2. The servo stays on during relaxation, so the
    pressure is held while the grains settle.
 4. Relaxation ends when, at a check (every check_interval steps), the kinetic energy per bulk grain
-   (translation of all, rotation of those touching something: see
+   (of the grains touching something, rattlers left out: see
    :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and the wall pressure is
    within pressure_tolerance of P*. More than max_steps steps is an error.
 
@@ -289,11 +289,13 @@ def _cell_geometry(offset, circle, line0, face):
 @njit(cache=True)
 def kinetic_energy_per_grain(velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j,
                              n_pairs, pair_normal_force, touched, rotate):  # fmt: skip
-    """Kinetic energy per moving grain that decides the end of relaxation [m g d]:
-    Σ ½ m v² over all moving grains + Σ ½ I ω² over those with at least one contact.
+    """Kinetic energy per moving grain that decides the end of relaxation [m g d]: the
+    translational and rotational energy of the moving grains that touch something, divided by
+    the number of moving grains.
 
-    The rotation of a rattler (a grain touching nothing) is left out: nothing can slow it down,
-    and it carries no force; its translation counts (it decays as the rattler hits its cage).
+    Rattlers (grains touching nothing at that moment) are left out: they carry no force, a
+    spinning rattler keeps its spin for ever, and one bouncing slowly in its cage is hit too
+    rarely to settle in any reasonable time; when they do touch a grain, they count.
     """
     for k in range(touched.shape[0]):
         touched[k] = False
@@ -304,10 +306,11 @@ def kinetic_energy_per_grain(velocity, omega, mass, omega_kick, time_step, movin
     energy = 0.0
     for k in range(moving.shape[0]):
         i = moving[k]
-        energy += 0.5 * mass[i] * (velocity[i, 0] ** 2 + velocity[i, 1] ** 2)
-        if rotate and touched[i]:
-            # I = (dt/2) / omega_kick
-            energy += 0.5 * (0.5 * time_step / omega_kick[i]) * omega[i] ** 2
+        if touched[i]:
+            energy += 0.5 * mass[i] * (velocity[i, 0] ** 2 + velocity[i, 1] ** 2)
+            if rotate:
+                # I = (dt/2) / omega_kick
+                energy += 0.5 * (0.5 * time_step / omega_kick[i]) * omega[i] ** 2
     return energy / max(moving.shape[0], 1)
 
 
