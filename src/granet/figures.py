@@ -40,6 +40,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
+from matplotlib.ticker import NullFormatter
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
 REFERENCE_SLOPE = 1.9
@@ -94,17 +95,23 @@ def _series(ds: xr.Dataset, reference_sample: str, by: str) -> list[tuple[str, i
 
 def _plot_against_f(ax, ds, name, series, logy: bool = False, markersize: float = 3.5) -> None:
     f = ds["f"].values
+    low, high = np.inf, 0.0
     for index, (sample, n, label) in enumerate(series):
         mean, sem = _curve(ds, name, sample, n)
         if logy:
             keep = mean > 0
             mean, sem, x = mean[keep], sem[keep], f[keep]
+            # a bar reaching zero has no place on a log axis: its lower end is cut (below)
+            yerr = (np.minimum(sem, 0.999 * mean), sem)
+            if mean.size:
+                low = min(low, float(mean.min()))
+                high = max(high, float((mean + sem).max()))
         else:
-            x = f
+            x, yerr = f, sem
         ax.errorbar(
             x,
             mean,
-            yerr=sem,
+            yerr=yerr,
             marker=MARKERS[index % len(MARKERS)],
             markersize=markersize,
             linewidth=1,
@@ -113,6 +120,9 @@ def _plot_against_f(ax, ds, name, series, logy: bool = False, markersize: float 
         )
     if logy:
         ax.set_yscale("log")
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        if np.isfinite(low) and high > 0:
+            ax.set_ylim(low / 3, high * 1.5)
     ax.set_xlabel(F_LABEL)
 
 
@@ -362,7 +372,7 @@ def figure09(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     series = _series(ds, reference_sample, "sample")
     _plot_against_f(ax, ds, "triangles", series)
     ax.set_ylabel("triangles")
-    ax.legend(fontsize=7, loc="center right")
+    ax.legend(fontsize=7, loc="upper right", bbox_to_anchor=(1.0, 0.5))
     inset = ax.inset_axes((0.45, 0.55, 0.5, 0.42))
     _plot_against_f(inset, ds, "triangles", series, logy=True, markersize=2)
     inset.set_xlabel(F_LABEL, fontsize=6)
