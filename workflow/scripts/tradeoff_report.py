@@ -1,0 +1,17 @@
+"""Rule tradeoff_report: the trade figure and docs/tradeoff.md from results/tradeoff.nc."""
+
+import sys
+import traceback
+from pathlib import Path
+
+from granet.tradeoff import load_tradeoff, plot_tradeoff, render_document
+
+with open(snakemake.log[0], "w") as log:  # noqa: F821
+    sys.stderr = log
+    try:
+        dataset = load_tradeoff(snakemake.input[0])  # noqa: F821
+        plot_tradeoff(dataset, [snakemake.output.png, snakemake.output.pdf])  # noqa: F821
+        Path(snakemake.output.doc).write_text(render_document(dataset))  # noqa: F821
+    except Exception:
+        traceback.print_exc(file=log)  # the log is closed before Python would print it
+        raise
