@@ -174,8 +174,13 @@ def _next_random(state):
     return state, z ^ (z >> np.uint64(31))
 
 
+#: box members whose full BFS is kept in CBB as triangle-inequality certificates (speed only)
+CBB_CENTRES = 8
+
+
 @njit(cache=True, nogil=True)
 def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
+    n_centres = CBB_CENTRES
     n = indptr.size - 1
     n_sizes = box_sizes.size
     counts = np.zeros(n_sizes, dtype=np.int64)
@@ -185,8 +190,9 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     distance = np.full(n, -1, dtype=np.int64)
     ball = np.empty(n, dtype=np.int64)
     is_candidate = np.zeros(n, dtype=np.int64)
-    from_p = np.full(n, -1, dtype=np.int64)
-    ball_p = np.empty(n, dtype=np.int64)
+    centre_dist = np.full((n_centres, n), -1, dtype=np.int64)
+    centre_ball = np.empty((n_centres, n), dtype=np.int64)
+    centre_size = np.zeros(n_centres, dtype=np.int64)
     stamp = 0
     state = np.uint64(seed)
     for k in range(n_sizes):
@@ -197,7 +203,7 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
         n_uncovered = nodes.size
         n_boxes = 0
         while n_uncovered > 0:
-            # a random uncovered node opens the box ...
+            # a random uncovered node p opens the box ...
             state, bits = _next_random(state)
             r = np.int64(bits % np.uint64(n_uncovered))
             p = uncovered[r]
@@ -209,16 +215,19 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
             n_boxes += 1
             if depth == 0:
                 continue
-            # ... the candidates are the uncovered nodes within l_B - 1 of it ...
-            size_p = _bounded_ball(indptr, indices, p, depth, from_p, ball_p)
+            # ... the candidates are the uncovered nodes within l_B - 1 of p ...
+            centre_size[0] = _bounded_ball(
+                indptr, indices, p, depth, centre_dist[0], centre_ball[0]
+            )
+            used = 1
             n_candidates = 0
-            for a in range(1, size_p):
-                v = ball_p[a]
+            for a in range(1, centre_size[0]):
+                v = centre_ball[0, a]
                 if where[v] >= 0:
                     candidates[n_candidates] = v
                     n_candidates += 1
             while n_candidates > 0:
-                # ... a random candidate joins, and those farther than l_B - 1 from it drop out
+                # ... a random candidate q joins, and those at l_B or more from q drop out
                 state, bits = _next_random(state)
                 r = np.int64(bits % np.uint64(n_candidates))
                 q = candidates[r]
@@ -230,14 +239,35 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                 where[last] = slot
                 where[q] = -1
                 n_uncovered -= 1
-                # l_qc <= l_pq + l_pc: candidates with l_pq + l_pc <= l_B - 1 surely stay; only
-                # the others need the BFS from q, stopped as soon as all of them are reached
+                if n_candidates == 0:
+                    break
+                if used < n_centres:
+                    # the first members get a full BFS each and become certificate centres
+                    m = used
+                    used += 1
+                    centre_size[m] = _bounded_ball(
+                        indptr, indices, q, depth, centre_dist[m], centre_ball[m]
+                    )
+                    kept = 0
+                    for a in range(n_candidates):
+                        v = candidates[a]
+                        if centre_dist[m, v] >= 0:
+                            candidates[kept] = v
+                            kept += 1
+                    n_candidates = kept
+                    continue
+                # l_qv <= l_mq + l_mv for every centre m: such v surely stay; only the others
+                # need a BFS from q, stopped as soon as all of them are reached
                 stamp += 1
-                reach_q = depth - from_p[q]
                 n_uncertain = 0
                 for a in range(n_candidates):
                     v = candidates[a]
-                    if from_p[v] > reach_q:
+                    certain = False
+                    for m in range(used):
+                        if centre_dist[m, q] + centre_dist[m, v] <= depth:
+                            certain = True
+                            break
+                    if not certain:
                         is_candidate[v] = stamp
                         n_uncertain += 1
                 if n_uncertain == 0:
@@ -272,8 +302,9 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                             candidates[kept] = v
                             kept += 1
                     n_candidates = kept
-            for a in range(size_p):
-                from_p[ball_p[a]] = -1
+            for m in range(used):
+                for a in range(centre_size[m]):
+                    centre_dist[m, centre_ball[m, a]] = -1
         counts[k] = n_boxes
     return counts
 
