@@ -119,3 +119,30 @@ def test_packing_without_bulk_contacts(tmp_path):
     write_packing(ds.isel(contact=np.flatnonzero(keep)), path)
     with pytest.raises(ValueError, match="no bulk-bulk contact"):
         analyze_packing(path, [0.0])
+
+
+def test_threshold_parser():
+    from granet.cli.analyze import parse_threshold_list
+
+    grid = parse_threshold_list("0:3:0.05")
+    assert grid.size == 61 and grid[0] == 0.0 and grid[-1] == 3.0
+    assert grid[7] == 0.35 and np.all(np.diff(grid) > 0)
+    np.testing.assert_array_equal(parse_threshold_list("0,0.5, 1"), [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(parse_threshold_list("1:1:0.1"), [1.0])
+    for bad in ("", "0:3", "0:3:0", "3:0:0.1", "a,b", "0:x:1"):
+        with pytest.raises(ValueError, match="thresholds"):
+            parse_threshold_list(bad)
+
+
+def test_threads_give_identical_results(packing_file):
+    one = analyze_packing(packing_file, [0.0, 0.4, 0.9, 2.0], threads=1)
+    two = analyze_packing(packing_file, [0.0, 0.4, 0.9, 2.0], threads=2)
+    xr.testing.assert_identical(one.drop_attrs(), two.drop_attrs())
+
+
+def test_repeated_networks_share_results(packing_file):
+    # thresholds between the same two forces give the same network and the same numbers
+    metrics = analyze_packing(packing_file, [50.0, 60.0, 0.0])
+    a, b = metrics.sel(f=50.0), metrics.sel(f=60.0)
+    xr.testing.assert_identical(a.drop_vars("f"), b.drop_vars("f"))
+    assert metrics.sel(f=0.0)["node_count"] > 0

@@ -60,6 +60,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument(
         "--cbb-trials", type=int, default=1, help="compact-box-burning realisations (minimum kept)"
     )
+    parser.add_argument(
+        "--threads", type=int, default=1, help="worker threads (same results; default 1)"
+    )
     parser.set_defaults(func=run)
     return parser
 
