@@ -69,8 +69,8 @@ class SimulationParameters:
     kinetic_energy_tolerance : kinetic energy per bulk grain [m g d] below which the packing
         counts as jammed (translational + rotational).
     max_steps : the protocol stops with an error after this many steps.
-    check_interval : steps between two checks of pressure and kinetic energy (and between two
-        progress reports of the Python side, times the chunk factor).
+    check_interval : steps between two checks of the end-of-relaxation criterion and of the
+        quasi-static hand-over to the servo (kinetic energy is computed at these checks only).
     """
 
     diameter_large: float = 1.0

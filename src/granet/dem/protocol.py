@@ -477,7 +477,8 @@ def simulate_packing(
     first, then wall grains with ``wall = 1``; contacts bulk–bulk and bulk–wall), with attributes:
     every parameter, seed, n_bulk, granet_version, git_commit, packing_fraction, wall_pressure,
     target_wall_pressure, kinetic_energy_per_grain, steps, simulated_time, wall_seconds,
-    mean_overlap, mean_normal_force, mean_contacts_per_grain.
+    cpu_seconds (process CPU time: the machine may be shared), mean_overlap, mean_normal_force,
+    mean_contacts_per_grain.
 
     Raises
     ------
@@ -487,6 +488,7 @@ def simulate_packing(
         raise ValueError(f"number of grains must be a positive integer, got {n!r}")
     n = int(n)
     started = time.perf_counter()
+    started_cpu = time.process_time()
     law = ContactLaw.from_parameters(params)
     rng = np.random.default_rng(seed)
     bulk_radius = grain_radii(params, n, rng)
@@ -649,6 +651,7 @@ def simulate_packing(
         steps=int(steps),
         simulated_time=float(steps * params.time_step),
         wall_seconds=float(seconds),
+        cpu_seconds=float(time.process_time() - started_cpu),
         mean_overlap=float(contacts.overlap.mean()) if len(contacts) else 0.0,
         mean_normal_force=float(normal_force.mean()) if len(contacts) else 0.0,
         mean_contacts_per_grain=float(bulk_contacts.mean()),
