@@ -69,6 +69,47 @@ def test_lammps_follows_the_documented_equations(friction):
     assert np.array_equal(result.position[3], system.position[3])  # the fixed disc stayed
 
 
+def test_many_distinct_masses_are_set_grain_by_grain():
+    """More distinct masses than atom types allowed: masses go through per-grain ``set atom``
+    lines; the run must still follow the equations to round-off."""
+    import pair_reference
+
+    rng = np.random.default_rng(3)
+    n = lammps_io.MAX_MASS_TYPES + 4
+    radius = rng.uniform(0.35, 0.5, n)
+    x = np.cumsum(2 * radius) - radius - 0.002 * np.arange(n)  # a row, neighbours overlapping
+    system = lammps_io.DiscSystem(
+        position=np.column_stack([x, rng.uniform(-0.05, 0.05, n)]),
+        velocity=rng.normal(0.0, 0.3, (n, 2)),
+        omega=rng.normal(0.0, 1.0, n),
+        radius=radius,
+        mass=(2 * radius) ** 2,
+        fixed=np.zeros(n, bool),
+    )
+    law = lammps_io.GranularLaw()
+    result = lammps_io.run_lammps(system, law, steps=200, lmp=LMP)
+    reference, _, _ = pair_reference.advance_reference(system, law, 200, 1e-4)
+    assert np.abs(reference.position - system.position).max() > 1e-4  # the row moved
+    assert np.abs(result.position - reference.position).max() < 1e-12
+    assert np.abs(result.velocity - reference.velocity).max() < 1e-11
+
+
+def test_bad_systems_are_refused_with_the_field_named():
+    good = few_discs()
+    with pytest.raises(ValueError, match="position"):
+        lammps_io.DiscSystem(
+            np.full((4, 2), np.nan), good.velocity, good.omega, good.radius, good.mass, good.fixed
+        )
+    with pytest.raises(ValueError, match="velocity"):
+        lammps_io.DiscSystem(
+            good.position, np.zeros((3, 2)), good.omega, good.radius, good.mass, good.fixed
+        )
+    with pytest.raises(ValueError, match="positive"):
+        lammps_io.DiscSystem(
+            good.position, good.velocity, good.omega, -good.radius, good.mass, good.fixed
+        )
+
+
 def test_absolute_damping_has_no_lammps_equivalent():
     class AbsoluteLaw:
         damping = "absolute"
