@@ -23,6 +23,7 @@ import hashlib
 import json
 import math
 import os
+import subprocess
 import tempfile
 from pathlib import Path
 
@@ -165,8 +166,6 @@ def dense_packing(
     lmp = find_lmp()
     if lmp is None:
         raise LammpsError("dense_packing builds its packings with LAMMPS, which was not found")
-    import subprocess
-
     with tempfile.TemporaryDirectory(prefix="granet-pack-") as where:
         script = _periodic_packing_script(
             n,

@@ -60,8 +60,6 @@ import dem_states  # noqa: E402
 import granet_side  # noqa: E402
 import lammps_io  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[2]
-
 
 def machine() -> dict:
     """nproc, CPU model, Python, date: printed with every result."""
