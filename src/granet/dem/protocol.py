@@ -408,6 +408,8 @@ def _protocol_kernel(
         elif latched[0] != 0 and pressure < SERVO_RELEASE * target:
             latched[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
         phase = 0 if latched[0] == 0 and fraction < far_fraction else 1
+        # steps spent fast, at wall_speed, under the servo
+        latched[1 + (2 if latched[0] != 0 else phase)] += 1
         free_speed = wall_speed_far if phase == 0 else wall_speed
         for g in range(n_walls):
             ratio = 1.0 - wall_force[g] / (length[g] * target)
@@ -476,7 +478,8 @@ def simulate_packing(
     The packing dataset in the format of :mod:`granet.io` (dims grain, contact, xy; bulk grains
     first, then wall grains with ``wall = 1``; contacts bulk–bulk and bulk–wall), with attributes:
     every parameter, seed, n_bulk, granet_version, git_commit, packing_fraction, wall_pressure,
-    target_wall_pressure, kinetic_energy_per_grain, steps, simulated_time, wall_seconds,
+    target_wall_pressure, kinetic_energy_per_grain, steps (of which steps_fast_walls,
+    steps_wall_speed, steps_servo), simulated_time, wall_seconds,
     cpu_seconds (process CPU time: the machine may be shared), mean_overlap, mean_normal_force,
     mean_contacts_per_grain.
 
@@ -537,7 +540,8 @@ def simulate_packing(
         circle, line0,
     )  # fmt: skip
     servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
-    latched = np.zeros(1, np.int64)
+    # [servo on?, steps walls fast, steps at wall_speed, steps under the servo]
+    latched = np.zeros(4, np.int64)
 
     pair_i, pair_j, row_start, n_pairs = build_pairs(
         position, radius, fixed, skin, 8 * (n + n_wall)
@@ -649,6 +653,9 @@ def simulate_packing(
         target_wall_pressure=float(params.pressure),
         kinetic_energy_per_grain=float(energy),
         steps=int(steps),
+        steps_fast_walls=int(latched[1]),
+        steps_wall_speed=int(latched[2]),
+        steps_servo=int(latched[3]),
         simulated_time=float(steps * params.time_step),
         wall_seconds=float(seconds),
         cpu_seconds=float(time.process_time() - started_cpu),
