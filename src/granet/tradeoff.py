@@ -1216,3 +1216,43 @@ setting; Δ ± σ_Δ for each headline result (bold: significant).
 `snakemake --cores 2` runs preset `paper` unless `preset: fast` is set in config.yaml (or
 `--config preset=fast`).
 """
+
+
+# --------------------------------------------------------------------------------------------------
+# workflow helpers (workflow/rules/tradeoff.smk)
+
+
+def read_grid(path: str | Path) -> dict[str, Any] | None:
+    """The parsed grid file (config/tradeoff.yaml), or None when there is no such file."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    with open(path) as handle:
+        grid = yaml.safe_load(handle)
+    return {} if grid is None else grid
+
+
+def workflow_design(grid: Mapping[str, Any], study_config: Mapping[str, Any]) -> TradeoffDesign:
+    """The design of a grid whose reference is the paper's settings of the study config.
+
+    The reference is ``granet.study.simulation_parameters`` of the grid's sample under the study
+    config with ``preset: paper``, whatever preset the study itself uses. Study-config errors are
+    re-raised as :class:`TradeoffConfigError`.
+    """
+    from granet.study import StudyConfigError, parameter_record, simulation_parameters
+
+    try:
+        paper = simulation_parameters(dict(study_config, preset=REFERENCE), grid.get("sample", "A"))
+    except StudyConfigError as exc:
+        raise TradeoffConfigError(f"reference (preset paper of the study config): {exc}") from exc
+    return expand_grid(grid, parameter_record(paper))
+
+
+def require_design(design: TradeoffDesign | None, path: str | Path) -> TradeoffDesign:
+    """``design``, or FileNotFoundError naming the missing grid file (when a trade-study target
+    is asked for without one)."""
+    if design is None:
+        raise FileNotFoundError(
+            f"the trade study needs its grid file {path} (not found; see docs/tradeoff.md)"
+        )
+    return design

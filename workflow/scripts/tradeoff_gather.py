@@ -8,7 +8,7 @@ from granet.tradeoff import expand_grid, gather, load_point, write_tradeoff
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log
     try:
-        design = expand_grid(snakemake.params.config, snakemake.params.reference)  # noqa: F821
+        design = expand_grid(snakemake.params.grid, snakemake.params.reference)  # noqa: F821
         points = [load_point(path) for path in snakemake.input.points]  # noqa: F821
         dataset = gather(points, design)
         write_tradeoff(dataset, snakemake.output[0])  # noqa: F821
