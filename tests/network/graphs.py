@@ -64,3 +64,23 @@ def sierpinski_gasket(generation: int) -> nx.Graph:
     graph = nx.Graph()
     graph.add_edges_from(edges)
     return nx.convert_node_labels_to_integers(graph, ordering="sorted")
+
+
+def graph_from_pairs(n: int, pairs) -> nx.Graph:
+    """Simple graph on 0..n-1 from a list of (a, b) pairs (self pairs dropped)."""
+    graph = nx.Graph()
+    graph.add_nodes_from(range(n))
+    graph.add_edges_from((a, b) for a, b in pairs if a != b)
+    return graph
+
+
+def small_graph_cases():
+    """Hypothesis strategy: (n, pairs) for graphs of 1..90 vertices and up to 3n edges."""
+    from hypothesis import strategies as st
+
+    return st.integers(min_value=1, max_value=90).flatmap(
+        lambda n: st.tuples(
+            st.just(n),
+            st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=3 * n),
+        )
+    )

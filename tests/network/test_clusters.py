@@ -5,6 +5,7 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 from granet.network.clusters import (
     Clusters,
@@ -16,7 +17,7 @@ from granet.network.clusters import (
 )
 from granet.network.graph import bulk_contacts, csr_from_edges, csr_from_networkx
 
-from .graphs import random_graphs
+from .graphs import graph_from_pairs, random_graphs, small_graph_cases
 
 
 def test_components_match_networkx():
@@ -92,3 +93,12 @@ def test_cluster_exponent_recovers_a_planted_power_law():
     assert fit.exponent == pytest.approx(-2.2, abs=0.03)
     assert fit.x_min == 2 and fit.x_max == 511 and fit.n_points == 8
     assert fit.stderr < 0.05
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_graph_cases())
+def test_hypothesis_components(case):
+    graph = graph_from_pairs(*case)
+    clusters = connected_components(csr_from_networkx(graph)[0])
+    expected = sorted(len(c) for c in nx.connected_components(graph) if len(c) > 1)
+    assert sorted(clusters.sizes.tolist()) == expected

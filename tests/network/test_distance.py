@@ -6,13 +6,18 @@ import networkx as nx
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from granet.network.clusters import connected_components
 from granet.network.distance import compact_source_order, distance_histograms
 from granet.network.graph import bulk_contacts, csr_from_edges, csr_from_networkx
 
-from .graphs import random_graphs, square_lattice, triangular_rhombus
+from .graphs import (
+    graph_from_pairs,
+    random_graphs,
+    small_graph_cases,
+    square_lattice,
+    triangular_rhombus,
+)
 
 
 def networkx_histogram(graph, sources=None):
@@ -54,20 +59,9 @@ def test_random_graphs_match_networkx():
 
 
 @settings(max_examples=40, deadline=None)
-@given(
-    st.integers(min_value=1, max_value=90).flatmap(
-        lambda n: st.tuples(
-            st.just(n),
-            st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=3 * n),
-        )
-    )
-)
+@given(small_graph_cases())
 def test_hypothesis_graphs_match_networkx(case):
-    n, pairs = case
-    graph = nx.Graph()
-    graph.add_nodes_from(range(n))
-    graph.add_edges_from((a, b) for a, b in pairs if a != b)
-    check_against_networkx(graph)
+    check_against_networkx(graph_from_pairs(*case))
 
 
 def test_large_sparse_graph_over_several_batches():

@@ -5,11 +5,18 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 from granet.network.graph import bulk_contacts, csr_from_edges, csr_from_networkx, threshold_graph
 from granet.network.loops import loop_statistics, triangles_per_vertex
 
-from .graphs import random_graphs, square_lattice, triangular_rhombus
+from .graphs import (
+    graph_from_pairs,
+    random_graphs,
+    small_graph_cases,
+    square_lattice,
+    triangular_rhombus,
+)
 
 
 def check(graph):
@@ -53,3 +60,9 @@ def test_empty_and_single_edge():
     assert empty.triangles == 0 and np.isnan(empty.clustering) and np.isnan(empty.transitivity)
     edge = loop_statistics(csr_from_edges(3, [0], [2]))
     assert edge.triangles == 0 and edge.clustering == 0 and edge.transitivity == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_graph_cases())
+def test_hypothesis_graphs(case):
+    check(graph_from_pairs(*case))
