@@ -325,6 +325,8 @@ def figure06(
         )
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("$s$")
     ax.set_ylabel(f"$n(s, {f_value:g})$")
     ax.legend(fontsize=8)
