@@ -248,7 +248,9 @@ def test_dataset_round_trip_keeps_dtypes_and_fill_values(tmp_path):
     assert back["run"].dtype == np.int8
     assert back["triangles"].dtype == np.float64
     assert np.isnan(back["triangles"].encoding["_FillValue"])
+    assert back["triangles"].encoding["zlib"] and back["triangles"].encoding["shuffle"]
     assert "_FillValue" not in back["f"].encoding
+    assert "_FillValue" not in back["run"].encoding
     assert back.sel(f=1.1)["f_milli"].item() == 1100
     xr.testing.assert_allclose(back.drop_attrs(), ds.drop_attrs())
     for key in ("granet_version", "git_commit", "package_versions", "config"):

@@ -909,19 +909,35 @@ def package_versions() -> str:
     return "; ".join(found)
 
 
+def dataset_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    """The explicit netCDF encoding of every variable and coordinate of the study dataset.
+
+    Floats: float64 with NaN as _FillValue; integers: their own dtype (int32, int8) and no fill
+    value (they are never missing); coordinates: no fill value. Data variables are compressed with
+    zlib level 4 and shuffle.
+    """
+    encoding: dict[str, dict[str, Any]] = {}
+    for name, var in ds.variables.items():
+        kind = var.dtype.kind
+        if kind not in "iuf":
+            continue
+        entry: dict[str, Any] = {"dtype": var.dtype.name}
+        entry["_FillValue"] = np.nan if kind == "f" and name in ds.data_vars else None
+        if name in ds.data_vars and var.ndim > 0:
+            entry.update(zlib=True, complevel=4, shuffle=True)
+        encoding[str(name)] = entry
+    return encoding
+
+
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """Write the study dataset atomically (``granet.io.write_netcdf_atomic``), kind
-    ``granet-study``.
-
-    Float variables carry NaN as _FillValue (xarray's default for floats), integer variables and
-    coordinates no fill value; the dtypes are those of the in-memory dataset (float64, int32, int8).
-    """
+    ``granet-study``, with the explicit encoding of :func:`dataset_encoding`."""
     ds = ds.copy()
     ds.attrs["granet_kind"] = DATASET_KIND
-    for name in ds.coords:
-        if name in ds.coords and ds[name].dtype.kind in "iuf":
-            ds[name].encoding["_FillValue"] = None
-    return write_netcdf_atomic(ds, path)
+    for name, entry in dataset_encoding(ds).items():
+        ds[name].encoding = dict(entry)
+    # compress=False: the encoding set on the variables (compression included) is used as is
+    return write_netcdf_atomic(ds, path, compress=False)
 
 
 def variable_table(ds: xr.Dataset) -> str:
