@@ -66,6 +66,13 @@ def test_one_at_a_time_settings_change_one_knob_each(paper):
     assert design.setting("combo").kind == "combination"
     assert design.parameters("combo").time_step == 2.0e-4
     assert len(design.points()) == 2 + 2 * 2 + 1 + 2
+    groups = tradeoff.expand_grid(
+        grid(vary={"time_step": [{"values": [5.0e-5], "sizes": [64]}, {"values": [2.0e-4]}]}), paper
+    )
+    assert [(s.name, s.sizes) for s in groups.settings[1:]] == [
+        ("time_step-5e-05", (64,)),
+        ("time_step-0.0002", (64, 128)),
+    ]
 
 
 def test_varying_stiffness_keeps_the_damping_ratio(paper):
@@ -104,6 +111,7 @@ def test_varying_stiffness_keeps_the_damping_ratio(paper):
         ({"vary": {"stiffness": [1.0]}}, "vary.stiffness"),
         ({"vary": {"time_step": [1.0e-4]}}, "vary.time_step[0]"),  # the reference's own value
         ({"vary": {"time_step": [1.0e-3]}}, "stability limit"),
+        ({"vary": {"time_step": [{"values": [2e-4], "sizes": [7]}]}}, "vary.time_step[0].sizes"),
         ({"vary": {"wall_speed": [-1.0]}}, "wall_speed"),
         ({"vary": {"cell": ["hexagon"]}}, "cell"),
         ({"settings": {"x": {"overrides": {"time_step": 2e-4}, "reference": "nope"}}}, "nope"),

@@ -303,6 +303,32 @@ def _check_parameters(name: str, record: dict[str, Any], key: str):
     return params
 
 
+def _single_setting(knob, value, key, reference, scale, scale_dt, sizes) -> TradeoffSetting:
+    """The one-knob setting ``<knob>-<value>`` (checked; the k_n scaling rules applied)."""
+    if isinstance(value, str):
+        try:
+            value = float(value)  # YAML 1.1 reads 1e5 (no dot) as a string
+        except ValueError:
+            pass
+    if (
+        isinstance(value, int)
+        and not isinstance(value, bool)
+        and isinstance(reference[knob], float)
+    ):
+        value = float(value)
+    if value == reference[knob]:
+        raise TradeoffConfigError(
+            f"{key}: {value!r} is the reference's value (the reference is run anyway)"
+        )
+    overrides = _resolve({knob: value}, reference, scale, scale_dt)
+    name = f"{knob}-{_format_value(value)}"
+    _check_parameters(name, dict(reference, **overrides), key)
+    numeric = (
+        float(value) if isinstance(value, int | float) and not isinstance(value, bool) else math.nan
+    )
+    return TradeoffSetting(name, "single", knob, numeric, overrides, REFERENCE, sizes)
+
+
 def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> TradeoffDesign:
     """Check a trade-study config and expand it into its settings.
 
@@ -312,8 +338,8 @@ def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> Tradeof
         >= 2 or list), ``thresholds`` (the study's ranges/values form; must contain 0),
         ``scale_damping_with_stiffness`` and ``scale_time_step_with_stiffness`` (bools, default
         true; see :func:`stiffness_overrides`), ``vary`` (knob -> list of values, or
-        knob -> {values: [...], sizes: [...]}), ``settings`` (name -> {overrides: {...}, kind:
-        combination | reduction, reference: name, sizes: [...]}).
+        knob -> {values: [...], sizes: [...]}, or a list of such groups), ``settings`` (name ->
+        {overrides: {...}, kind: combination | reduction, reference: name, sizes: [...]}).
     reference_parameters : the reference's ``granet.dem.SimulationParameters`` (or its record),
         e.g. ``granet.study.simulation_parameters(config.yaml with preset paper, sample)``
 
@@ -377,44 +403,39 @@ def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> Tradeof
             raise TradeoffConfigError(
                 f"{key}: unknown DEM parameter {knob!r} (known: {', '.join(sorted(known))})"
             )
-        knob_sizes = sizes
+        # a list of values, {values, sizes}, or a list of such groups (values at other sizes):
+        # (key of the group, the group, key prefix of its values)
         if isinstance(spec, Mapping):
-            extra = sorted(set(spec) - {"values", "sizes"})
-            if extra or "values" not in spec:
+            groups = [(key, spec, f"{key}.values")]
+        elif isinstance(spec, list) and spec and all(isinstance(g, Mapping) for g in spec):
+            groups = [(f"{key}[{i}]", g, f"{key}[{i}].values") for i, g in enumerate(spec)]
+        else:
+            groups = [(key, {"values": spec}, key)]
+        for group_key, group, values_key in groups:
+            extra = sorted(set(group) - {"values", "sizes"})
+            if extra or "values" not in group:
                 raise TradeoffConfigError(
-                    f"{key}: expected a list or {{values: [...], sizes: [...]}}"
+                    f"{group_key}: expected a list of values, {{values: [...], sizes: [...]}} or "
+                    "a list of those"
                 )
-            if "sizes" in spec:
-                knob_sizes = _sizes(spec["sizes"], f"{key}.sizes", sizes)
-            spec = spec["values"]
-        if not isinstance(spec, list) or not spec:
-            raise TradeoffConfigError(f"{key}: expected a non-empty list of values")
-        for index, value in enumerate(spec):
-            if isinstance(value, str):
-                try:
-                    value = float(value)  # YAML 1.1 reads 1e5 (no dot) as a string
-                except ValueError:
-                    pass
-            if isinstance(value, int) and not isinstance(value, bool):
-                if isinstance(reference[knob], float):
-                    value = float(value)
-            if value == reference[knob]:
-                raise TradeoffConfigError(
-                    f"{key}[{index}]: {value!r} is the reference's value (the reference is run "
-                    "anyway)"
+            knob_sizes = sizes
+            if "sizes" in group:
+                knob_sizes = _sizes(group["sizes"], f"{group_key}.sizes", sizes)
+            values = group["values"]
+            if not isinstance(values, list) or not values:
+                raise TradeoffConfigError(f"{values_key}: expected a non-empty list of values")
+            for index, value in enumerate(values):
+                settings.append(
+                    _single_setting(
+                        knob,
+                        value,
+                        f"{values_key}[{index}]",
+                        reference,
+                        scale,
+                        scale_dt,
+                        knob_sizes,
+                    )  # fmt: skip
                 )
-            overrides = _resolve({knob: value}, reference, scale, scale_dt)
-            name = f"{knob}-{_format_value(value)}"
-            record = dict(reference, **overrides)
-            _check_parameters(name, record, f"{key}[{index}]")
-            numeric = (
-                float(value)
-                if isinstance(value, int | float) and not isinstance(value, bool)
-                else math.nan
-            )
-            settings.append(
-                TradeoffSetting(name, "single", knob, numeric, overrides, REFERENCE, knob_sizes)
-            )
 
     named = config.get("settings") or {}
     if not isinstance(named, Mapping):
@@ -651,7 +672,8 @@ def run_point(
         record = headline_values(metrics)
         record.update(
             wall_seconds=float(packing.attrs["wall_seconds"]),
-            cpu_seconds=cpu,
+            # the engine's own CPU time of the protocol where it records one
+            cpu_seconds=float(packing.attrs.get("cpu_seconds", cpu)),
             steps=float(packing.attrs["steps"]),
             jammed=1.0,
         )

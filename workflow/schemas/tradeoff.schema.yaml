@@ -57,21 +57,15 @@ properties:
     default: true
   vary:
     type: object
-    description: "DEM parameter -> list of values, or {values: [...], sizes: [...]}; one at a time"
+    description: >-
+      DEM parameter -> list of values, {values: [...], sizes: [...]}, or a list of such groups;
+      one knob at a time
     default: {}
     additionalProperties:
       oneOf:
         - {type: array, minItems: 1, items: {type: [number, boolean, string]}}
-        - type: object
-          additionalProperties: false
-          required: [values]
-          properties:
-            values: {type: array, minItems: 1, items: {type: [number, boolean, string]}}
-            sizes:
-              type: array
-              minItems: 1
-              uniqueItems: true
-              items: {type: integer, minimum: 1}
+        - {$ref: "#/$defs/value_group"}
+        - {type: array, minItems: 1, items: {$ref: "#/$defs/value_group"}}
   settings:
     type: object
     description: "name -> {overrides: {...}, kind: combination | reduction, reference, sizes}"
@@ -96,3 +90,15 @@ properties:
           minItems: 1
           uniqueItems: true
           items: {type: integer, minimum: 1}
+$defs:
+  value_group:
+    type: object
+    additionalProperties: false
+    required: [values]
+    properties:
+      values: {type: array, minItems: 1, items: {type: [number, boolean, string]}}
+      sizes:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 1}
