@@ -94,8 +94,12 @@ def test_fixed_grains_do_not_move():
 def test_time_step_above_the_stability_limit_is_refused():
     state = boxed_state(side=4)
     law = ContactLaw()
+    m_min = state.mass[~state.fixed].min()
     limit = stability_limit(law, state.mass[~state.fixed])
-    assert limit == pytest.approx(0.2 * 2 / np.sqrt(2 * 1e5 / state.mass[~state.fixed].min()))
+    # the tangential dashpot is the fastest rate with the paper's values: 3 γ_s / (m_min/2)
+    assert limit == pytest.approx(0.3 * 2 / (3 * 300 / (m_min / 2)))
+    frictionless = stability_limit(ContactLaw(friction=0.0), state.mass[~state.fixed])
+    assert frictionless == pytest.approx(0.3 * 2 / np.sqrt(2 * 1e5 / m_min))
     with pytest.raises(SimulationError, match="stability limit"):
         advance(state, law, 10, time_step=1.01 * limit)
     advance(state, law, 10, time_step=limit)  # at the limit: accepted and stable

@@ -110,6 +110,9 @@ def test_same_seed_same_arrays_other_seed_other_packing():
         ({"pressure_factor": 10.0}, 48),
         ({"normal_stiffness": 1.0e6}, 48),
         ({"wall_speed": 5.0, "wall_speed_far": 50.0}, 48),
+        ({"time_step": 2.0e-4}, 48),  # just below the stability limit 2.02e-4
+        ({"friction": 0.0, "time_step": 1.0e-3}, 48),  # limit without friction: 1.04e-3
+        ({"kinetic_energy_tolerance": 1e-8}, 48),
     ],
 )
 def test_extremes_give_valid_packings(overrides, n, tmp_path):

@@ -12,11 +12,14 @@ Before the first step the forces are evaluated once without touching the tangent
 (LAMMPS' ``setup``). The energy error of the scheme is O(dt²) (tests/dem/test_integrate.py
 measures the order). The force law lives in :mod:`granet.dem.law`; this module only calls it.
 
-Stability: the run is refused before it starts when dt > stability_fraction · 2/ω_max, with
-ω_max = √(2 k_n / m_min) the frequency of two of the lightest moving grains in contact (velocity
-Verlet diverges for ω dt > 2; several contacts per grain and damping lower the bound, hence the
-fraction, 0.2 by default). During a run, a non-finite position or velocity, or an overlap larger
-than the smaller radius of a pair, stops it with an error naming the step and the grain(s).
+Stability: the run is refused before it starts when dt > stability_fraction · min(2/ω_max,
+2/c_max), with ω_max = √(2 k_n / m_min) the frequency of two of the lightest moving grains in
+contact (velocity Verlet diverges for ω dt > 2) and c_max the fastest dashpot rate (an explicit
+dashpot diverges for c dt > 2); several contacts per grain lower the bound, hence the fraction,
+0.3 by default (measured: the protocol still relaxes at 2e-4 τ, heats up and never settles at
+3e-4 τ, with the paper's damping). During a run, a non-finite position or velocity, or an
+overlap larger than the smaller radius of a pair, stops it with an error naming the step and
+the grain(s).
 """
 
 from __future__ import annotations
@@ -77,30 +80,52 @@ class Contacts:
         return int(self.i.shape[0])
 
 
-def stability_limit(law: ContactLaw, mass: np.ndarray, stability_fraction: float = 0.2) -> float:
-    """The largest accepted time step: stability_fraction · 2/ω_max, ω_max = √(2 k_n / m_min).
+def stability_rates(law: ContactLaw, mass: np.ndarray) -> tuple[float, float]:
+    """(ω_max, c_max): the fastest oscillation and the fastest damping of one contact [1/τ].
 
-    ``mass`` are the masses of the moving grains (an empty array gives +inf).
+    ω_max = √(k_n / m_eff) for two of the lightest moving grains (m_eff = m_min/2). c_max is the
+    largest velocity-relaxation rate of a dashpot: γ_n/m_eff for the normal one, and, when there
+    is friction, 3 γ_s/m_eff for the tangential one (the factor 3 = 1 + m r²/I: the contact point
+    of a disc also moves by turning); with ``damping: reduced_mass`` m_eff cancels (γ_n, 3 γ_s).
+    """
+    reduced = 0.5 * float(np.min(mass))
+    omega_max = np.sqrt(law.normal_stiffness / reduced)
+    scale = 1.0 if law.damping == "reduced_mass" else 1.0 / reduced
+    rate = law.normal_damping * scale
+    if law.friction > 0:
+        rate = max(rate, 3.0 * law.tangential_damping * scale)
+    return float(omega_max), float(rate)
+
+
+def stability_limit(law: ContactLaw, mass: np.ndarray, stability_fraction: float = 0.3) -> float:
+    """The largest accepted time step: stability_fraction · min(2/ω_max, 2/c_max).
+
+    Velocity Verlet diverges for ω dt > 2 and an explicit dashpot for c dt > 2 (see
+    :func:`stability_rates`); several contacts per grain add up, hence the fraction. ``mass``
+    are the masses of the moving grains (an empty array gives +inf).
     """
     if mass.size == 0:
         return float("inf")
-    omega_max = np.sqrt(2.0 * law.normal_stiffness / float(np.min(mass)))
-    return float(stability_fraction * 2.0 / omega_max)
+    omega_max, rate = stability_rates(law, mass)
+    bound = 2.0 / omega_max if rate == 0 else min(2.0 / omega_max, 2.0 / rate)
+    return float(stability_fraction * bound)
 
 
 def check_time_step(
-    law: ContactLaw, mass: np.ndarray, time_step: float, stability_fraction: float = 0.2
+    law: ContactLaw, mass: np.ndarray, time_step: float, stability_fraction: float = 0.3
 ) -> None:
     """Raise :class:`SimulationError` when ``time_step`` is above :func:`stability_limit`."""
     if not (np.isfinite(time_step) and time_step > 0):
         raise SimulationError(f"time step must be finite and > 0, got {time_step!r}")
     limit = stability_limit(law, mass, stability_fraction)
     if time_step > limit:
+        omega_max, rate = stability_rates(law, mass)
         raise SimulationError(
             f"time step {time_step:g} is above the stability limit {limit:.4g} "
-            f"(= {stability_fraction:g} x 2/omega_max, omega_max = sqrt(2 k_n / m_min) with "
-            f"k_n = {law.normal_stiffness:g}, m_min = {float(np.min(mass)):.4g}); "
-            f"use time_step <= {limit:.4g}"
+            f"(= {stability_fraction:g} x min(2/omega_max, 2/c_max), contact frequency "
+            f"omega_max = sqrt(2 k_n / m_min) = {omega_max:.4g}/tau, dashpot rate "
+            f"c_max = {rate:.4g}/tau, with k_n = {law.normal_stiffness:g}, "
+            f"m_min = {float(np.min(mass)):.4g}); use time_step <= {limit:.4g}"
         )
 
 
@@ -347,7 +372,7 @@ def advance(
     time_step: float = 1.0e-4,
     *,
     neighbour_skin: float = 0.2,
-    stability_fraction: float = 0.2,
+    stability_fraction: float = 0.3,
 ) -> tuple[State, Contacts]:
     """Advance ``state`` by ``steps`` velocity-Verlet steps of ``time_step`` under ``law``.
 

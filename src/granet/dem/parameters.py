@@ -46,8 +46,9 @@ class SimulationParameters:
     Integration
     -----------
     time_step : dt [τ].
-    stability_fraction : a run is refused when dt > stability_fraction · 2/ω_max, with
-        ω_max = √(2 k_n / m_min) the highest two-grain contact frequency.
+    stability_fraction : a run is refused when dt > stability_fraction · min(2/ω_max, 2/c_max),
+        ω_max = √(2 k_n / m_min) the highest two-grain contact frequency, c_max the fastest
+        dashpot rate (granet.dem.integrate.stability_rates).
     neighbour_skin : Verlet-list skin [d]; lists are rebuilt when a grain moved more than skin/2.
 
     Protocol
@@ -85,7 +86,7 @@ class SimulationParameters:
     limit_damping: bool = True
     frictionless_reduction: bool = True
     time_step: float = 1.0e-4
-    stability_fraction: float = 0.2
+    stability_fraction: float = 0.3
     neighbour_skin: float = 0.2
     cell: str = "square"
     initial_packing_fraction: float = 0.1
