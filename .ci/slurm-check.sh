@@ -2,15 +2,18 @@
 # Proof of the cluster path on a live Slurm: start a single-node cluster on localhost (munged,
 # slurmctld, slurmd; no accounting database), run the test config through Snakemake's Slurm
 # executor with profiles/slurm, run the same config locally, and check that the outputs agree
-# (tests/slurm/slurm_compare.py). Every daemon started here is stopped by its PID on exit,
-# also on failure or interruption. Last line: "slurm-check: PASS ..." or "slurm-check: FAIL: ...".
+# (tests/slurm/slurm_compare.py). Both runs use one frozen copy of the code (a clone of the
+# repository at HEAD, plus the working tree's changes unless GRANET_SLURM_SOURCE=HEAD), so edits
+# made meanwhile cannot make them differ. Every daemon started here is stopped by its PID on
+# exit, also on failure or interruption. Last line: "slurm-check: PASS ..." or "slurm-check: FAIL: ...".
 #
 # Needs root when Slurm or munge must be installed (Debian: apt-get install slurm-wlm munge
 # slurm-client) and to start slurmd. Creates .venv-slurm (pip install -e '.[slurm]') if missing.
 #
 # Environment (all optional):
-#   GRANET_SLURM_SNAKEFILE    workflow to run          (default: <repo>/Snakefile)
-#   GRANET_SLURM_CONFIGFILE   its config               (default: <repo>/config/test.yaml)
+#   GRANET_SLURM_SOURCE       worktree (default: HEAD plus uncommitted changes) or HEAD
+#   GRANET_SLURM_SNAKEFILE    workflow to run          (default: <copy>/Snakefile)
+#   GRANET_SLURM_CONFIGFILE   its config               (default: <copy>/config/test.yaml)
 #   GRANET_SLURM_DATASET      dataset to compare, relative to the run directory
 #                             (default: results/dataset.nc)
 #   GRANET_SLURM_VENV         environment with the plugin (default: <repo>/.venv-slurm)
@@ -19,12 +22,10 @@
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-SNAKEFILE="${GRANET_SLURM_SNAKEFILE:-$REPO/Snakefile}"
-CONFIGFILE="${GRANET_SLURM_CONFIGFILE:-$REPO/config/test.yaml}"
+SOURCE_MODE="${GRANET_SLURM_SOURCE:-worktree}"
 DATASET="${GRANET_SLURM_DATASET:-results/dataset.nc}"
 VENV_SLURM="${GRANET_SLURM_VENV:-$REPO/.venv-slurm}"
 RUN_TIMEOUT="${GRANET_SLURM_RUN_TIMEOUT:-900}"
-PROFILE="$REPO/profiles/slurm"
 START_SECONDS=$SECONDS
 
 WORK=""
@@ -144,9 +145,7 @@ trap cleanup EXIT
 trap 'FAIL_REASON="interrupted"; exit 130' INT TERM
 
 # ---------------------------------------------------------------- 1. software
-[ -f "$SNAKEFILE" ] || fail "no workflow at $SNAKEFILE"
-[ -f "$CONFIGFILE" ] || fail "no config at $CONFIGFILE"
-[ -f "$PROFILE/config.yaml" ] || fail "no profile at $PROFILE/config.yaml"
+case "$SOURCE_MODE" in worktree | HEAD) ;; *) fail "GRANET_SLURM_SOURCE must be worktree or HEAD, not '$SOURCE_MODE'" ;; esac
 
 missing=""
 for tool in munged mungekey slurmctld slurmd sbatch squeue scancel sinfo scontrol; do
@@ -190,8 +189,39 @@ LOCAL_SNAKEMAKE="$REPO/.venv/bin/snakemake"
 COMPARE_PYTHON="$REPO/.venv/bin/python"
 [ -x "$COMPARE_PYTHON" ] || COMPARE_PYTHON="$VENV_SLURM/bin/python"
 
-# ---------------------------------------------------------------- 2. configuration
+# ---------------------------------------------------------------- 2. frozen copy of the code
 WORK="$(mktemp -d "${TMPDIR:-/tmp}/granet-slurm.XXXXXX")"
+SOURCE="$WORK/source"
+if COMMIT="$(git -C "$REPO" rev-parse HEAD 2>/dev/null)"; then
+    git clone -q --no-checkout "$REPO" "$SOURCE" && git -C "$SOURCE" checkout -q --detach "$COMMIT" ||
+        fail "could not clone $REPO at $COMMIT"
+    if [ "$SOURCE_MODE" = worktree ]; then
+        # tracked and new (not ignored) files as they are now; files deleted here deleted there
+        (cd "$REPO" && git ls-files -z --cached --others --exclude-standard |
+            tar --null --ignore-failed-read -T - -cf - 2>/dev/null) | tar -C "$SOURCE" -xpf - ||
+            fail "could not copy the working tree"
+        (cd "$REPO" && git ls-files -z --deleted) | (cd "$SOURCE" && xargs -0 -r rm -f)
+    fi
+else
+    [ "$SOURCE_MODE" = worktree ] || fail "GRANET_SLURM_SOURCE=HEAD needs a git repository"
+    mkdir -p "$SOURCE"
+    (cd "$REPO" && tar --exclude='.venv*' --exclude=./results --exclude=.snakemake -cf - .) |
+        tar -C "$SOURCE" -xpf - || fail "could not copy $REPO"
+fi
+# numba's compiled kernels: reused where the source's mtime and size are unchanged
+(cd "$REPO" && find src -path '*/__pycache__/*' \( -name '*.nbi' -o -name '*.nbc' \) -print0 |
+    tar --null -T - -cf - 2>/dev/null) | tar -C "$SOURCE" -xpf - 2>/dev/null || true
+# granet is imported from the copy in both runs (and in every Slurm job: sbatch --export=ALL)
+export PYTHONPATH="$SOURCE/src${PYTHONPATH:+:$PYTHONPATH}"
+SNAKEFILE="${GRANET_SLURM_SNAKEFILE:-$SOURCE/Snakefile}"
+CONFIGFILE="${GRANET_SLURM_CONFIGFILE:-$SOURCE/config/test.yaml}"
+PROFILE="$SOURCE/profiles/slurm"
+[ -f "$SNAKEFILE" ] || fail "no workflow at $SNAKEFILE"
+[ -f "$CONFIGFILE" ] || fail "no config at $CONFIGFILE"
+[ -f "$PROFILE/config.yaml" ] || fail "no profile at $PROFILE/config.yaml"
+log "code: $SOURCE_MODE of $REPO at ${COMMIT:-(no git)}, copied to $SOURCE"
+
+# ---------------------------------------------------------------- 3. configuration
 chmod 755 "$WORK" # munged runs as user munge and must reach its own directory
 mkdir -p "$WORK"/{etc,state,spool,run,log,munge,munge-socket}
 chown munge:munge "$WORK/munge" "$WORK/munge-socket"
@@ -262,7 +292,7 @@ EOF
 mkdir -p /run/slurm
 ln -s "$WORK/etc" /run/slurm/conf
 
-# ---------------------------------------------------------------- 3. daemons
+# ---------------------------------------------------------------- 4. daemons
 log "starting munged, slurmctld, slurmd (ports $CTLD_PORT/$SLURMD_PORT, $CPUS CPUs, $MEMORY_MB MB)"
 setpriv --reuid=munge --regid=munge --init-groups \
     munged --foreground --socket="$MUNGE_SOCKET" --key-file="$WORK/munge/munge.key" \
@@ -292,7 +322,7 @@ done
 [ "$node_state" = "idle" ] || fail "node $NODE not idle after 60 s (state: ${node_state:-none})"
 log "cluster up: node $NODE idle"
 
-# ---------------------------------------------------------------- 4. the two runs
+# ---------------------------------------------------------------- 5. the two runs
 run_workflow() { # name, log file, then the snakemake command
     local name="$1" logfile="$2"
     shift 2
@@ -322,8 +352,8 @@ run_workflow "local" "$WORK/local-run.log" \
     "$LOCAL_SNAKEMAKE" --cores "$CPUS" --snakefile "$SNAKEFILE" \
     --configfile "$CONFIGFILE" --directory "$WORK/run-local"
 
-# ---------------------------------------------------------------- 5. comparison
+# ---------------------------------------------------------------- 6. comparison
 log "comparing outputs"
-"$COMPARE_PYTHON" "$REPO/tests/slurm/slurm_compare.py" "$WORK/run-slurm" "$WORK/run-local" \
+"$COMPARE_PYTHON" "$SOURCE/tests/slurm/slurm_compare.py" "$WORK/run-slurm" "$WORK/run-local" \
     --dataset "$DATASET" || fail "the cluster run and the local run differ"
 PASSED=1

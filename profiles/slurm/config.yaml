@@ -35,24 +35,34 @@ set-threads:
   figures: 1
 
 set-resources:
-  # One packing; CPU time measured at N = 64..512 and fitted, see docs/cluster.md.
+  # One packing. CPU time measured here (docs/cluster.md): 3.2 s at N = 512, 11.8 s (A) to
+  # 16.0 s (B) at N = 2048, RSS 210-280 MB at every N (Python + numba; 280 while compiling).
+  # Cost ~ N^1.5 (steps grow like the cell's side): 2e-4 N^1.5 s (16 s at 2048, ~20 min at
+  # 32768), plus 180 s for start-up and a cold numba cache, times 2 for slower or busy cores.
   simulate:
-    mem_mb: "(600 + int(wildcards.n) // 4) * attempt"
-    runtime: "max(10, int(3 * 0.05 * int(wildcards.n) ** 1.5 / 60) + 1) * attempt"
-  # One seed block (len(input.packings) packings) over one threshold batch.
+    mem_mb: "(500 + int(wildcards.n) // 32) * attempt"
+    runtime: "max(10, int(2 * (180 + 2e-4 * int(wildcards.n) ** 1.5) / 60) + 1) * attempt"
+  # One seed block (len(input.packings) packings) over one threshold batch. CPU time per
+  # packing over the batch 0-1.5: 1.1 s at N = 512, 5.3 s at 2048 (A and B), 224 MB.
+  # All-pairs distances make it ~N^2: 1.3e-6 N^2 s per packing, plus start-up, times 2.
   metrics:
-    mem_mb: "(600 + int(wildcards.n) // 2) * attempt"
-    runtime: "max(10, int(3 * len(input.packings) * 0.01 * int(wildcards.n) / 60) + 1) * attempt"
+    mem_mb: "(500 + int(wildcards.n) // 32) * attempt"
+    runtime: "max(10, int(2 * (180 + len(input.packings) * 1.3e-6 * int(wildcards.n) ** 2) / 60) + 1) * attempt"
+  # 3.8 s, 116 MB for the test study; the full dataset is larger: a generous fixed request.
   gather:
-    mem_mb: "2000 * attempt"
+    mem_mb: "4000 * attempt"
     runtime: "15 * attempt"
+  # 19 s wall, 9 s CPU, 192 MB for the test study.
   figures:
     mem_mb: "2000 * attempt"
     runtime: "15 * attempt"
 
-# Short metric jobs run several to one Slurm job (Snakemake runs them inside it in parallel,
-# one core each, up to --cores if given), to keep the queue and the start-up cost small.
+# Short jobs share a Slurm job: three metric jobs per group job (they run side by side, one core
+# each, so the group asks for 3 cores unless --cores caps it: then they run in turn), and gather
+# with figures (one after the other). Fewer, longer jobs: less queueing and start-up.
 groups:
   metrics: metrics
+  gather: finish
+  figures: finish
 group-components:
   metrics: 3

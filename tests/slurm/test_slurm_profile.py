@@ -89,9 +89,9 @@ def dry_run(tmp_path_factory) -> dict[str, list[dict[str, str]]]:
     return jobs
 
 
-def test_every_profile_rule_is_a_workflow_rule_and_every_rule_has_resources(tmp_path):
+def test_every_profile_rule_is_a_workflow_rule(tmp_path):
     output = snakemake("--list-rules", "--configfile", str(TEST_CONFIG), cwd=tmp_path)
-    workflow_rules = set(re.findall(r"^(\w+)$", output, flags=re.MULTILINE)) - AGGREGATE_RULES
+    workflow_rules = set(re.findall(r"^(\w+)$", output, flags=re.MULTILINE))
     profile = load_profile()
     named = (
         set(profile["set-resources"]) | set(profile["set-threads"]) | set(profile.get("groups", {}))
@@ -99,8 +99,14 @@ def test_every_profile_rule_is_a_workflow_rule_and_every_rule_has_resources(tmp_
     assert named <= workflow_rules, (
         f"profile names rules the workflow lacks: {named - workflow_rules}"
     )
-    assert set(profile["set-resources"]) == workflow_rules
-    assert set(profile["set-threads"]) == workflow_rules
+
+
+def test_every_rule_of_the_study_has_its_own_resources(dry_run):
+    study_rules = set(dry_run) - AGGREGATE_RULES
+    assert {"simulate", "metrics", "gather", "figures"} <= study_rules
+    profile = load_profile()
+    assert study_rules <= set(profile["set-resources"]), study_rules - set(profile["set-resources"])
+    assert study_rules <= set(profile["set-threads"]), study_rules - set(profile["set-threads"])
 
 
 def test_profile_sets_the_options_a_cluster_without_accounting_needs():
