@@ -2,8 +2,9 @@
 # Reference: sample A with the paper's settings (config.yaml, preset paper). Each value under
 # vary: is one setting with only that knob changed; settings: are named combinations and
 # reductions. Checked by workflow/schemas/tradeoff.schema.yaml and granet.tradeoff.expand_grid.
-# Sized for <= 25 min on the shared 2-core machine: the costliest single knobs (the smallest
-# time steps, k_n = 1e6, the smallest tolerance) and the protocol-only knobs run at N = 512 only.
+# Sized for <= 25 min on the shared 2-core machine (loaded ~4x by other work): every knob at
+# N = 512; at N = 1024 the reference, the fast-preset candidates and the single knobs they are
+# made of (time step, tolerance, wall speed 5) and the cheap k_n = 1e4.
 sample: A
 sizes: [512, 1024]
 seeds: 5
@@ -17,18 +18,21 @@ thresholds:
 scale_damping_with_stiffness: true
 scale_time_step_with_stiffness: true
 vary:
-  # 2.5e-4 is the largest stable value measured (3e-4 never relaxes: docs/tradeoff.md)
+  # 2e-4 is the largest the engine accepts with the paper's damping (granet.dem.stability_limit:
+  # 3e-4 heats up and never relaxes, docs/tradeoff.md)
   time_step:
-    - {values: [2.5e-5, 5.0e-5], sizes: [512]}
-    - {values: [1.5e-4, 2.0e-4, 2.5e-4]}
-  wall_speed: [0.5, 1.0, 5.0, 10.0]
+    - {values: [2.5e-5, 5.0e-5, 1.5e-4], sizes: [512]}
+    - {values: [2.0e-4]}
+  wall_speed:
+    - {values: [0.5, 1.0, 10.0], sizes: [512]}
+    - {values: [5.0]}
   kinetic_energy_tolerance:
     - {values: [1.0e-6], sizes: [512]}
     - {values: [1.0e-4, 1.0e-3]}
   normal_stiffness:
     - {values: [1.0e+4]}
     - {values: [1.0e+6], sizes: [512]}
-  neighbour_skin: [0.05, 0.5]
+  neighbour_skin: {values: [0.05, 0.5], sizes: [512]}
   servo_gain: {values: [0.3, 1.2], sizes: [512]}
   wall_speed_far: {values: [10.0, 40.0], sizes: [512]}
 settings:
@@ -36,15 +40,17 @@ settings:
   # frictionless scene computed in full
   mu0_full:
     kind: reduction
+    sizes: [512]
     overrides: {friction: 0.0, frictionless_reduction: false}
   mu0_reduced:
     kind: reduction
     reference: mu0_full
+    sizes: [512]
     overrides: {friction: 0.0, frictionless_reduction: true}
   # candidates for the fast preset, each verified as a whole
   fast_a:
     overrides: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-4}
   fast_b:
-    overrides: {time_step: 2.5e-4, kinetic_energy_tolerance: 1.0e-4}
+    overrides: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3}
   fast_c:
-    overrides: {time_step: 2.5e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
+    overrides: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
