@@ -5,14 +5,14 @@ Zuriguel & Maza 2007, section 3.2). All of them are needed for the mean geodesic
 diameter, but only their *histogram* is kept: h(d) = number of ordered pairs (i, j), i != j, at
 distance d. Memory is O(n) whatever the size.
 
-Algorithm: bit-parallel multi-source BFS. Sources are processed 64 at a time; bit b of the
-uint64 words ``visited[v]`` and ``frontier[v]`` says whether vertex v has been reached by / lies
-on the current BFS front of source b. One level step is ``next[v] = OR_{u ~ v} frontier[u]
-& ~visited[v]`` over the vertices adjacent to the front only, and the pairs found at distance d are
-the population count of the new front. Batches are made of *compact* groups of sources (grown by
-BFS, see :func:`compact_source_order`) so that the 64 fronts overlap and each word operation
-advances many searches at once. See e.g. M. Then et al., "The more the merrier: efficient
-multi-source graph traversal", PVLDB 8, 449 (2014).
+Algorithm: bit-parallel multi-source BFS. Sources are processed 512 or 1024 at a time (8 or 16
+uint64 words per vertex); bit b of ``visited[v]`` and ``frontier[v]`` says whether vertex v has
+been reached by / lies on the current BFS front of source b. One level step is
+``next[v] = OR_{u ~ v} frontier[u] & ~visited[v]`` over the vertices adjacent to the front only,
+and the pairs found at distance d are the population count of the new front. Batches are made
+of *compact* groups of sources (grown by BFS, see :func:`compact_source_order`) so that their
+fronts overlap and each word operation advances many searches at once. See e.g. M. Then et al.,
+"The more the merrier: efficient multi-source graph traversal", PVLDB 8, 449 (2014).
 """
 
 from __future__ import annotations
@@ -94,32 +94,40 @@ def compact_source_order(graph: CSRGraph, group: int = WORD_BITS) -> np.ndarray:
     return _compact_source_order(graph.indptr, graph.indices, group)
 
 
-#: uint64 words per vertex and batch: 64 * WORDS sources advance together (a compile-time
-#: constant, so that the per-word loops below unroll and vectorise)
-WORDS = 8
-BATCH = WORD_BITS * WORDS
+#: uint64 words per vertex: 64 * words sources advance together; larger networks gain from wider
+#: batches (fronts overlap more), small and stringy ones from narrower ones
+WORDS_SMALL = 8
+WORDS_LARGE = 16
+LARGE_CLUSTER = 1024
 
 
 @njit(cache=True, nogil=True)
-def _distance_histograms(indptr, indices, sources, marked):
-    """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``."""
+def _distance_histograms(indptr, indices, sources, marked, words):
+    """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``.
+
+    Batches of 64 * ``words`` sources; bit t of word w of ``visited[v]`` says whether source
+    64 w + t of the batch has reached v. One pass per level: every front vertex u ORs its new bits
+    into its neighbours' ``visited`` and ``upcoming`` words (sources reaching v at this level
+    through different u are at the same distance, so updating ``visited`` at once is exact).
+    """
     n = indptr.size - 1
-    visited = np.zeros((n, WORDS), dtype=np.uint64)
-    frontier = np.zeros((n, WORDS), dtype=np.uint64)
-    incoming = np.zeros((n, WORDS), dtype=np.uint64)
-    is_touched = np.zeros(n, dtype=np.bool_)
+    visited = np.zeros((n, words), dtype=np.uint64)
+    frontier = np.zeros((n, words), dtype=np.uint64)
+    upcoming = np.zeros((n, words), dtype=np.uint64)
+    in_next = np.zeros(n, dtype=np.bool_)
     reached_in = np.full(n, -1, dtype=np.int64)
     current = np.empty(n, dtype=np.int64)
     following = np.empty(n, dtype=np.int64)
     reached = np.empty(n, dtype=np.int64)
-    mask = np.zeros(WORDS, dtype=np.uint64)
+    mask = np.zeros(words, dtype=np.uint64)
     hist_all = np.zeros(n + 1, dtype=np.int64)
     hist_marked = np.zeros(n + 1, dtype=np.int64)
     zero = np.uint64(0)
     one = np.uint64(1)
+    batch_size = WORD_BITS * words
     n_sources = sources.size
-    for batch, start in enumerate(range(0, n_sources, BATCH)):
-        stop = min(start + BATCH, n_sources)
+    for batch, start in enumerate(range(0, n_sources, batch_size)):
+        stop = min(start + batch_size, n_sources)
         n_current = 0
         n_reached = 0
         mask[:] = zero
@@ -139,47 +147,46 @@ def _distance_histograms(indptr, indices, sources, marked):
         level = 0
         while n_current > 0:
             level += 1
-            n_touched = 0
+            n_next = 0
             for a in range(n_current):
                 u = current[a]
                 for p in range(indptr[u], indptr[u + 1]):
                     v = indices[p]
                     any_new = zero
-                    for w in range(WORDS):
+                    for w in range(words):
                         new = frontier[u, w] & ~visited[v, w]
-                        incoming[v, w] |= new
+                        visited[v, w] |= new
+                        upcoming[v, w] |= new
                         any_new |= new
-                    if any_new != zero and not is_touched[v]:
-                        is_touched[v] = True
-                        following[n_touched] = v
-                        n_touched += 1
-            for a in range(n_current):
-                u = current[a]
-                for w in range(WORDS):
-                    frontier[u, w] = zero
+                    if any_new != zero and not in_next[v]:
+                        in_next[v] = True
+                        following[n_next] = v
+                        n_next += 1
             count_all = 0
             count_marked = 0
-            for a in range(n_touched):
+            for a in range(n_current):
+                u = current[a]
+                for w in range(words):
+                    frontier[u, w] = zero
+            for a in range(n_next):
                 v = following[a]
-                is_touched[v] = False
+                in_next[v] = False
                 if reached_in[v] != batch:
                     reached_in[v] = batch
                     reached[n_reached] = v
                     n_reached += 1
-                for w in range(WORDS):
-                    new = incoming[v, w]
-                    incoming[v, w] = zero
-                    visited[v, w] |= new
-                    frontier[v, w] = new
+                for w in range(words):
+                    new = upcoming[v, w]
                     count_all += popcount(new)
                     count_marked += popcount(new & mask[w])
             hist_all[level] += count_all
             hist_marked[level] += count_marked
+            frontier, upcoming = upcoming, frontier
             current, following = following, current
-            n_current = n_touched
+            n_current = n_next
         for a in range(n_reached):
             v = reached[a]
-            for w in range(WORDS):
+            for w in range(words):
                 visited[v, w] = zero
     return hist_all, hist_marked
 
@@ -245,6 +252,10 @@ def distance_histograms(
     marked = np.ascontiguousarray(marked, dtype=np.bool_)
     if marked.shape != (n,):
         raise ValueError(f"marked must have shape ({n},), got {marked.shape}")
-    sources = compact_source_order(graph, BATCH)
-    hist_all, hist_marked = _distance_histograms(graph.indptr, graph.indices, sources, marked)
+    biggest = int(np.count_nonzero(marked)) or graph.n_nodes
+    words = WORDS_LARGE if biggest >= LARGE_CLUSTER else WORDS_SMALL
+    sources = compact_source_order(graph, WORD_BITS * words)
+    hist_all, hist_marked = _distance_histograms(
+        graph.indptr, graph.indices, sources, marked, words
+    )
     return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked))
