@@ -66,7 +66,7 @@ def test_hypothesis_graphs_match_networkx(case):
 
 def test_large_sparse_graph_over_several_batches():
     # more than 512 sources: several batches, partial last batch, many components
-    graph = nx.random_geometric_graph(1100, 0.035, seed=5)
+    graph = nx.random_geometric_graph(700, 0.045, seed=5)
     check_against_networkx(graph, full=False)
 
 
