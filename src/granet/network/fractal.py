@@ -320,6 +320,12 @@ def box_counts_cbb(
     random choices come from a splitmix64 stream seeded with ``seed`` (deterministic); with
     ``trials`` > 1 the minimum over trials with seeds seed, seed + 1, ... is returned.
 
+    Implementation: the full BFS (depth l_B - 1) of p and of the first members of the box (up to
+    :data:`CBB_CENTRES` in all) is kept; for a later member q, a candidate v with
+    ``l_mq + l_mv <= l_B - 1`` for a kept centre m surely stays (triangle inequality), so the BFS
+    from q only has to find the other candidates and stops once it has. The boxes are exactly
+    those of the plain algorithm.
+
     Returns
     -------
     int64 array (len(box_sizes),): N_B for each l_B.
