@@ -322,7 +322,7 @@ def _protocol_kernel(
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     force, torque, reference,
     circle, line0, face, bulk_area, target, wall_speed, wall_speed_far, far_fraction,
-    servo_speed, servo_switch, latched, tolerance_energy, tolerance_pressure, n_bulk, energy,
+    servo_speed, control, tolerance_energy, tolerance_pressure, n_bulk, energy,
 ):  # fmt: skip
     """Run up to max_chunk protocol steps; returns (status, where, steps, phase, pressure,
     kinetic energy per grain, packing fraction, pair arrays...). status 0: chunk ended, 3: jammed
@@ -399,21 +399,21 @@ def _protocol_kernel(
         # a hot gas (just swept by fast walls) has a large kinetic pressure: hand over to the
         # servo only once the cell is dense and the kinetic pressure n·E_k is far below P*
         if (
-            latched[0] == 0
+            control[0] == 0
             and fraction >= far_fraction
-            and pressure >= servo_switch * target
+            and pressure >= SERVO_SWITCH * target
             and n_bulk / area * energy < QUASI_STATIC * target
         ):
-            latched[0] = 1
-        elif latched[0] != 0 and pressure < SERVO_RELEASE * target:
-            latched[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
-        phase = 0 if latched[0] == 0 and fraction < far_fraction else 1
+            control[0] = 1
+        elif control[0] != 0 and pressure < SERVO_RELEASE * target:
+            control[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
+        phase = 0 if control[0] == 0 and fraction < far_fraction else 1
         # steps spent fast, at wall_speed, under the servo
-        latched[1 + (2 if latched[0] != 0 else phase)] += 1
+        control[1 + (2 if control[0] != 0 else phase)] += 1
         free_speed = wall_speed_far if phase == 0 else wall_speed
         for g in range(n_walls):
             ratio = 1.0 - wall_force[g] / (length[g] * target)
-            if latched[0] != 0 or ratio < 0.0:
+            if control[0] != 0 or ratio < 0.0:
                 # the servo; also, never push a wall on while its pressure is above the target
                 speed[g] = servo_speed * min(max(ratio, -1.0), 1.0)
             else:
@@ -540,8 +540,8 @@ def simulate_packing(
         circle, line0,
     )  # fmt: skip
     servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
-    # [servo on?, steps walls fast, steps at wall_speed, steps under the servo]
-    latched = np.zeros(4, np.int64)
+    # [servo on?, steps with the walls fast, at wall_speed, under the servo]
+    control = np.zeros(4, np.int64)
 
     pair_i, pair_j, row_start, n_pairs = build_pairs(
         position, radius, fixed, skin, 8 * (n + n_wall)
@@ -591,7 +591,7 @@ def simulate_packing(
             force, torque, reference,
             circle, line0, face, bulk_area, params.pressure, params.wall_speed,
             params.wall_speed_far, params.far_packing_fraction,
-            servo_speed, SERVO_SWITCH, latched, params.kinetic_energy_tolerance,
+            servo_speed, control, params.kinetic_energy_tolerance,
             params.pressure_tolerance, float(n), energy,
         )  # fmt: skip
         steps += done
@@ -653,9 +653,9 @@ def simulate_packing(
         target_wall_pressure=float(params.pressure),
         kinetic_energy_per_grain=float(energy),
         steps=int(steps),
-        steps_fast_walls=int(latched[1]),
-        steps_wall_speed=int(latched[2]),
-        steps_servo=int(latched[3]),
+        steps_fast_walls=int(control[1]),
+        steps_wall_speed=int(control[2]),
+        steps_servo=int(control[3]),
         simulated_time=float(steps * params.time_step),
         wall_seconds=float(seconds),
         cpu_seconds=float(time.process_time() - started_cpu),
