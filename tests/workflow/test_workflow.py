@@ -93,7 +93,8 @@ def variant(workdir: Path, name: str, change) -> Path:
 def study_run(tmp_path_factory):
     """The test config run once, end to end, with two cores."""
     workdir = copy_workflow(tmp_path_factory.mktemp("study"))
-    code, output = snakemake(workdir, "--cores", "2")
+    # generous limit: about 1 minute on an idle 2-core machine, much longer on a shared one
+    code, output = snakemake(workdir, "--cores", "2", timeout=1500)
     assert code == 0, output[-5000:]
     return workdir
 
