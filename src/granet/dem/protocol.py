@@ -423,7 +423,8 @@ def _protocol_kernel(
                 velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
                 pair_normal_force, touched, rotate,
             )  # fmt: skip
-            if phase == 1 and abs(pressure / target - 1.0) < tolerance_pressure:
+            # (any phase: a tiny cell may jam below far_packing_fraction)
+            if abs(pressure / target - 1.0) < tolerance_pressure:
                 phase = 2
                 if energy < tolerance_energy:
                     phase = 3
