@@ -107,6 +107,7 @@ def test_same_seed_same_arrays_other_seed_other_packing():
         ({"friction": 0.0}, 48),
         ({"friction": 10.0}, 48),
         ({}, 8),
+        ({"cell": "circle"}, 8),
         ({"pressure_factor": 10.0}, 48),
         ({"normal_stiffness": 1.0e6}, 48),
         ({"wall_speed": 5.0, "wall_speed_far": 50.0}, 48),
