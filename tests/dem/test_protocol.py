@@ -149,3 +149,12 @@ def test_step_budget_exhausted_is_an_error():
 def test_bad_grain_count():
     with pytest.raises(ValueError, match="positive integer"):
         simulate_packing(sample_parameters("A"), 0, seed=0)
+
+
+def test_heated_relaxation_stops_with_a_clear_error():
+    """dt = 4e-4 is past the dashpot limit: the packing never cools; the run says so."""
+    params = sample_parameters(
+        "A", {"time_step": 4e-4, "stability_fraction": 1.0, "stall_steps": 20000}
+    )
+    with pytest.raises(SimulationError, match=r"relaxation stalled at step \d+ .*lower time_step"):
+        simulate_packing(params, 48, seed=0)

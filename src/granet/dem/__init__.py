@@ -13,17 +13,20 @@ See docs/dem.md for the physical choices.
 from granet.dem.integrate import Contacts, SimulationError, advance, stability_limit
 from granet.dem.law import ContactLaw
 from granet.dem.parameters import SAMPLES, SimulationParameters, sample_parameters
+from granet.dem.protocol import PlacementError, simulate_packing
 from granet.dem.state import State, disc_mass
 
 __all__ = [
     "SAMPLES",
     "ContactLaw",
     "Contacts",
+    "PlacementError",
     "SimulationError",
     "SimulationParameters",
     "State",
     "advance",
     "disc_mass",
     "sample_parameters",
+    "simulate_packing",
     "stability_limit",
 ]

@@ -27,7 +27,9 @@
 4. Relaxation ends when, at a check (every check_interval steps), the kinetic energy per bulk grain
    (of the grains touching something, rattlers left out: see
    :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and the wall pressure is
-   within pressure_tolerance of P*. More than max_steps steps is an error.
+   within pressure_tolerance of P*. More than max_steps steps is an error, and so is a
+   relaxation whose kinetic energy has not fallen by 10 % in stall_steps steps under the servo
+   (a time step too large for the dashpots heats the packing for ever).
 
 The wall pressure is the total force the bulk exerts on the walls along their outward normals,
 divided by the perimeter of the cell bounded by the wall-grain centre lines moved inward by the mean
@@ -322,11 +324,12 @@ def _protocol_kernel(
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     force, torque, reference,
     circle, line0, face, bulk_area, target, wall_speed, wall_speed_far, far_fraction,
-    servo_speed, control, tolerance_energy, tolerance_pressure, n_bulk, energy,
+    servo_speed, control, best_energy, stall_steps, tolerance_energy, tolerance_pressure, n_bulk,
+    energy,
 ):  # fmt: skip
     """Run up to max_chunk protocol steps; returns (status, where, steps, phase, pressure,
     kinetic energy per grain, packing fraction, pair arrays...). status 0: chunk ended, 3: jammed
-    (done), 1/2: blow-up at grain / pair ``where``."""
+    (done), 1/2: blow-up at grain / pair ``where``, 4: relaxation stalled."""
     rotate = coefficients[7] != 0.0
     # the moving (bulk) grains come first, the wall grains after them
     n_moving = moving.shape[0]
@@ -405,6 +408,8 @@ def _protocol_kernel(
             and n_bulk / area * energy < QUASI_STATIC * target
         ):
             control[0] = 1
+            control[4] = 0
+            best_energy[0] = np.inf
         elif control[0] != 0 and pressure < SERVO_RELEASE * target:
             control[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
         phase = 0 if control[0] == 0 and fraction < far_fraction else 1
@@ -430,6 +435,17 @@ def _protocol_kernel(
                     phase = 3
                     status = 3
                     break
+            if control[0] != 0:
+                # under the servo the kinetic energy must keep falling: a run whose energy has
+                # not dropped by 10 % for stall_steps steps is heated by its own integration
+                if energy < 0.9 * best_energy[0]:
+                    best_energy[0] = energy
+                    control[4] = 0
+                else:
+                    control[4] += check_interval
+                    if control[4] >= stall_steps:
+                        status = 4
+                        break
     if status == 0 or status == 3:
         grain = first_nonfinite(position, velocity)
         if grain >= 0:
@@ -541,8 +557,10 @@ def simulate_packing(
         circle, line0,
     )  # fmt: skip
     servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
-    # [servo on?, steps with the walls fast, at wall_speed, under the servo]
-    control = np.zeros(4, np.int64)
+    # [servo on?, steps with the walls fast, at wall_speed, under the servo, steps under the
+    # servo since the kinetic energy last fell by 10 %]; the lowest energy since the hand-over
+    control = np.zeros(5, np.int64)
+    best_energy = np.full(1, np.inf)
 
     pair_i, pair_j, row_start, n_pairs = build_pairs(
         position, radius, fixed, skin, 8 * (n + n_wall)
@@ -592,10 +610,19 @@ def simulate_packing(
             force, torque, reference,
             circle, line0, face, bulk_area, params.pressure, params.wall_speed,
             params.wall_speed_far, params.far_packing_fraction,
-            servo_speed, control, params.kinetic_energy_tolerance,
+            servo_speed, control, best_energy, params.stall_steps, params.kinetic_energy_tolerance,
             params.pressure_tolerance, float(n), energy,
         )  # fmt: skip
         steps += done
+        if status == 4:
+            raise SimulationError(
+                f"relaxation stalled at step {steps} (phase {PHASES[phase]}): the kinetic energy "
+                f"per grain, {energy:.3g}, has not fallen by 10 % in {params.stall_steps} steps "
+                f"(tolerance {params.kinetic_energy_tolerance:.3g}, pressure {pressure:.4g} for "
+                f"a target {params.pressure:.4g}); the integration heats the packing: lower "
+                f"time_step (now {params.time_step:g}) or the damping",
+                snapshot(),
+            )
         if status in (1, 2):
             step = steps
             if status == 1:
