@@ -99,3 +99,12 @@ def test_inconsistent_packing_is_refused(tmp_path):
     with pytest.raises(io.GranetFileError, match="overlap"):
         io.write_packing(ds, tmp_path / "p.nc")
     assert not (tmp_path / "p.nc").exists()
+
+
+def test_written_file_has_umask_permissions(tmp_path):
+    umask = os.umask(0o022)
+    try:
+        path = io.write_packing(small_packing(), tmp_path / "p.nc")
+    finally:
+        os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o644

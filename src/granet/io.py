@@ -113,6 +113,10 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool 
     os.close(fd)
     try:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        # mkstemp creates owner-only files; give the result the permissions of a plain open()
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
