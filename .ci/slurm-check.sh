@@ -161,9 +161,9 @@ if [ -n "$missing" ]; then
         chmod 755 /usr/sbin/policy-rc.d
         POLICY_RC_CREATED=1
     fi
-    apt-get update -q >/dev/null || fail "apt-get update failed"
+    apt-get update -q >/dev/null 2>&1 || fail "apt-get update failed"
     DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-        slurm-wlm slurm-client munge >/dev/null || fail "apt-get install slurm-wlm munge failed"
+        slurm-wlm slurm-client munge >/dev/null 2>&1 || fail "apt-get install slurm-wlm munge failed"
     if [ -n "$POLICY_RC_CREATED" ]; then
         rm -f /usr/sbin/policy-rc.d
         POLICY_RC_CREATED=""
@@ -180,8 +180,14 @@ fi
 
 if ! "$VENV_SLURM/bin/python" -c "import snakemake_executor_plugin_slurm" 2>/dev/null; then
     log "creating $VENV_SLURM with the slurm extra"
-    python3 -m venv "$VENV_SLURM" || fail "could not create $VENV_SLURM"
-    "$VENV_SLURM/bin/pip" install -q -e "$REPO[slurm]" || fail "pip install -e '.[slurm]' failed"
+    pip_log="$(mktemp "${TMPDIR:-/tmp}/granet-slurm-pip.XXXXXX")"
+    if ! { python3 -m venv "$VENV_SLURM" && "$VENV_SLURM/bin/pip" install -q -e "$REPO[slurm]"; } \
+        >"$pip_log" 2>&1; then
+        tail -n 20 "$pip_log"
+        rm -f "$pip_log"
+        fail "could not create $VENV_SLURM with pip install -e '.[slurm]'"
+    fi
+    rm -f "$pip_log"
     log "created $VENV_SLURM"
 fi
 LOCAL_SNAKEMAKE="$REPO/.venv/bin/snakemake"

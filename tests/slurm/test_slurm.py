@@ -26,12 +26,14 @@ def test_cluster_run_equals_local_run():
     result = subprocess.run(
         ["bash", str(SCRIPT)],
         cwd=REPOSITORY,
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,  # one stream, in order: the verdict is the last line
         text=True,
         timeout=2400,
         check=False,
     )
-    output = result.stdout + result.stderr
+    output = result.stdout
+    print(output)  # the script's timed log: shown with pytest -rP or -s
     last_line = output.strip().splitlines()[-1] if output.strip() else ""
     assert result.returncode == 0, output[-6000:]
     assert last_line.startswith("slurm-check: PASS"), output[-6000:]
