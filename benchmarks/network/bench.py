@@ -8,7 +8,8 @@ For each N (one subprocess each, so that peak memory is per size):
   distances, triangles, average clustering, transitivity) over the same 61 networks, and the
   all-pairs distances alone; networkx only up to ``--networkx-max`` and igraph over all
   thresholds only up to ``--igraph-max`` (above: f = 0 alone, the totals estimated by N^2
-  scaling from the largest size measured, and marked as estimates);
+  scaling from the largest size measured, and marked as estimates; granet then runs with one
+  thread only and without the common-set timing, to keep the run short);
 * agreement: distance histograms, triangles and component sizes compared exactly with igraph;
 * peak resident memory of the subprocess, against the N^2 bytes of a one-byte distance matrix.
 
@@ -98,7 +99,7 @@ def measure_one(n_bulk: int, folder: Path, networkx_max: int, igraph_max: int) -
     thresholds = DEFAULT_THRESHOLDS
     result = {"n_bulk": n_bulk, "thresholds": len(thresholds)}
 
-    for threads in (1, 2):
+    for threads in (1, 2) if n_bulk <= igraph_max else (1,):
         metrics, wall, cpu = _timed(analyze_packing, path, thresholds, threads=threads)
         result[f"granet_all_threads{threads}"] = {"wall": wall, "cpu": cpu}
     result["n_nodes_f0"] = int(metrics["node_count"].sel(f=0.0))
@@ -121,8 +122,9 @@ def measure_one(n_bulk: int, folder: Path, networkx_max: int, igraph_max: int) -
 
     histograms, wall, cpu = _timed(granet_distances)
     result["granet_distances"] = {"wall": wall, "cpu": cpu}
-    _, wall, cpu = _timed(granet_common)
-    result["granet_common"] = {"wall": wall, "cpu": cpu}
+    if n_bulk <= igraph_max:
+        _, wall, cpu = _timed(granet_common)
+        result["granet_common"] = {"wall": wall, "cpu": cpu}
     _, wall, cpu = _timed(distance_histograms, networks[0])
     result["granet_distances_f0"] = {"wall": wall, "cpu": cpu}
 
@@ -173,7 +175,7 @@ def report(results: list[dict]) -> str:
     largest_measured = {}
     for r in results:
         one = r["granet_all_threads1"]
-        two = r["granet_all_threads2"]
+        two = r.get("granet_all_threads2", {"cpu": float("nan"), "wall": float("nan")})
         ours = r["granet_distances"]
         f0_ours = r["granet_distances_f0"]["cpu"]
         f0_ig = r["igraph_distances_f0"]["cpu"]
@@ -198,6 +200,8 @@ def report(results: list[dict]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
+        if "granet_common" not in r:
+            continue
         ours = r["granet_common"]["cpu"]
         ig = r.get("igraph_common", {}).get("cpu")
         nx_time = r.get("networkx_common", {}).get("cpu")
@@ -220,11 +224,14 @@ def report(results: list[dict]) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[512, 2048, 8192, 32768])
+    parser.add_argument("--sizes", type=int, nargs="*", default=[512, 2048, 8192, 32768])
     parser.add_argument("--networkx-max", type=int, default=2048)
     parser.add_argument("--igraph-max", type=int, default=8192)
     parser.add_argument("--folder", default=None, help="where the packing files go (temp dir)")
     parser.add_argument("--out", default=None, help="JSON file for the raw numbers")
+    parser.add_argument(
+        "--previous", default=None, help="JSON lines of sizes measured earlier, for the tables"
+    )
     parser.add_argument("--one", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     folder = Path(args.folder or tempfile.mkdtemp(prefix="granet-bench-"))
@@ -233,6 +240,8 @@ def main(argv=None) -> int:
         print(json.dumps(measure_one(args.one, folder, args.networkx_max, args.igraph_max)))
         return 0
     results = []
+    if args.previous:
+        results = [json.loads(line) for line in Path(args.previous).read_text().splitlines()]
     for n_bulk in args.sizes:
         command = [sys.executable, __file__, "--one", str(n_bulk), "--folder", str(folder)]
         command += ["--networkx-max", str(args.networkx_max), "--igraph-max", str(args.igraph_max)]

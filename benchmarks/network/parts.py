@@ -1,0 +1,64 @@
+"""CPU seconds of each part of the metric set, summed over the default 61 thresholds.
+
+.venv/bin/python benchmarks/network/parts.py --n 2048
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from granet.network import analyze_packing, degree, distance, fractal, loops
+from granet.network import clusters as cl
+from granet.network.analyze import DEFAULT_THRESHOLDS, AnalysisOptions
+from granet.network.graph import bulk_contacts
+from granet.network.synthetic import lattice_packing
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=2048)
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args(argv)
+    packing = lattice_packing(args.n, seed=args.seed)
+    analyze_packing(packing, [0.0, 1.0])  # compile or load every kernel
+    contacts = bulk_contacts(packing)
+    opt = AnalysisOptions()
+    cells = fractal.CellList(contacts.position, 2.0)
+    boundary = fractal.boundary_distance(contacts.position, contacts.wall_position)
+    totals: dict[str, float] = {}
+
+    def timed(name, function, *arguments, **keywords):
+        start = time.process_time()
+        value = function(*arguments, **keywords)
+        totals[name] = totals.get(name, 0.0) + time.process_time() - start
+        return value
+
+    for f in DEFAULT_THRESHOLDS:
+        graph = timed("network build", contacts.network, f)
+        clusters = timed("clusters and cluster statistics", cl.connected_components, graph)
+        timed("clusters and cluster statistics", cl.cluster_exponent, clusters, args.n)
+        marked = clusters.label == clusters.largest if clusters.largest >= 0 else None
+        timed("all-pairs distances", distance.distance_histograms, graph, marked)
+        timed("loops and degrees", loops.loop_statistics, graph)
+        timed("loops and degrees", degree.degree_distribution, graph, 16)
+        radii = np.asarray(opt.radii)
+        timed(
+            "Euclidean mass", fractal.euclidean_mass_profile, cells, clusters.label, boundary, radii
+        )
+        chemical = np.asarray(opt.chemical_distances)
+        timed("chemical mass", fractal.chemical_mass_profile, graph, chemical, boundary, 1.0)
+        sizes = np.asarray(opt.box_sizes)
+        timed("greedy box covering", fractal.box_counts_greedy, graph, sizes)
+        timed("compact-box-burning", fractal.box_counts_cbb, graph, sizes)
+    for name, seconds in totals.items():
+        print(f"| {name} | {seconds:.3f} |")
+    start = time.process_time()
+    analyze_packing(packing)
+    print(f"| analyze_packing, everything | {time.process_time() - start:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
