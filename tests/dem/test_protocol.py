@@ -153,8 +153,6 @@ def test_bad_grain_count():
 
 def test_heated_relaxation_stops_with_a_clear_error():
     """dt = 4e-4 is past the dashpot limit: the packing never cools; the run says so."""
-    params = sample_parameters(
-        "A", {"time_step": 4e-4, "stability_fraction": 1.0, "stall_steps": 20000}
-    )
+    params = sample_parameters("A", {"time_step": 4e-4, "stability_fraction": 1.0})
     with pytest.raises(SimulationError, match=r"relaxation stalled at step \d+ .*lower time_step"):
-        simulate_packing(params, 48, seed=0)
+        simulate_packing(params, 48, seed=0, stall_steps=20000)

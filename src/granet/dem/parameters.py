@@ -70,8 +70,6 @@ class SimulationParameters:
     kinetic_energy_tolerance : kinetic energy per bulk grain [m g d] below which the packing
         counts as jammed (translational + rotational).
     max_steps : the protocol stops with an error after this many steps.
-    stall_steps : the protocol stops with an error when, under the pressure servo, the kinetic
-        energy has not fallen by 10 % for this many steps (a packing heated by its integration).
     check_interval : steps between two checks of the end-of-relaxation criterion and of the
         quasi-static hand-over to the servo (kinetic energy is computed at these checks only).
     """
@@ -102,7 +100,6 @@ class SimulationParameters:
     pressure_tolerance: float = 0.02
     kinetic_energy_tolerance: float = 1.0e-5
     max_steps: int = 2_000_000
-    stall_steps: int = 200_000
     check_interval: int = 50
 
     def __post_init__(self) -> None:
@@ -161,7 +158,6 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "pressure_tolerance": (0.0, 1.0, False, False),
     "kinetic_energy_tolerance": (0.0, math.inf, False, False),
     "max_steps": (1, math.inf, True, False),
-    "stall_steps": (1, math.inf, True, False),
     "check_interval": (1, math.inf, True, False),
 }
 

@@ -28,7 +28,8 @@
    (of the grains touching something, rattlers left out: see
    :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and the wall pressure is
    within pressure_tolerance of P*. More than max_steps steps is an error, and so is a
-   relaxation whose kinetic energy has not fallen by 10 % in stall_steps steps under the servo
+   relaxation whose kinetic energy has not fallen by 10 % in ``stall_steps`` (an argument of
+   :func:`simulate_packing`, 200000 by default) steps under the servo
    (a time step too large for the dashpots heats the packing for ever).
 
 The wall pressure is the total force the bulk exerts on the walls along their outward normals,
@@ -476,6 +477,7 @@ def simulate_packing(
     seed: int,
     progress: Callable[[dict], None] | None = None,
     chunk_steps: int = 5000,
+    stall_steps: int = 200_000,
 ) -> xr.Dataset:
     """Run the full protocol (module docstring) for ``n`` bulk grains and return the packing.
 
@@ -489,6 +491,8 @@ def simulate_packing(
         :data:`PHASES`), step, time [τ], packing_fraction, pressure [m g / d],
         kinetic_energy [m g d per grain], progress (a rough 0..1 estimate).
     chunk_steps : steps between two progress calls (does not change the result).
+    stall_steps : the run stops with an error when, under the pressure servo, the kinetic energy
+        has not fallen by 10 % for this many steps (a packing heated by its own integration).
 
     Returns
     -------
@@ -610,14 +614,14 @@ def simulate_packing(
             force, torque, reference,
             circle, line0, face, bulk_area, params.pressure, params.wall_speed,
             params.wall_speed_far, params.far_packing_fraction,
-            servo_speed, control, best_energy, params.stall_steps, params.kinetic_energy_tolerance,
+            servo_speed, control, best_energy, stall_steps, params.kinetic_energy_tolerance,
             params.pressure_tolerance, float(n), energy,
         )  # fmt: skip
         steps += done
         if status == 4:
             raise SimulationError(
                 f"relaxation stalled at step {steps} (phase {PHASES[phase]}): the kinetic energy "
-                f"per grain, {energy:.3g}, has not fallen by 10 % in {params.stall_steps} steps "
+                f"per grain, {energy:.3g}, has not fallen by 10 % in {stall_steps} steps "
                 f"(tolerance {params.kinetic_energy_tolerance:.3g}, pressure {pressure:.4g} for "
                 f"a target {params.pressure:.4g}); the integration heats the packing: lower "
                 f"time_step (now {params.time_step:g}) or the damping",
