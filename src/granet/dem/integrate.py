@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from granet.dem.law import ContactLaw, contact_forces
+from granet.dem.law import ContactLaw, listed_contact_forces, pair_reduced_masses
 from granet.dem.neighbours import (
     build_pairs,
     carry_history,
@@ -212,13 +212,17 @@ def _advance_kernel(
     pair_tangential_force = np.zeros(size)
     reference = position.copy()
     rotate = coefficients[7] != 0.0
+    reduced_mass = coefficients[5] != 0.0
+    pair_mass = np.empty(size if reduced_mass else 0)
+    if reduced_mass:
+        pair_reduced_masses(mass, pair_i, pair_j, n_pairs, pair_mass)
     status = 0
     where = -1
     done = 0
-    bad = contact_forces(
+    bad = listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
         pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
-        force, torque,
+        force, torque, pair_mass, reduced_mass,
     )  # fmt: skip
     if bad >= 0:
         status = 2
@@ -243,10 +247,13 @@ def _advance_kernel(
                     position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history
                 )  # fmt: skip
                 reference[:] = position
-            bad = contact_forces(
+                if reduced_mass:
+                    pair_mass = np.empty(pair_i.shape[0])
+                    pair_reduced_masses(mass, pair_i, pair_j, n_pairs, pair_mass)
+            bad = listed_contact_forces(
                 position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
                 pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-                step == steps, force, torque,
+                step == steps, force, torque, pair_mass, reduced_mass,
             )  # fmt: skip
             done = step
             if bad >= 0:

@@ -115,6 +115,19 @@ class ContactLaw:
 
 
 @njit(cache=True)
+def pair_reduced_masses(mass, pair_i, pair_j, n_pairs, out):
+    """m_eff = m_i m_j/(m_i + m_j) of the first n_pairs listed pairs, written into ``out``.
+
+    Filled once per list build, so that the pair kernel reads one contiguous value per pair in
+    place of two gathers and a division at every step (the same expression: the same bits).
+    """
+    for p in range(n_pairs):
+        mass_i = mass[pair_i[p]]
+        mass_j = mass[pair_j[p]]
+        out[p] = mass_i * mass_j / (mass_i + mass_j)
+
+
+@njit(cache=True)
 def contact_forces(
     position,
     velocity,
@@ -154,7 +167,43 @@ def contact_forces(
     Returns
     -------
     The index of the first pair whose overlap exceeds the smaller radius (a blown-up run), or −1.
+    The reduced masses are computed from ``mass`` here; :func:`listed_contact_forces` takes
+    them per pair (:func:`pair_reduced_masses`), the same forces, faster in a loop of steps.
     """
+    return listed_contact_forces(
+        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+        pair_normal_force, pair_tangential_force, coefficients, time_step, update_history,
+        store_pairs, force, torque, np.empty(0), False,
+    )  # fmt: skip
+
+
+# error_model="numpy": a division by zero gives inf/nan (never reached: r > 0 for a touching
+# pair, fs > fn ≥ 0 when it is divided) instead of a Python ZeroDivisionError check per division
+@njit(cache=True, error_model="numpy")
+def listed_contact_forces(
+    position,
+    velocity,
+    omega,
+    radius,
+    mass,
+    pair_i,
+    pair_j,
+    n_pairs,
+    history,
+    pair_normal_force,
+    pair_tangential_force,
+    coefficients,
+    time_step,
+    update_history,
+    store_pairs,
+    force,
+    torque,
+    pair_reduced_mass,
+    use_pair_reduced_mass,
+):
+    """:func:`contact_forces` with, when ``use_pair_reduced_mass``, the reduced mass of pair p
+    read from ``pair_reduced_mass[p]`` (:func:`pair_reduced_masses`; only read with
+    ``damping: reduced_mass``). Same parameters, outputs and return value otherwise."""
     normal_stiffness = coefficients[0]
     tangential_stiffness = coefficients[1]
     normal_damping = coefficients[2]
@@ -194,7 +243,10 @@ def contact_forces(
         vr2 = velocity[i, 1] - velocity[j, 1]
         vnnr = vr1 * dx + vr2 * dy
         if reduced_mass:
-            meff = mass[i] * mass[j] / (mass[i] + mass[j])
+            if use_pair_reduced_mass:
+                meff = pair_reduced_mass[p]
+            else:
+                meff = mass[i] * mass[j] / (mass[i] + mass[j])
         else:
             meff = 1.0
         damp = meff * normal_damping * vnnr * rsqinv
