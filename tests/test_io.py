@@ -108,3 +108,17 @@ def test_written_file_has_umask_permissions(tmp_path):
     finally:
         os.umask(umask)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_atomic_output_keeps_destination_when_writer_fails(tmp_path):
+    target = tmp_path / "figure.png"
+    target.write_bytes(b"old")
+    with pytest.raises(RuntimeError, match="writer died"):
+        with io.atomic_output(target) as tmp:
+            tmp.write_bytes(b"half")
+            raise RuntimeError("writer died")
+    assert target.read_bytes() == b"old"
+    assert os.listdir(tmp_path) == ["figure.png"]
+    with io.atomic_output(target) as tmp:
+        tmp.write_bytes(b"new")
+    assert target.read_bytes() == b"new"

@@ -30,7 +30,6 @@ Figures are built on :class:`matplotlib.figure.Figure` directly (Agg canvas, no 
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -41,6 +40,8 @@ from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.ticker import NullFormatter
+
+from granet.io import atomic_output
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
 REFERENCE_SLOPE = 1.9
@@ -428,16 +429,8 @@ DATASET_FIGURES = {
 
 def _save(figure: Figure, path: Path, dpi: int) -> Path:
     """Save through a temporary file and a rename, so a figure file is never half-written."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_output(path) as tmp:
         figure.savefig(tmp, format=path.suffix.lstrip("."), dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 

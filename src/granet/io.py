@@ -28,9 +28,11 @@ looks complete and an existing file is never half-overwritten.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -94,25 +96,21 @@ def _check_finite(ds: xr.Dataset, path: Path | str) -> None:
                 raise GranetFileError(f"{path}: variable {name!r} holds NaN or Inf values")
 
 
-def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool = True) -> Path:
-    """Write ``ds`` to ``path`` through a temporary file in the same directory and a rename.
+@contextlib.contextmanager
+def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success rename it onto ``path``.
 
-    Float variables must be finite unless they carry the attribute ``allow_nan=1`` (metrics that
-    are undefined for a given threshold, e.g. a fractal dimension of a network too small to fit).
-    Inf is never allowed. On any error the destination is left untouched.
+    The temporary file lies in the destination directory (so the rename is atomic) and gets the
+    permissions a plain ``open()`` would give. If the body raises, the temporary file is removed
+    and ``path`` is left as it was: a killed or failed writer never leaves a file that looks
+    complete.
     """
     path = Path(path)
-    _check_finite(ds, path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    encoding = {}
-    if compress:
-        for name, var in ds.data_vars.items():
-            if var.ndim > 0 and var.dtype.kind in "fiub":
-                encoding[name] = {"zlib": True, "complevel": 4, "shuffle": True}
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        yield Path(tmp)
         # mkstemp creates owner-only files; give the result the permissions of a plain open()
         umask = os.umask(0)
         os.umask(umask)
@@ -122,6 +120,24 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool 
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool = True) -> Path:
+    """Write ``ds`` to ``path`` through a temporary file in the same directory and a rename.
+
+    Float variables must be finite unless they carry the attribute ``allow_nan=1`` (metrics that
+    are undefined for a given threshold, e.g. a fractal dimension of a network too small to fit).
+    Inf is never allowed. On any error the destination is left untouched.
+    """
+    path = Path(path)
+    _check_finite(ds, path)
+    encoding = {}
+    if compress:
+        for name, var in ds.data_vars.items():
+            if var.ndim > 0 and var.dtype.kind in "fiub":
+                encoding[name] = {"zlib": True, "complevel": 4, "shuffle": True}
+    with atomic_output(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
     return path
 
 
