@@ -171,6 +171,38 @@ def kick_drift(
 
 
 @njit(cache=True)
+def kick_kick_drift(
+    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+    time_step, reference, half_skin,
+):  # fmt: skip
+    """Step 4 of one step and steps 1 and 2 of the next in one pass over the moving grains:
+    two half kicks with the same F (v ← (v + kF) + kF, the same bits as :func:`half_kick` then
+    :func:`kick_drift`), the drift and the Verlet-list check; returns what kick_drift returns."""
+    limit = half_skin * half_skin
+    expired = False
+    for k in range(moving.shape[0]):
+        i = moving[k]
+        kick_x = velocity_kick[i] * force[i, 0]
+        kick_y = velocity_kick[i] * force[i, 1]
+        vx = (velocity[i, 0] + kick_x) + kick_x
+        vy = (velocity[i, 1] + kick_y) + kick_y
+        velocity[i, 0] = vx
+        velocity[i, 1] = vy
+        if rotate:
+            turn = omega_kick[i] * torque[i]
+            omega[i] = (omega[i] + turn) + turn
+        x = position[i, 0] + time_step * vx
+        y = position[i, 1] + time_step * vy
+        position[i, 0] = x
+        position[i, 1] = y
+        dx = x - reference[i, 0]
+        dy = y - reference[i, 1]
+        if not (dx * dx + dy * dy <= limit):
+            expired = True
+    return expired
+
+
+@njit(cache=True)
 def refresh_pairs(position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history):
     """Rebuild the Verlet list and carry the tangential history over by pair identity.
 
@@ -229,10 +261,17 @@ def _advance_kernel(
         where = bad
     else:
         for step in range(1, steps + 1):
-            expired = kick_drift(
-                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-                rotate, time_step, reference, 0.5 * skin,
-            )  # fmt: skip
+            if step == 1:
+                expired = kick_drift(
+                    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+                    rotate, time_step, reference, 0.5 * skin,
+                )  # fmt: skip
+            else:
+                # the closing half kick of the previous step, fused with this step's opening
+                expired = kick_kick_drift(
+                    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+                    rotate, time_step, reference, 0.5 * skin,
+                )  # fmt: skip
             if expired:
                 grain = first_nonfinite(position, velocity)
                 if grain >= 0:
@@ -260,6 +299,7 @@ def _advance_kernel(
                 status = 2
                 where = bad
                 break
+        if status == 0 and steps > 0:
             half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
         if status == 0:
             grain = first_nonfinite(position, velocity)
