@@ -267,7 +267,9 @@ def listed_contact_forces(
             if update_history:
                 shear1 += vtr1 * time_step
                 shear2 += vtr2 * time_step
-            shrmag = np.sqrt(shear1 * shear1 + shear2 * shear2)
+            # |ξ| before the projection is only compared with 0: so is its square (the same
+            # answer, exactly: √s = 0 iff s = 0), one square root fewer per contact
+            shear_square = shear1 * shear1 + shear2 * shear2
             rsht = (shear1 * dx + shear2 * dy) * rsqinv
             if update_history:
                 shear1 -= rsht * dx
@@ -275,10 +277,19 @@ def listed_contact_forces(
             damping_t = meff * tangential_damping
             fs1 = -(tangential_stiffness * shear1 + damping_t * vtr1)
             fs2 = -(tangential_stiffness * shear2 + damping_t * vtr2)
-            fs = np.sqrt(fs1 * fs1 + fs2 * fs2)
+            force_square = fs1 * fs1 + fs2 * fs2
             fn = friction * abs(ccel * r)
-            if fs > fn:
-                if shrmag != 0.0:
+            # A sticking contact, far enough below the cap that |F_t| ≤ μ|F_n| holds in any
+            # rounding (F_t² < (1 − 1e-12) F_n²), needs no square root; the others take the
+            # test as written, so the decision and the result are the same bits either way.
+            # The bounds on fn keep fn² a normal number.
+            if 1e-150 < fn < 1e150 and force_square < fn * fn * (1.0 - 1e-12):
+                sliding = False
+            else:
+                fs = np.sqrt(force_square)
+                sliding = fs > fn
+            if sliding:
+                if shear_square != 0.0:
                     scale = fn / fs
                     shear1 = (
                         scale * (shear1 + damping_t * vtr1 / tangential_stiffness)
