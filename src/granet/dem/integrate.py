@@ -134,7 +134,7 @@ def half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving,
     """v += velocity_kick · F and (if rotate) ω += omega_kick · T for the grains in ``moving``,
     velocity_kick = (dt/2)/m, omega_kick = (dt/2)/I."""
     for k in range(moving.shape[0]):
-        i = moving[k]
+        i = np.uint64(moving[k])  # unsigned: no negative-index wraparound code
         velocity[i, 0] += velocity_kick[i] * force[i, 0]
         velocity[i, 1] += velocity_kick[i] * force[i, 1]
         if rotate:
@@ -152,7 +152,7 @@ def kick_drift(
     limit = half_skin * half_skin
     expired = False
     for k in range(moving.shape[0]):
-        i = moving[k]
+        i = np.uint64(moving[k])  # unsigned: no negative-index wraparound code
         vx = velocity[i, 0] + velocity_kick[i] * force[i, 0]
         vy = velocity[i, 1] + velocity_kick[i] * force[i, 1]
         velocity[i, 0] = vx
@@ -181,7 +181,7 @@ def kick_kick_drift(
     limit = half_skin * half_skin
     expired = False
     for k in range(moving.shape[0]):
-        i = moving[k]
+        i = np.uint64(moving[k])  # unsigned: no negative-index wraparound code
         kick_x = velocity_kick[i] * force[i, 0]
         kick_y = velocity_kick[i] * force[i, 1]
         vx = (velocity[i, 0] + kick_x) + kick_x

@@ -219,8 +219,9 @@ def listed_contact_forces(
         torque[k] = 0.0
     bad_pair = -1
     for p in range(n_pairs):
-        i = pair_i[p]
-        j = pair_j[p]
+        # unsigned indices: no negative-index wraparound code on each of the gathers below
+        i = np.uint64(pair_i[p])
+        j = np.uint64(pair_j[p])
         dx = position[i, 0] - position[j, 0]
         dy = position[i, 1] - position[j, 1]
         rsq = dx * dx + dy * dy
