@@ -213,8 +213,8 @@ def synthetic_trade(paper):
     sem = 0.01 * math.sqrt(2.5) / math.sqrt(5)  # of spread 1: std of (s - 2) * 0.01, ddof 1
     points = [
         synthetic_point("paper", 64, cpu=10.0),
-        # Δ = 1.5 sem·√2 ... (1.06 σ_Δ): noise-sized, and 2.5x cheaper
-        synthetic_point("time_step-0.0002", 64, shift=1.5 * sem, cpu=4.0),
+        # Δ = 1.5 sem (1.06 σ_Δ): noise-sized, and 1.67x cheaper
+        synthetic_point("time_step-0.0002", 64, shift=1.5 * sem, cpu=6.0),
         synthetic_point("time_step-5e-05", 64, shift=0.0, cpu=20.0),
         synthetic_point("near", 64, shift=-2.5 * sem, cpu=5.0),  # 1.77 σ_Δ: within error
         synthetic_point("far", 64, shift=3.0 * sem, cpu=2.0),  # 2.12 σ_Δ: significant, fastest
@@ -246,10 +246,10 @@ def test_fast_is_the_fastest_combination_within_error(synthetic_trade):
     fast = tradeoff.choose_fast(ds)
     assert fast["setting"] == "near"  # "far" is faster but outside seed error
     assert fast["overrides"] == {"time_step": 2.0e-4, "wall_speed": 1.0}
-    assert fast["speedup"] == pytest.approx(2.0)
+    assert fast["speedup"] == pytest.approx(2.0) and fast["speedup_cpu"] == pytest.approx(2.0)
     candidates = tradeoff.knob_candidates(ds)
     assert candidates == {
-        "time_step": {"setting": "time_step-0.0002", "value": 2.0e-4, "speedup": 2.5}
+        "time_step": {"setting": "time_step-0.0002", "value": 2.0e-4, "speedup": 10 / 6}
     }
 
 
@@ -299,8 +299,8 @@ def test_files_table_and_figure(synthetic_trade, tmp_path):
     far_row = next(line for line in table.splitlines() if line.startswith("| `far`"))
     assert far_row.count("**") == 2 * 6  # all six deviations are significant
     assert "fast:" in document and "wall_speed: 1.0" in document
-    tradeoff.plot_tradeoff(back, [tmp_path / "t.png"])
-    assert (tmp_path / "t.png").stat().st_size > 10_000
+    tradeoff.plot_tradeoff(back, [tmp_path / "t.png"], dpi=60)
+    assert (tmp_path / "t.png").stat().st_size > 5_000
 
 
 # --------------------------------------------------------------------------------------------------

@@ -925,7 +925,7 @@ def _speedup(ds: xr.Dataset, name: str, cost: str = "cpu_seconds") -> float:
     return float(np.sum(total[ref][run]) / np.sum(total[i][run]))
 
 
-def knob_candidates(ds: xr.Dataset, cost: str = "cpu_seconds") -> dict[str, dict[str, Any]]:
+def knob_candidates(ds: xr.Dataset, cost: str = "steps") -> dict[str, dict[str, Any]]:
     """Per varied knob, the fastest single setting within seed error at every N it is run at.
 
     Returns
@@ -948,32 +948,38 @@ def knob_candidates(ds: xr.Dataset, cost: str = "cpu_seconds") -> dict[str, dict
     return out
 
 
-def choose_fast(ds: xr.Dataset, cost: str = "cpu_seconds") -> dict[str, Any] | None:
-    """The ``fast`` preset: the fastest combination within seed error of ``paper`` at every size.
+def choose_fast(ds: xr.Dataset, cost: str = "steps") -> dict[str, Any] | None:
+    """The ``fast`` preset: the cheapest setting within seed error of ``paper`` at every size.
 
-    Only settings of kind ``combination`` whose reference is ``paper`` and that are run at every
-    size of the dataset count (a combination is verified as a whole, not inferred from its
-    single-knob parts).
+    Candidates are the settings of kind ``combination`` or ``single`` whose reference is
+    ``paper`` and that are run at every size of the dataset, each verified as a whole (a
+    combination is run, not inferred from its single-knob parts). The cost ranks them by
+    Σ_N cost[paper] / Σ_N cost[setting]; steps by default, because on a shared machine the
+    CPU and wall times of jobs run at different moments carry the load of the moment, while the
+    cost of a step is the same for every setting that keeps the contact law and the skin.
 
     Returns
     -------
-    {"setting", "overrides" (dict), "speedup" (Σ CPU s of paper / Σ CPU s of the setting),
-    "speedup_wall", "speedup_steps"} or None when no combination qualifies.
+    {"setting", "overrides" (dict), "speedup" (by ``cost``), "speedup_steps", "speedup_cpu",
+    "speedup_wall"} or None when no setting qualifies.
     """
     best = None
     for i, name in enumerate(ds["setting"].values):
-        if ds["kind"].values[i] != "combination" or ds["reference"].values[i] != REFERENCE:
+        if ds["kind"].values[i] not in ("single", "combination"):
+            continue
+        if ds["reference"].values[i] != REFERENCE:
             continue
         if not np.all(ds["run"].values[i] == 1) or not np.all(ds["within_error"].values[i] == 1):
             continue
         speedup = _speedup(ds, str(name), cost)
-        if best is None or speedup > best["speedup"]:
+        if speedup > 1.0 and (best is None or speedup > best["speedup"]):
             best = {
                 "setting": str(name),
                 "overrides": yaml.safe_load(str(ds["overrides"].values[i])),
                 "speedup": speedup,
-                "speedup_wall": _speedup(ds, str(name), "wall_seconds"),
                 "speedup_steps": _speedup(ds, str(name), "steps"),
+                "speedup_cpu": _speedup(ds, str(name), "cpu_seconds"),
+                "speedup_wall": _speedup(ds, str(name), "wall_seconds"),
             }
     return best
 
@@ -987,24 +993,30 @@ def _per_packing(ds: xr.Dataset, cost: str) -> np.ndarray:
     return ds[f"{cost}_total"].values / ds[cost].notnull().sum("seed").values.clip(min=1)
 
 
-def plot_tradeoff(ds: xr.Dataset, paths: Sequence[str | Path], cost: str = "wall_seconds"):
+def plot_tradeoff(
+    ds: xr.Dataset, paths: Sequence[str | Path], cost: str = "wall_seconds", dpi: int = 150
+):
     """Wall time per packing against the deviation of each headline result (one panel each).
 
-    One point per (setting, N); x error bars ±σ_Δ = √(SEM² + SEM_ref²), the grey band the ±2 SEM
-    of the reference (deviations inside it are noise-sized); filled markers are significant
-    deviations (|Δ| > 2 σ_Δ). Colours: the varied knob; markers: N.
+    One point per (setting, N) except the ``reduction`` settings (a change of scene or a check
+    against its own reference, reported by :func:`reduction_summary`); x error bars ±σ_Δ =
+    √(SEM² + SEM_ref²), the grey band the ±2 SEM of the reference (deviations inside it are
+    noise-sized); filled markers are significant deviations (|Δ| > 2 σ_Δ). Colours: the varied
+    knob; markers: N.
 
     Parameters
     ----------
     ds : the trade dataset (:func:`gather`)
     paths : files to write (the format from the suffix, e.g. .png and .pdf)
     cost : the cost on the y axis (wall_seconds, cpu_seconds or steps)
+    dpi : resolution of raster formats
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    ds = ds.isel(setting=np.flatnonzero(ds["kind"].values != "reduction"))
     knobs = list(dict.fromkeys(str(k) for k in ds["knob"].values))
     colours = {knob: plt.get_cmap("tab10")(i % 10) for i, knob in enumerate(knobs)}
     markers = ["o", "s", "^", "D"]
@@ -1055,7 +1067,7 @@ def plot_tradeoff(ds: xr.Dataset, paths: Sequence[str | Path], cost: str = "wall
     )
     for path in paths:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=150)
+        fig.savefig(path, dpi=dpi)
     plt.close(fig)
 
 
@@ -1071,12 +1083,22 @@ def _cell(ds: xr.Dataset, name: str, i: int, j: int) -> str:
 def markdown_table(ds: xr.Dataset) -> str:
     """The trade table: one row per (setting, N) that is run.
 
-    Columns: setting, N, wall time per packing [s], CPU time per packing [s], steps per packing,
-    speed-up (CPU time of the reference / of the setting, summed over seeds), and per headline
+    Columns: setting, N, seeds that gave a jammed packing (the others stopped with an error,
+    see the point's log), wall time, CPU time and steps per packing (seed means), the speed-ups
+    in steps and in CPU time (reference / setting, summed over seeds), and per headline
     Δ ± σ_Δ from the setting's reference (bold: |Δ| > 2 σ_Δ).
     """
     labels = [label for _, _, label in HEADLINES.values()]
-    head = ["setting", "N", "wall s", "CPU s", "steps", "speed-up", *[f"Δ{x}" for x in labels]]
+    head = [
+        "setting",
+        "N",
+        "wall s",
+        "CPU s",
+        "steps",
+        "×steps",
+        "×CPU",
+        *[f"Δ{x}" for x in labels],
+    ]
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     wall = _per_packing(ds, "wall_seconds")
     cpu = _per_packing(ds, "cpu_seconds")
@@ -1088,9 +1110,11 @@ def markdown_table(ds: xr.Dataset) -> str:
             name = str(setting)
             if ds["reference"].values[i] != REFERENCE:
                 name += f" (vs {ds['reference'].values[i]})"
+            jammed = f"{int(np.nansum(ds['jammed'].values[i, j]))}/{ds.sizes['seed']}"
             cells = [
-                f"`{name}`", str(int(n)), f"{wall[i, j]:.1f}", f"{cpu[i, j]:.1f}",
-                f"{steps[i, j]:.0f}", f"{float(ds['speedup_cpu_seconds'].values[i, j]):.2f}",
+                f"`{name}`", str(int(n)), jammed, f"{wall[i, j]:.1f}", f"{cpu[i, j]:.1f}",
+                f"{steps[i, j]:.0f}", f"{float(ds['speedup_steps'].values[i, j]):.2f}",
+                f"{float(ds['speedup_cpu_seconds'].values[i, j]):.2f}",
                 *[_cell(ds, q, i, j) for q in HEADLINES],
             ]  # fmt: skip
             rows.append("| " + " | ".join(cells) + " |")
@@ -1102,7 +1126,8 @@ def reduction_summary(ds: xr.Dataset) -> str:
     headline result from its reference (0 = reproduced exactly) and the measured CPU speed-up."""
     lines = []
     for i, setting in enumerate(ds["setting"].values):
-        if ds["kind"].values[i] != "reduction":
+        # a reduction's base scene (reference paper) is a change of physics, not a reduction
+        if ds["kind"].values[i] != "reduction" or ds["reference"].values[i] == REFERENCE:
             continue
         for j, n in enumerate(ds["N"].values):
             if not ds["run"].values[i, j]:
@@ -1135,9 +1160,10 @@ def fast_summary(ds: xr.Dataset) -> str:
         overrides,
         "```",
         "",
-        f"Measured speed-up over `paper` (summed over both sizes and all seeds): CPU time "
-        f"×{fast['speedup']:.2f}, wall time ×{fast['speedup_wall']:.2f}, steps "
-        f"×{fast['speedup_steps']:.2f}.",
+        f"Measured speed-up over `paper` (summed over both sizes and all seeds): steps "
+        f"×{fast['speedup_steps']:.2f}, CPU time ×{fast['speedup_cpu']:.2f}, wall time "
+        f"×{fast['speedup_wall']:.2f} (the times carry the load of the shared machine at the "
+        "moment each job ran; the steps do not).",
         "",
         "Its deviations from `paper` (Δ ± σ_Δ; none exceeds 2 σ_Δ):",
         "",
@@ -1155,14 +1181,27 @@ def knob_summary(ds: xr.Dataset) -> str:
         return "- no single knob value is both faster and within seed error"
     return "\n".join(
         f"- `{knob}`: fastest value within seed error {c['value']:g} (setting `{c['setting']}`, "
-        f"CPU speed-up ×{c['speedup']:.2f})"
+        f"×{c['speedup']:.2f} fewer steps, CPU time ×{_speedup(ds, c['setting']):.2f})"
         for knob, c in candidates.items()
     )
 
 
-def render_document(ds: xr.Dataset) -> str:
+def _reference_time_step_limit(reference: Mapping[str, Any]) -> float:
+    """The engine's largest accepted time step for the reference parameters [τ]."""
+    from granet.dem import ContactLaw, SimulationParameters, stability_limit
+    from granet.dem.state import disc_mass
+
+    params = SimulationParameters(**reference)
+    smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
+    law = ContactLaw.from_parameters(params)
+    return stability_limit(law, smallest, params.stability_fraction)
+
+
+def render_document(ds: xr.Dataset, timing: str | None = None) -> str:
     """docs/tradeoff.md: method, the trade table, the reductions, the knob candidates and the
-    ``fast`` preset, all from the trade dataset ``ds`` (so the text always matches the data)."""
+    ``fast`` preset, all from the trade dataset ``ds`` (so the text always matches the data);
+    ``timing``, when given, is the output of workflow/scripts/tradeoff_timing.py (a same-moment
+    timing of paper against fast), shown verbatim."""
     seeds = int(ds.sizes["seed"])
     sizes = ", ".join(str(int(n)) for n in ds["N"].values)
     reference = yaml.safe_load(ds.attrs["design"])["reference_parameters"]
@@ -1178,6 +1217,7 @@ def render_document(ds: xr.Dataset) -> str:
             "neighbour_skin",
         )  # fmt: skip
     )
+    limit = _reference_time_step_limit(reference)
     return f"""# Speed against accuracy: the trade study and the presets
 
 Made by `snakemake --cores 2 tradeoff` (rules in `workflow/rules/tradeoff.smk`, grid in
@@ -1191,6 +1231,11 @@ Made by `snakemake --cores 2 tradeoff` (rules in `workflow/rules/tradeoff.smk`, 
   {", ".join(str(int(s)) for s in ds["seed"].values)}; the same seeds, hence the same initial
   placements, for every setting).
 - Reference `paper`: the paper's settings of config.yaml (preset `paper`): {paper}.
+- Time steps go up to the largest the engine accepts for these grains and this damping,
+  {limit:.4g} τ (`granet.dem.stability_limit`: a fraction of min(2/ω_max, 2/c_max), ω_max the
+  contact frequency and c_max the fastest dashpot rate); larger ones are refused before the run
+  (with the paper's damping, 3e-4 τ heats up and never relaxes: the tangential dashpot, integrated
+  explicitly, is then unstable).
 - One knob at a time around the reference (`<knob>-<value>`), then named settings: combinations
   of knobs (candidates for the `fast` preset, verified as a whole) and the engine's reductions
   (compared with the same scene without the reduction).
@@ -1209,15 +1254,20 @@ Made by `snakemake --cores 2 tradeoff` (rules in `workflow/rules/tradeoff.smk`, 
   |Δ| > {SIGNIFICANCE:g} σ_Δ. With {seeds} seeds a single test of this kind flags a pure-noise
   deviation about 5 % of the time, so across 6 quantities and several settings an isolated
   bold cell near 2 σ is to be expected by chance; a real effect shows as a trend along a knob.
-- Cost: the protocol's wall-clock time (packing attribute `wall_seconds`), the CPU time of the
-  simulating process and the number of steps, per packing (seed mean). The machine is shared by
-  other work, so wall time is noisy; speed-ups are quoted from CPU time, summed over seeds, as
-  ratios to the reference measured in the same run.
+- Cost: the protocol's wall-clock time (packing attribute `wall_seconds`), its CPU time
+  (attribute `cpu_seconds`) and the number of steps, per packing (seed mean). The machine is
+  shared by other work whose load changed during the run, so both times carry the load of the
+  moment a job ran (CPU time too: shared caches and cores); speed-ups are ratios to the
+  reference summed over seeds, ranked by steps, which cost the same for every setting that keeps
+  the contact law and the neighbour skin.
 
 ## Table
 
-Wall / CPU time and steps per packing; speed-up = CPU time of the reference / CPU time of the
-setting; Δ ± σ_Δ for each headline result (bold: significant).
+jammed: seeds that gave a jammed packing (the others stopped with an error, named in
+`results/logs/tradeoff/<setting>/N<N>.log`; their headline results are left out). Wall / CPU
+time and steps per packing (seed means); ×steps and ×CPU: the reference's steps or
+CPU time over the setting's (summed over seeds; > 1 is faster); Δ ± σ_Δ for each headline
+result (bold: significant).
 
 {markdown_table(ds)}
 
@@ -1235,8 +1285,25 @@ setting; Δ ± σ_Δ for each headline result (bold: significant).
 
 {fast_summary(ds)}
 
+{_timing_section(timing)}
 `snakemake --cores 2` runs preset `paper` unless `preset: fast` is set in config.yaml (or
 `--config preset=fast`).
+"""
+
+
+def _timing_section(timing: str | None) -> str:
+    if not timing:
+        return ""
+    return f"""
+### Same-moment timing
+
+The grid's jobs ran at different moments of a shared machine, so their times carry different
+loads. Interleaved runs of the two settings in one process, same seeds
+(`workflow/scripts/tradeoff_timing.py`, output kept in `results/tradeoff_timing.txt`):
+
+```
+{timing.strip()}
+```
 """
 
 

@@ -11,7 +11,10 @@ with open(snakemake.log[0], "w") as log:  # noqa: F821
     try:
         dataset = load_tradeoff(snakemake.input[0])  # noqa: F821
         plot_tradeoff(dataset, [snakemake.output.png, snakemake.output.pdf])  # noqa: F821
-        Path(snakemake.output.doc).write_text(render_document(dataset))  # noqa: F821
+        # the same-moment timing of paper and fast, when it was measured (tradeoff_timing.py)
+        timing = Path("results/tradeoff_timing.txt")
+        text = timing.read_text() if timing.is_file() else None
+        Path(snakemake.output.doc).write_text(render_document(dataset, text))  # noqa: F821
     except Exception:
         traceback.print_exc(file=log)  # the log is closed before Python would print it
         raise
