@@ -6,8 +6,9 @@
 preset: paper
 presets:
   paper: {}
-  # fast: to be measured by the speed/accuracy trade study (issue 5); equal to paper until then.
-  fast: {}
+  # fast: measured by the speed/accuracy trade study (docs/tradeoff.md, `snakemake tradeoff`):
+  # 2.8x fewer steps and 2.5x less CPU than paper, every headline result within 2 seed SEMs.
+  fast: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
 
 # Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
 # Protocol knobs not listed here (wall speeds, target pressure, tolerances) take the documented
