@@ -42,27 +42,32 @@ DEFAULT_RADII = 2.0 ** (np.arange(17) / 4.0)
 DEFAULT_CHEMICAL_DISTANCES = np.arange(1, 33, dtype=np.int64)
 
 
+#: unsigned index type: numba adds negative-index wraparound code to every signed array access,
+#: not to unsigned ones; the hot kernels below index through U(...) (all indices are >= 0)
+U = np.uint64
+
+
 @njit(cache=True, nogil=True)
 def _bounded_ball(indptr, indices, source, depth, distance, ball):
     """BFS from ``source`` up to ``depth``; fills ``ball`` (returns its length) and ``distance``.
 
     ``distance`` must be -1 everywhere on entry; the caller resets it on the ball afterwards.
     """
-    distance[source] = 0
+    distance[U(source)] = 0
     ball[0] = source
     head = 0
     tail = 1
     while head < tail:
-        u = ball[head]
+        u = ball[U(head)]
         head += 1
-        du = distance[u]
+        du = distance[U(u)]
         if du == depth:
             continue
-        for p in range(indptr[u], indptr[u + 1]):
-            v = indices[p]
-            if distance[v] < 0:
-                distance[v] = du + 1
-                ball[tail] = v
+        for p in range(indptr[U(u)], indptr[U(u) + U(1)]):
+            v = indices[U(p)]
+            if distance[U(v)] < 0:
+                distance[U(v)] = du + 1
+                ball[U(tail)] = v
                 tail += 1
     return tail
 
@@ -96,33 +101,37 @@ def _greedy_box_counts(indptr, indices, order, box_sizes):
         # i.e. iff the members of c met in the ball at distance < l_B are all its members
         n_pairs = 0
         for a in range(1, size):
-            j = ball[a]
-            if colour[j, 0] < 0:
+            j = U(ball[U(a)])
+            if colour[j, U(0)] < 0:
                 continue
-            for k in range(first_size[distance[j]], n_sizes):
-                c = colour[j, k]
-                if near[c, k] == 0:
-                    pair_colour[n_pairs] = c
-                    pair_size[n_pairs] = k
+            for k in range(first_size[U(distance[j])], n_sizes):
+                ku = U(k)
+                c = U(colour[j, ku])
+                if near[c, ku] == 0:
+                    pair_colour[U(n_pairs)] = c
+                    pair_size[U(n_pairs)] = k
                     n_pairs += 1
-                near[c, k] += 1
+                near[c, ku] += 1
         for k in range(n_sizes):
-            best[k] = n
+            best[U(k)] = n
         for a in range(n_pairs):
-            c = pair_colour[a]
-            k = pair_size[a]
-            if c < best[k] and near[c, k] == members[c, k]:
-                best[k] = c
-            near[c, k] = 0
+            c = pair_colour[U(a)]
+            k = pair_size[U(a)]
+            cu = U(c)
+            ku = U(k)
+            if c < best[ku] and near[cu, ku] == members[cu, ku]:
+                best[ku] = c
+            near[cu, ku] = 0
         for k in range(n_sizes):
-            c = best[k]
+            ku = U(k)
+            c = best[ku]
             if c == n:
-                c = n_colours[k]
-                n_colours[k] += 1
-            colour[i, k] = c
-            members[c, k] += 1
+                c = n_colours[ku]
+                n_colours[ku] += 1
+            colour[U(i), ku] = c
+            members[U(c), ku] += 1
         for a in range(size):
-            distance[ball[a]] = -1
+            distance[U(ball[U(a)])] = -1
     return n_colours, colour
 
 
@@ -198,19 +207,19 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     for k in range(n_sizes):
         depth = box_sizes[k] - 1
         for a in range(nodes.size):
-            uncovered[a] = nodes[a]
-            where[nodes[a]] = a
+            uncovered[U(a)] = nodes[U(a)]
+            where[U(nodes[U(a)])] = a
         n_uncovered = nodes.size
         n_boxes = 0
         while n_uncovered > 0:
             # a random uncovered node p opens the box ...
             state, bits = _next_random(state)
             r = np.int64(bits % np.uint64(n_uncovered))
-            p = uncovered[r]
-            last = uncovered[n_uncovered - 1]
-            uncovered[r] = last
-            where[last] = r
-            where[p] = -1
+            p = uncovered[U(r)]
+            last = uncovered[U(n_uncovered - 1)]
+            uncovered[U(r)] = last
+            where[U(last)] = r
+            where[U(p)] = -1
             n_uncovered -= 1
             n_boxes += 1
             if depth == 0:
@@ -222,22 +231,22 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
             used = 1
             n_candidates = 0
             for a in range(1, centre_size[0]):
-                v = centre_ball[0, a]
-                if where[v] >= 0:
-                    candidates[n_candidates] = v
+                v = centre_ball[U(0), U(a)]
+                if where[U(v)] >= 0:
+                    candidates[U(n_candidates)] = v
                     n_candidates += 1
             while n_candidates > 0:
                 # ... a random candidate q joins, and those at l_B or more from q drop out
                 state, bits = _next_random(state)
                 r = np.int64(bits % np.uint64(n_candidates))
-                q = candidates[r]
-                candidates[r] = candidates[n_candidates - 1]
+                q = candidates[U(r)]
+                candidates[U(r)] = candidates[U(n_candidates - 1)]
                 n_candidates -= 1
-                slot = where[q]
-                last = uncovered[n_uncovered - 1]
-                uncovered[slot] = last
-                where[last] = slot
-                where[q] = -1
+                slot = where[U(q)]
+                last = uncovered[U(n_uncovered - 1)]
+                uncovered[U(slot)] = last
+                where[U(last)] = slot
+                where[U(q)] = -1
                 n_uncovered -= 1
                 if n_candidates == 0:
                     break
@@ -250,9 +259,9 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                     )
                     kept = 0
                     for a in range(n_candidates):
-                        v = candidates[a]
-                        if centre_dist[m, v] >= 0:
-                            candidates[kept] = v
+                        v = candidates[U(a)]
+                        if centre_dist[U(m), U(v)] >= 0:
+                            candidates[U(kept)] = v
                             kept += 1
                     n_candidates = kept
                     continue
@@ -261,50 +270,50 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                 stamp += 1
                 n_uncertain = 0
                 for a in range(n_candidates):
-                    v = candidates[a]
+                    v = candidates[U(a)]
                     certain = False
                     for m in range(used):
-                        if centre_dist[m, q] + centre_dist[m, v] <= depth:
+                        if centre_dist[U(m), U(q)] + centre_dist[U(m), U(v)] <= depth:
                             certain = True
                             break
                     if not certain:
-                        is_candidate[v] = stamp
+                        is_candidate[U(v)] = stamp
                         n_uncertain += 1
                 if n_uncertain == 0:
                     continue
                 found = 0
-                distance[q] = 0
+                distance[U(q)] = 0
                 ball[0] = q
                 head = 0
                 tail = 1
                 while head < tail and found < n_uncertain:
-                    u = ball[head]
+                    u = ball[U(head)]
                     head += 1
-                    du = distance[u]
+                    du = distance[U(u)]
                     if du == depth:
                         continue
-                    for e in range(indptr[u], indptr[u + 1]):
-                        v = indices[e]
-                        if distance[v] < 0:
-                            distance[v] = du + 1
-                            ball[tail] = v
+                    for e in range(indptr[U(u)], indptr[U(u) + U(1)]):
+                        v = indices[U(e)]
+                        if distance[U(v)] < 0:
+                            distance[U(v)] = du + 1
+                            ball[U(tail)] = v
                             tail += 1
-                            if is_candidate[v] == stamp:
-                                is_candidate[v] = -stamp
+                            if is_candidate[U(v)] == stamp:
+                                is_candidate[U(v)] = -stamp
                                 found += 1
                 for a in range(tail):
-                    distance[ball[a]] = -1
+                    distance[U(ball[U(a)])] = -1
                 if found < n_uncertain:
                     kept = 0
                     for a in range(n_candidates):
-                        v = candidates[a]
-                        if is_candidate[v] != stamp:
-                            candidates[kept] = v
+                        v = candidates[U(a)]
+                        if is_candidate[U(v)] != stamp:
+                            candidates[U(kept)] = v
                             kept += 1
                     n_candidates = kept
             for m in range(used):
                 for a in range(centre_size[m]):
-                    centre_dist[m, centre_ball[m, a]] = -1
+                    centre_dist[U(m), U(centre_ball[U(m), U(a)])] = -1
         counts[k] = n_boxes
     return counts
 
@@ -459,19 +468,19 @@ def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y)
         for ix in range(max(cx - span, 0), min(cx + span + 1, n_x)):
             for iy in range(max(cy - span, 0), min(cy + span + 1, n_y)):
                 c = ix * n_y + iy
-                for a in range(start[c], start[c + 1]):
-                    j = items[a]
-                    dx = position[j, 0] - xi
-                    dy = position[j, 1] - yi
+                for a in range(start[U(c)], start[U(c) + U(1)]):
+                    j = U(items[U(a)])
+                    dx = position[j, U(0)] - xi
+                    dy = position[j, U(1)] - yi
                     d2 = dx * dx + dy * dy
                     if d2 > reach2:
                         continue
-                    r = table[int(d2 / table_step)]
-                    while radii2[r] < d2:
+                    r = table[U(int(d2 / table_step))]
+                    while radii2[U(r)] < d2:
                         r += 1
-                    local_all[r] += 1
+                    local_all[U(r)] += 1
                     if label[j] == li:
-                        local_same[r] += 1
+                        local_same[U(r)] += 1
         cum_same = 0
         cum_all = 0
         for r in range(n_radii):
