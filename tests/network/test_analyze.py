@@ -8,7 +8,7 @@ import xarray as xr
 
 from granet.cli import main
 from granet.io import GranetFileError, load_metrics, write_packing
-from granet.network import analyze_packing, threshold_graph
+from granet.network import analyze_packing, distance, threshold_graph
 from granet.network.analyze import VARIABLES
 from granet.network.synthetic import lattice_packing
 
@@ -146,3 +146,12 @@ def test_repeated_networks_share_results(packing_file):
     a, b = metrics.sel(f=50.0), metrics.sel(f=60.0)
     xr.testing.assert_identical(a.drop_vars("f"), b.drop_vars("f"))
     assert metrics.sel(f=0.0)["node_count"] > 0
+
+
+def test_distance_table_and_bounded_searches_give_identical_metrics(packing_files, monkeypatch):
+    # networks up to TABLE_MAX_VERTICES read distances from a table, larger ones run bounded BFS
+    thresholds = [0.0, 0.3, 0.8, 1.4]
+    with_table = analyze_packing(packing_files[2], thresholds, cbb_trials=2)
+    monkeypatch.setattr(distance, "TABLE_MAX_VERTICES", 0)
+    without = analyze_packing(packing_files[2], thresholds, cbb_trials=2)
+    xr.testing.assert_identical(with_table, without)

@@ -8,7 +8,13 @@ import pytest
 from hypothesis import given, settings
 
 from granet.network.clusters import connected_components
-from granet.network.distance import compact_source_order, distance_histograms
+from granet.network.distance import (
+    FAR,
+    compact_source_order,
+    distance_histograms,
+    distance_table,
+    distances_and_table,
+)
 from granet.network.graph import bulk_contacts, csr_from_edges, csr_from_networkx
 
 from .graphs import (
@@ -150,3 +156,39 @@ def test_source_order_is_a_permutation_of_the_nodes():
     csr, _ = csr_from_networkx(graph)
     order = compact_source_order(csr, 64)
     np.testing.assert_array_equal(np.sort(order), np.flatnonzero(csr.degree > 0))
+
+
+def test_distance_table_matches_networkx():
+    graphs = random_graphs(6) + [square_lattice(9)]
+    graphs[0].add_nodes_from([1000, 1001])  # vertices without edges
+    for graph in graphs:
+        csr, nodes = csr_from_networkx(graph)
+        for depth in (1, 3, 20):
+            table = distance_table(csr, depth)
+            expected = np.full((len(nodes), len(nodes)), FAR, dtype=np.uint8)
+            for a, u in enumerate(nodes):
+                if graph.degree(u) == 0:
+                    continue
+                for v, length in nx.single_source_shortest_path_length(graph, u, depth).items():
+                    expected[a, nodes.index(v)] = length
+            np.testing.assert_array_equal(table.values, expected)
+            assert table.depth == depth
+
+
+def test_table_comes_with_unchanged_histograms(packing_files):
+    contacts = bulk_contacts(packing_files[2])
+    for f in (0.0, 0.8):
+        csr = contacts.network(f)
+        clusters = connected_components(csr)
+        largest = clusters.label == clusters.largest
+        plain = distance_histograms(csr, largest)
+        every, in_largest, table = distances_and_table(csr, largest, 24)
+        np.testing.assert_array_equal(every.counts, plain[0].counts)
+        np.testing.assert_array_equal(in_largest.counts, plain[1].counts)
+        assert table.values.shape == (csr.n_vertices, csr.n_vertices)
+    assert distances_and_table(csr, largest, 0)[2] is None
+    for bad in (-1, FAR):
+        with pytest.raises(ValueError, match="table_depth"):
+            distances_and_table(csr, None, bad)
+    with pytest.raises(ValueError, match="depth"):
+        distance_table(csr, 0)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from granet.network.clusters import connected_components
+from granet.network.distance import distance_table
 from granet.network.fractal import (
     CellList,
     boundary_distance,
@@ -267,3 +268,60 @@ def test_square_lattice_chemical_dimension():
     np.testing.assert_allclose(mass, 2 * distances**2 + 2 * distances + 1)
     fit = mass_dimension(distances, mass, centres, fit_range=(4, 14))
     assert 1.7 < fit.exponent < 2.0
+
+
+# spans the small-ball colouring (l_B - 1 <= SMALL_BALL_DEPTH) and the colour scan of the table
+TABLE_BOX_SIZES = np.array([1, 2, 3, 4, 5, 6, 8, 11, 15, 20])
+
+
+def _table_cases(packing_files):
+    graphs = [csr_from_networkx(g)[0] for g in random_graphs(8)]
+    graphs.append(csr_from_networkx(square_lattice(15))[0])
+    contacts = bulk_contacts(packing_files[2])
+    graphs += [contacts.network(f) for f in (0.0, 0.4, 0.9, 1.6)]
+    return graphs
+
+
+def test_greedy_with_distance_table_gives_the_same_colouring(packing_files):
+    for csr in _table_cases(packing_files):
+        table = distance_table(csr, int(TABLE_BOX_SIZES[-1]) - 1)
+        for seed in (0, 3):
+            order = greedy_node_order(csr, seed)
+            np.testing.assert_array_equal(
+                box_counts_greedy(csr, TABLE_BOX_SIZES, order=order, table=table),
+                box_counts_greedy(csr, TABLE_BOX_SIZES, order=order),
+            )
+    # and against the networkx colouring of the dual graph directly
+    graph = random_graphs(2)[1]
+    csr, nodes = csr_from_networkx(graph)
+    order = greedy_node_order(csr, 5)
+    np.testing.assert_array_equal(
+        box_counts_greedy(csr, BOX_SIZES, order=order, table=distance_table(csr, 12)),
+        greedy_reference(graph, nodes, order, BOX_SIZES),
+    )
+
+
+def test_cbb_with_distance_table_gives_the_same_boxes(packing_files):
+    for csr in _table_cases(packing_files):
+        table = distance_table(csr, int(TABLE_BOX_SIZES[-1]) - 1)
+        for seed in (0, 7):
+            np.testing.assert_array_equal(
+                box_counts_cbb(csr, TABLE_BOX_SIZES, seed=seed, trials=2, table=table),
+                box_counts_cbb(csr, TABLE_BOX_SIZES, seed=seed, trials=2),
+            )
+    csr, _ = csr_from_networkx(random_graphs(1)[0])
+    np.testing.assert_array_equal(
+        box_counts_cbb(csr, BOX_SIZES, seed=4, table=distance_table(csr, 12)),
+        cbb_reference(csr, BOX_SIZES, 4),
+    )
+
+
+def test_distance_table_that_does_not_fit_is_refused():
+    csr, _ = csr_from_networkx(square_lattice(6))
+    shallow = distance_table(csr, 5)
+    other, _ = csr_from_networkx(square_lattice(5))
+    for count in (box_counts_greedy, box_counts_cbb):
+        with pytest.raises(ValueError, match="depth 5, 12 needed"):
+            count(csr, BOX_SIZES, table=shallow)
+        with pytest.raises(ValueError, match="shape"):
+            count(other, [1, 2, 3], table=shallow)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granet.network import distance
 from granet.network.clusters import (
     cluster_exponent,
     cluster_size_distribution,
@@ -22,7 +23,7 @@ from granet.network.clusters import (
     mean_cluster_size,
 )
 from granet.network.degree import degree_distribution, mean_degree
-from granet.network.distance import distance_histograms
+from granet.network.distance import FAR, distances_and_table
 from granet.network.fractal import (
     DEFAULT_BOX_SIZES,
     DEFAULT_CHEMICAL_DISTANCES,
@@ -207,8 +208,12 @@ def _options(options: dict) -> AnalysisOptions:
     return result
 
 
-def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
-    """Per-threshold metrics other than box covering (a dict of scalars and 1-D arrays)."""
+def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[dict, object]:
+    """Per-threshold metrics other than box covering (a dict of scalars and 1-D arrays).
+
+    Also returns the distance table of the network for the box coverings (None when the network
+    is too large for one, see :data:`granet.network.distance.TABLE_MAX_VERTICES`).
+    """
     n_bulk = contacts.n_bulk
     out: dict = {}
     out["degree_distribution"] = degree_distribution(graph, opt.k_max)
@@ -229,7 +234,10 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
     out["cluster_exponent_smax"] = alpha.x_max
 
     in_largest = clusters.label == clusters.largest if clusters.largest >= 0 else None
-    every, largest = distance_histograms(graph, in_largest)
+    table_depth = max(opt.box_sizes) - 1
+    if graph.n_vertices > distance.TABLE_MAX_VERTICES or not 0 < table_depth < FAR:
+        table_depth = 0
+    every, largest, table = distances_and_table(graph, in_largest, table_depth)
     half_side = np.sqrt(n_bulk) / 2.0
     diagonal = np.sqrt(2.0 * n_bulk)
     out["geodesic_distance"] = every.mean
@@ -265,35 +273,28 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
     fit = mass_dimension(chemical, mass_l, centres_l, opt.chemical_fit_range, opt.min_centres)
     out["mass_dimension_chemical"] = fit.exponent
     out["mass_dimension_chemical_err"] = fit.stderr
-    return out
+    return out, table
 
 
-def _box_metrics(graph, opt, method: str) -> dict:
+def _box_metrics(graph, opt, method: str, table=None) -> dict:
     """N_B(l_B) and d_B by one covering method ("greedy" or "cbb")."""
     box_sizes = np.asarray(opt.box_sizes, dtype=np.int64)
     if method == "greedy":
-        counts = box_counts_greedy(graph, box_sizes, seed=opt.seed)
+        counts = box_counts_greedy(graph, box_sizes, seed=opt.seed, table=table)
         count_name, dimension_name = "box_count", "box_dimension"
     else:
-        counts = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials)
+        counts = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials, table=table)
         count_name, dimension_name = "box_count_cbb", "box_dimension_cbb"
     fit = box_dimension(box_sizes, counts, opt.box_fit_range)
     return {count_name: counts, dimension_name: fit.exponent, dimension_name + "_err": fit.stderr}
 
 
-def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt, pool=None) -> dict:
-    """All per-threshold metrics of one network; with a thread pool, as three futures."""
-    parts = (
-        (_base_metrics, (contacts, graph, context, opt)),
-        (_box_metrics, (graph, opt, "greedy")),
-        (_box_metrics, (graph, opt, "cbb")),
-    )
-    if pool is None:
-        out = {}
-        for function, arguments in parts:
-            out.update(function(*arguments))
-        return out
-    return [pool.submit(function, *arguments) for function, arguments in parts]
+def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
+    """All per-threshold metrics of one network."""
+    out, table = _base_metrics(contacts, graph, context, opt)
+    out.update(_box_metrics(graph, opt, "greedy", table))
+    out.update(_box_metrics(graph, opt, "cbb", table))
+    return out
 
 
 def _attr_value(value):
@@ -361,17 +362,16 @@ def analyze_packing(
             for n_edges, value in first_of.items()
         }
     else:
-        # the compiled kernels release the GIL; results do not depend on the execution order
+        # one threshold per task; the compiled kernels release the GIL and the results do not
+        # depend on the execution order
         with ThreadPoolExecutor(max_workers=opt.threads) as pool:
             futures = {
-                n_edges: _threshold_metrics(contacts, contacts.network(value), context, opt, pool)
+                n_edges: pool.submit(
+                    _threshold_metrics, contacts, contacts.network(value), context, opt
+                )
                 for n_edges, value in first_of.items()
             }
-            results = {}
-            for n_edges, parts in futures.items():
-                results[n_edges] = {}
-                for part in parts:
-                    results[n_edges].update(part.result())
+            results = {n_edges: future.result() for n_edges, future in futures.items()}
     per_threshold = [results[n_edges] for n_edges in edge_counts]
 
     n_bulk = contacts.n_bulk

@@ -101,14 +101,34 @@ WORDS_LARGE = 16
 LARGE_CLUSTER = 1024
 
 
+#: table entry for pairs farther apart than the table's depth (or in different clusters)
+FAR = 255
+
+
 @njit(cache=True, nogil=True)
-def _distance_histograms(indptr, indices, sources, marked, words):
+def _write_level(table, v, new_bits, sources, start, level):
+    """``table[v, s] = level`` for every source s of the batch whose bit is set in ``new_bits``."""
+    one = np.uint64(1)
+    value = np.uint8(level)
+    for w in range(new_bits.size):
+        bits = new_bits[w]
+        base = start + WORD_BITS * w
+        while bits != np.uint64(0):
+            lowest = bits & (~bits + one)
+            table[v, sources[base + np.int64(popcount(lowest - one))]] = value
+            bits ^= lowest
+
+
+@njit(cache=True, nogil=True)
+def _distance_histograms(indptr, indices, sources, marked, words, table, table_depth):
     """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``.
 
     Batches of 64 * ``words`` sources; bit t of word w of ``visited[v]`` says whether source
     64 w + t of the batch has reached v. One pass per level: every front vertex u ORs its new bits
     into its neighbours' ``visited`` and ``upcoming`` words (sources reaching v at this level
     through different u are at the same distance, so updating ``visited`` at once is exact).
+    With ``table_depth`` > 0, ``table[v, s]`` (filled with FAR on entry) receives l_vs for every
+    pair at distance <= table_depth.
     """
     n = indptr.size - 1
     visited = np.zeros((n, words), dtype=np.uint64)
@@ -144,6 +164,8 @@ def _distance_histograms(indptr, indices, sources, marked, words):
             reached_in[s] = batch
             if marked[s]:
                 mask[word] |= bit
+            if table_depth > 0:
+                table[s, s] = 0
         level = 0
         while n_current > 0:
             level += 1
@@ -179,6 +201,8 @@ def _distance_histograms(indptr, indices, sources, marked, words):
                     new = upcoming[v, w]
                     count_all += popcount(new)
                     count_marked += popcount(new & mask[w])
+                if level <= table_depth:
+                    _write_level(table, v, upcoming[v], sources, start, level)
             hist_all[level] += count_all
             hist_marked[level] += count_marked
             frontier, upcoming = upcoming, frontier
@@ -228,6 +252,35 @@ def _trim(counts: np.ndarray) -> np.ndarray:
     return counts[: (nonzero[-1] + 1 if nonzero.size else 1)].copy()
 
 
+@dataclass(frozen=True)
+class DistanceTable:
+    """Geodesic distances up to a depth, as a dense table (for networks of a few thousand nodes).
+
+    Attributes
+    ----------
+    values : uint8 (n, n); ``values[i, j]`` = l_ij where l_ij <= depth, :data:`FAR` otherwise
+        (farther, in another cluster, or either vertex without edges; the diagonal of a vertex
+        without edges is FAR too)
+    depth : the largest distance stored (1 <= depth < FAR)
+    """
+
+    values: np.ndarray
+    depth: int
+
+    def check(self, graph: CSRGraph, depth: int) -> None:
+        """Raise ValueError unless the table fits ``graph`` and holds distances up to ``depth``."""
+        n = graph.n_vertices
+        if self.values.shape != (n, n) or self.values.dtype != np.uint8:
+            raise ValueError(f"distance table must be uint8 of shape ({n}, {n})")
+        if self.depth < depth:
+            raise ValueError(f"distance table holds depth {self.depth}, {depth} needed")
+
+
+#: largest vertex count for which :func:`analyze_packing` builds a :class:`DistanceTable`
+#: (n^2 bytes: 16 MiB at the limit); larger networks use bounded BFS (same results)
+TABLE_MAX_VERTICES = 4096
+
+
 def distance_histograms(
     graph: CSRGraph, marked: np.ndarray | None = None
 ) -> tuple[DistanceHistogram, DistanceHistogram]:
@@ -246,16 +299,40 @@ def distance_histograms(
     Cost: O((n / 64) * (n + E)) word operations at worst, far less on spatial networks because
     compact source groups share their fronts; memory O(n).
     """
+    every, largest, _ = distances_and_table(graph, marked, 0)
+    return every, largest
+
+
+def distances_and_table(
+    graph: CSRGraph, marked: np.ndarray | None = None, table_depth: int = 0
+) -> tuple[DistanceHistogram, DistanceHistogram, DistanceTable | None]:
+    """:func:`distance_histograms` and, from the same searches, a :class:`DistanceTable`.
+
+    With ``table_depth`` = 0 no table is built (None is returned, memory O(n)); otherwise the
+    table holds every distance <= ``table_depth`` (< :data:`FAR`) and costs n^2 bytes.
+    """
     n = graph.n_vertices
     if marked is None:
         marked = np.zeros(n, dtype=np.bool_)
     marked = np.ascontiguousarray(marked, dtype=np.bool_)
     if marked.shape != (n,):
         raise ValueError(f"marked must have shape ({n},), got {marked.shape}")
+    table_depth = int(table_depth)
+    if not 0 <= table_depth < FAR:
+        raise ValueError(f"table_depth must be in 0..{FAR - 1}, got {table_depth}")
+    table = np.full((n, n) if table_depth else (0, 0), FAR, dtype=np.uint8)
     biggest = int(np.count_nonzero(marked)) or graph.n_nodes
     words = WORDS_LARGE if biggest >= LARGE_CLUSTER else WORDS_SMALL
     sources = compact_source_order(graph, WORD_BITS * words)
     hist_all, hist_marked = _distance_histograms(
-        graph.indptr, graph.indices, sources, marked, words
+        graph.indptr, graph.indices, sources, marked, words, table, table_depth
     )
-    return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked))
+    distances = DistanceTable(table, table_depth) if table_depth else None
+    return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked)), distances
+
+
+def distance_table(graph: CSRGraph, depth: int) -> DistanceTable:
+    """Every geodesic distance up to ``depth`` (1 <= depth < FAR) as a :class:`DistanceTable`."""
+    if int(depth) < 1:
+        raise ValueError(f"depth must be >= 1, got {depth}")
+    return distances_and_table(graph, None, depth)[2]

@@ -16,9 +16,12 @@ Nature 433, 392 (2005); C. Song, L. K. Gallos, S. Havlin & H. A. Makse, J. Stat.
 * Box counting d_B: the smallest number N_B(l_B) of boxes of diameter < l_B (any two nodes of a
   box at geodesic distance <= l_B - 1) that cover all nodes; ``N_B ∝ l_B^{-d_B}``. The minimum is
   estimated by the two methods of Song et al. (2007): greedy colouring of the dual graph (i and j
-  joined when l_ij >= l_B) and compact-box-burning (CBB). Neither forms the distance matrix: both
-  use one BFS bounded at depth l_B - 1 per node (memory O(n)). Nodes of different clusters are at
-  infinite distance, so a box never spans two clusters.
+  joined when l_ij >= l_B) and compact-box-burning (CBB). Both read the distances they need either
+  from BFS bounded at depth l_B - 1 (memory O(n), any size) or, when given one, from a
+  :class:`~granet.network.distance.DistanceTable` of the distances up to l_B,max - 1 (n^2 bytes;
+  :func:`~granet.network.analyze_packing` builds it for networks of up to
+  :data:`~granet.network.distance.TABLE_MAX_VERTICES` vertices). Both ways give the same boxes.
+  Nodes of different clusters are at infinite distance, so a box never spans two clusters.
 
 Every dimension comes from an ordinary least-squares fit in log–log over a fixed range of R, l or
 l_B (see :func:`granet.network.clusters.fit_power_law`); too few usable points give NaN.
@@ -30,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from granet.network.clusters import NO_FIT, PowerLawFit, fit_power_law
+from granet.network.distance import DistanceTable
 from granet.network.graph import CSRGraph
 
 #: default box sizes l_B (edges)
@@ -135,6 +139,103 @@ def _greedy_box_counts(indptr, indices, order, box_sizes):
     return n_colours, colour
 
 
+#: box sizes with l_B - 1 <= this depth are coloured from a small BFS ball in the table kernel
+SMALL_BALL_DEPTH = 4
+
+
+@njit(cache=True, nogil=True)
+def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_depth):
+    """The colouring of :func:`_greedy_box_counts`, with distances read from a distance table.
+
+    For l_B - 1 <= ``small_depth`` the colours met in a BFS ball are counted as in the BFS
+    kernel (few nodes). Otherwise the colours are tried in increasing order: colour c is refused
+    at once if its first member s is at l_is >= l_B, accepted at once if l_is + r_c <= l_B - 1
+    (r_c = largest l_sm over its members m: triangle inequality), and else checked member by
+    member. Both ways give the smallest allowed colour, so the colouring is the same.
+    """
+    n = indptr.size - 1
+    n_sizes = box_sizes.size
+    colour = np.full((n, n_sizes), -1, dtype=np.int32)
+    members = np.zeros((n_sizes, n), dtype=np.int32)
+    first_member = np.empty((n_sizes, n), dtype=np.int64)
+    last_member = np.empty((n_sizes, n), dtype=np.int64)
+    next_member = np.full((n_sizes, n), -1, dtype=np.int64)
+    radius = np.zeros((n_sizes, n), dtype=np.int64)
+    n_colours = np.zeros(n_sizes, dtype=np.int64)
+    near = np.zeros(n, dtype=np.int32)
+    met = np.empty(n, dtype=np.int64)
+    distance = np.full(n, -1, dtype=np.int64)
+    ball = np.empty(n, dtype=np.int64)
+    within = np.zeros(small_depth + 1, dtype=np.int64)
+    for i in order:
+        iu = U(i)
+        row = table[iu]
+        size = _bounded_ball(indptr, indices, i, small_depth, distance, ball)
+        # within[d] = ball nodes at distance <= d (BFS order: they are ball[:within[d]])
+        within[:] = 0
+        for a in range(size):
+            within[U(distance[U(ball[U(a)])])] += 1
+        for d in range(1, small_depth + 1):
+            within[U(d)] += within[U(d - 1)]
+        for k in range(n_sizes):
+            ku = U(k)
+            limit = box_sizes[ku] - 1
+            chosen = -1
+            if limit <= small_depth and within[U(limit)] - 1 <= n_colours[ku]:
+                n_met = 0
+                for a in range(1, within[U(limit)]):
+                    c = colour[U(ball[U(a)]), ku]
+                    if c < 0:
+                        continue
+                    if near[U(c)] == 0:
+                        met[U(n_met)] = c
+                        n_met += 1
+                    near[U(c)] += 1
+                best = n
+                for a in range(n_met):
+                    c = met[U(a)]
+                    if c < best and near[U(c)] == members[ku, U(c)]:
+                        best = c
+                    near[U(c)] = 0
+                if best < n:
+                    chosen = best
+            else:
+                for c in range(n_colours[ku]):
+                    cu = U(c)
+                    to_first = np.int64(row[U(first_member[ku, cu])])
+                    if to_first > limit:
+                        continue
+                    if to_first + radius[ku, cu] <= limit:
+                        chosen = c
+                        break
+                    m = next_member[ku, U(first_member[ku, cu])]
+                    allowed = True
+                    while m >= 0:
+                        if np.int64(row[U(m)]) > limit:
+                            allowed = False
+                            break
+                        m = next_member[ku, U(m)]
+                    if allowed:
+                        chosen = c
+                        break
+            if chosen < 0:
+                chosen = n_colours[ku]
+                n_colours[ku] += 1
+                first_member[ku, U(chosen)] = i
+            else:
+                cu = U(chosen)
+                next_member[ku, U(last_member[ku, cu])] = i
+                to_first = np.int64(row[U(first_member[ku, cu])])
+                if to_first > radius[ku, cu]:
+                    radius[ku, cu] = to_first
+            last_member[ku, U(chosen)] = i
+            colour[iu, ku] = chosen
+            members[ku, U(chosen)] += 1
+        for a in range(size):
+            distance[U(ball[U(a)])] = -1
+    return n_colours
+
+
 def _check_box_sizes(box_sizes) -> np.ndarray:
     box_sizes = np.asarray(box_sizes, dtype=np.int64)
     if box_sizes.ndim != 1 or box_sizes.size == 0:
@@ -151,7 +252,11 @@ def greedy_node_order(graph: CSRGraph, seed: int = 0) -> np.ndarray:
 
 
 def box_counts_greedy(
-    graph: CSRGraph, box_sizes=DEFAULT_BOX_SIZES, order: np.ndarray | None = None, seed: int = 0
+    graph: CSRGraph,
+    box_sizes=DEFAULT_BOX_SIZES,
+    order: np.ndarray | None = None,
+    seed: int = 0,
+    table: DistanceTable | None = None,
 ) -> np.ndarray:
     """Number of boxes N_B(l_B) by greedy colouring (Song et al. 2007, section 3.1).
 
@@ -160,6 +265,8 @@ def box_counts_greedy(
     colours are the boxes: nodes of one colour are pairwise closer than l_B. This is exactly the
     greedy colouring of the dual graph, computed with one BFS bounded at l_B,max - 1 per node
     instead of the distance matrix: a colour is allowed iff all its earlier nodes lie in the ball.
+    With a :class:`~granet.network.distance.DistanceTable` of depth >= l_B,max - 1 the distances
+    are read from it instead (faster on small networks; the same colouring).
 
     Returns
     -------
@@ -169,6 +276,11 @@ def box_counts_greedy(
     if order is None:
         order = greedy_node_order(graph, seed)
     order = np.ascontiguousarray(order, dtype=np.int64)
+    if table is not None:
+        table.check(graph, int(box_sizes[-1]) - 1)
+        return _greedy_box_counts_table(
+            graph.indptr, graph.indices, order, box_sizes, table.values, SMALL_BALL_DEPTH
+        )
     n_colours, _ = _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
     return n_colours
 
@@ -318,8 +430,80 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     return counts
 
 
+@njit(cache=True, nogil=True)
+def _cbb_box_counts_table(indptr, indices, nodes, box_sizes, seed, table):
+    """:func:`_cbb_box_counts` with the distances from q read from a distance table.
+
+    Same random stream and same candidate order (BFS order from p, then stable filtering), so the
+    same boxes.
+    """
+    n = indptr.size - 1
+    n_sizes = box_sizes.size
+    counts = np.zeros(n_sizes, dtype=np.int64)
+    uncovered = np.empty(nodes.size, dtype=np.int64)
+    where = np.full(n, -1, dtype=np.int64)
+    candidates = np.empty(n, dtype=np.int64)
+    distance = np.full(n, -1, dtype=np.int64)
+    ball = np.empty(n, dtype=np.int64)
+    state = np.uint64(seed)
+    for k in range(n_sizes):
+        depth = box_sizes[k] - 1
+        for a in range(nodes.size):
+            uncovered[U(a)] = nodes[U(a)]
+            where[U(nodes[U(a)])] = a
+        n_uncovered = nodes.size
+        n_boxes = 0
+        while n_uncovered > 0:
+            state, bits = _next_random(state)
+            r = np.int64(bits % np.uint64(n_uncovered))
+            p = uncovered[U(r)]
+            last = uncovered[U(n_uncovered - 1)]
+            uncovered[U(r)] = last
+            where[U(last)] = r
+            where[U(p)] = -1
+            n_uncovered -= 1
+            n_boxes += 1
+            if depth == 0:
+                continue
+            size = _bounded_ball(indptr, indices, p, depth, distance, ball)
+            n_candidates = 0
+            for a in range(1, size):
+                v = ball[U(a)]
+                if where[U(v)] >= 0:
+                    candidates[U(n_candidates)] = v
+                    n_candidates += 1
+            for a in range(size):
+                distance[U(ball[U(a)])] = -1
+            while n_candidates > 0:
+                state, bits = _next_random(state)
+                r = np.int64(bits % np.uint64(n_candidates))
+                q = candidates[U(r)]
+                candidates[U(r)] = candidates[U(n_candidates - 1)]
+                n_candidates -= 1
+                slot = where[U(q)]
+                last = uncovered[U(n_uncovered - 1)]
+                uncovered[U(slot)] = last
+                where[U(last)] = slot
+                where[U(q)] = -1
+                n_uncovered -= 1
+                row = table[U(q)]
+                kept = 0
+                for a in range(n_candidates):
+                    v = candidates[U(a)]
+                    if np.int64(row[U(v)]) <= depth:
+                        candidates[U(kept)] = v
+                        kept += 1
+                n_candidates = kept
+        counts[k] = n_boxes
+    return counts
+
+
 def box_counts_cbb(
-    graph: CSRGraph, box_sizes=DEFAULT_BOX_SIZES, seed: int = 0, trials: int = 1
+    graph: CSRGraph,
+    box_sizes=DEFAULT_BOX_SIZES,
+    seed: int = 0,
+    trials: int = 1,
+    table: DistanceTable | None = None,
 ) -> np.ndarray:
     """Number of boxes N_B(l_B) by compact-box-burning (Song et al. 2007, section 3.2).
 
@@ -333,7 +517,8 @@ def box_counts_cbb(
     :data:`CBB_CENTRES` in all) is kept; for a later member q, a candidate v with
     ``l_mq + l_mv <= l_B - 1`` for a kept centre m surely stays (triangle inequality), so the BFS
     from q only has to find the other candidates and stops once it has. The boxes are exactly
-    those of the plain algorithm.
+    those of the plain algorithm. With a :class:`~granet.network.distance.DistanceTable` of
+    depth >= l_B,max - 1 the candidates are filtered by the table row of q instead (same boxes).
 
     Returns
     -------
@@ -343,9 +528,16 @@ def box_counts_cbb(
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
     nodes = np.flatnonzero(graph.degree > 0).astype(np.int64)
+    if table is not None:
+        table.check(graph, int(box_sizes[-1]) - 1)
     best = None
     for trial in range(trials):
-        counts = _cbb_box_counts(graph.indptr, graph.indices, nodes, box_sizes, seed + trial)
+        if table is not None:
+            counts = _cbb_box_counts_table(
+                graph.indptr, graph.indices, nodes, box_sizes, seed + trial, table.values
+            )
+        else:
+            counts = _cbb_box_counts(graph.indptr, graph.indices, nodes, box_sizes, seed + trial)
         best = counts if best is None else np.minimum(best, counts)
     return best
 
