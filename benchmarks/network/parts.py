@@ -1,6 +1,10 @@
 """CPU seconds of each part of the metric set, summed over the default 61 thresholds.
 
+The parts are called as analyze_packing calls them (distance table built with the all-pairs
+searches for networks up to TABLE_MAX_VERTICES, else bounded BFS in the coverings).
+
 .venv/bin/python benchmarks/network/parts.py --n 2048
+.venv/bin/python benchmarks/network/parts.py --packing packing.nc
 """
 
 from __future__ import annotations
@@ -10,6 +14,7 @@ import time
 
 import numpy as np
 
+from granet.io import load_packing
 from granet.network import analyze_packing, degree, distance, fractal, loops
 from granet.network import clusters as cl
 from granet.network.analyze import DEFAULT_THRESHOLDS, AnalysisOptions
@@ -21,8 +26,12 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2048)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--packing", help="a packing file instead of the synthetic lattice")
     args = parser.parse_args(argv)
-    packing = lattice_packing(args.n, seed=args.seed)
+    if args.packing:
+        packing = load_packing(args.packing)
+    else:
+        packing = lattice_packing(args.n, seed=args.seed)
     analyze_packing(packing, [0.0, 1.0])  # compile or load every kernel
     contacts = bulk_contacts(packing)
     opt = AnalysisOptions()
@@ -41,7 +50,10 @@ def main(argv=None) -> None:
         clusters = timed("clusters and cluster statistics", cl.connected_components, graph)
         timed("clusters and cluster statistics", cl.cluster_exponent, clusters, args.n)
         marked = clusters.label == clusters.largest if clusters.largest >= 0 else None
-        timed("all-pairs distances", distance.distance_histograms, graph, marked)
+        depth = max(opt.box_sizes) - 1 if graph.n_vertices <= distance.TABLE_MAX_VERTICES else 0
+        _, _, table = timed(
+            "all-pairs distances (+ table)", distance.distances_and_table, graph, marked, depth
+        )
         timed("loops and degrees", loops.loop_statistics, graph)
         timed("loops and degrees", degree.degree_distribution, graph, 16)
         radii = np.asarray(opt.radii)
@@ -51,8 +63,8 @@ def main(argv=None) -> None:
         chemical = np.asarray(opt.chemical_distances)
         timed("chemical mass", fractal.chemical_mass_profile, graph, chemical, boundary, 1.0)
         sizes = np.asarray(opt.box_sizes)
-        timed("greedy box covering", fractal.box_counts_greedy, graph, sizes)
-        timed("compact-box-burning", fractal.box_counts_cbb, graph, sizes)
+        timed("greedy box covering", fractal.box_counts_greedy, graph, sizes, table=table)
+        timed("compact-box-burning", fractal.box_counts_cbb, graph, sizes, table=table)
     for name, seconds in totals.items():
         print(f"| {name} | {seconds:.3f} |")
     start = time.process_time()

@@ -163,16 +163,26 @@ def test_distance_table_matches_networkx():
     graphs[0].add_nodes_from([1000, 1001])  # vertices without edges
     for graph in graphs:
         csr, nodes = csr_from_networkx(graph)
+        has_edges = csr.degree > 0
         for depth in (1, 3, 20):
             table = distance_table(csr, depth)
+            assert table.depth == depth
+            np.testing.assert_array_equal(table.position[~has_edges], -1)
+            rows = table.position[has_edges]
+            np.testing.assert_array_equal(np.sort(rows), np.arange(csr.n_nodes))
             expected = np.full((len(nodes), len(nodes)), FAR, dtype=np.uint8)
             for a, u in enumerate(nodes):
                 if graph.degree(u) == 0:
                     continue
                 for v, length in nx.single_source_shortest_path_length(graph, u, depth).items():
                     expected[a, nodes.index(v)] = length
-            np.testing.assert_array_equal(table.values, expected)
-            assert table.depth == depth
+            np.testing.assert_array_equal(
+                table.values[np.ix_(rows, rows)], expected[np.ix_(has_edges, has_edges)]
+            )
+            isolated = np.flatnonzero(~has_edges)
+            if isolated.size:
+                assert table.distance(isolated[0], isolated[0]) == FAR
+            assert table.distance(0, 0) == (0 if has_edges[0] else FAR)
 
 
 def test_table_comes_with_unchanged_histograms(packing_files):
@@ -185,7 +195,7 @@ def test_table_comes_with_unchanged_histograms(packing_files):
         every, in_largest, table = distances_and_table(csr, largest, 24)
         np.testing.assert_array_equal(every.counts, plain[0].counts)
         np.testing.assert_array_equal(in_largest.counts, plain[1].counts)
-        assert table.values.shape == (csr.n_vertices, csr.n_vertices)
+        assert table.values.shape == (csr.n_nodes, csr.n_nodes)
     assert distances_and_table(csr, largest, 0)[2] is None
     for bad in (-1, FAR):
         with pytest.raises(ValueError, match="table_depth"):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from granet.network.clusters import connected_components
-from granet.network.distance import distance_table
+from granet.network.distance import FAR, distance_table
 from granet.network.fractal import (
     CellList,
     boundary_distance,
@@ -325,3 +325,7 @@ def test_distance_table_that_does_not_fit_is_refused():
             count(csr, BOX_SIZES, table=shallow)
         with pytest.raises(ValueError, match="shape"):
             count(other, [1, 2, 3], table=shallow)
+    # a vertex without edges has no row, and nodes of different clusters are FAR apart
+    two = csr_from_edges(5, np.array([0, 3]), np.array([1, 4]))
+    apart = distance_table(two, 3)
+    assert (apart.distance(0, 1), apart.distance(0, 3), apart.distance(2, 2)) == (1, FAR, FAR)

@@ -27,6 +27,8 @@ from numba.extending import intrinsic
 from granet.network.graph import CSRGraph
 
 WORD_BITS = 64
+#: unsigned index type (no negative-index wraparound code in the hot loops)
+U = np.uint64
 
 
 @intrinsic
@@ -105,30 +107,31 @@ LARGE_CLUSTER = 1024
 FAR = 255
 
 
-@njit(cache=True, nogil=True)
-def _write_level(table, v, new_bits, sources, start, level):
-    """``table[v, s] = level`` for every source s of the batch whose bit is set in ``new_bits``."""
+@njit(cache=True, nogil=True, inline="always")
+def _write_level(table, row, new_bits, v, start, level):
+    """``table[row, start + b] = level`` for every bit b set in ``new_bits[v]`` (b = 64 w + bit)."""
     one = np.uint64(1)
     value = np.uint8(level)
-    for w in range(new_bits.size):
-        bits = new_bits[w]
+    for w in range(new_bits.shape[1]):
+        bits = new_bits[U(v), U(w)]
         base = start + WORD_BITS * w
         while bits != np.uint64(0):
             lowest = bits & (~bits + one)
-            table[v, sources[base + np.int64(popcount(lowest - one))]] = value
+            table[U(row), U(base) + popcount(lowest - one)] = value
             bits ^= lowest
 
 
 @njit(cache=True, nogil=True)
-def _distance_histograms(indptr, indices, sources, marked, words, table, table_depth):
+def _distance_histograms(indptr, indices, sources, marked, words, table, table_depth, position):
     """h(d) over ordered pairs from ``sources``, and the same for the sources flagged ``marked``.
 
     Batches of 64 * ``words`` sources; bit t of word w of ``visited[v]`` says whether source
     64 w + t of the batch has reached v. One pass per level: every front vertex u ORs its new bits
     into its neighbours' ``visited`` and ``upcoming`` words (sources reaching v at this level
     through different u are at the same distance, so updating ``visited`` at once is exact).
-    With ``table_depth`` > 0, ``table[v, s]`` (filled with FAR on entry) receives l_vs for every
-    pair at distance <= table_depth.
+    With ``table_depth`` > 0, ``table[a, b]`` (filled with FAR on entry) receives the distance
+    between ``sources[a]`` and ``sources[b]`` wherever it is <= table_depth; ``position`` maps
+    each vertex to its index in ``sources``.
     """
     n = indptr.size - 1
     visited = np.zeros((n, words), dtype=np.uint64)
@@ -165,7 +168,7 @@ def _distance_histograms(indptr, indices, sources, marked, words, table, table_d
             if marked[s]:
                 mask[word] |= bit
             if table_depth > 0:
-                table[s, s] = 0
+                table[start + t, start + t] = 0
         level = 0
         while n_current > 0:
             level += 1
@@ -202,7 +205,7 @@ def _distance_histograms(indptr, indices, sources, marked, words, table, table_d
                     count_all += popcount(new)
                     count_marked += popcount(new & mask[w])
                 if level <= table_depth:
-                    _write_level(table, v, upcoming[v], sources, start, level)
+                    _write_level(table, position[v], upcoming, v, start, level)
             hist_all[level] += count_all
             hist_marked[level] += count_marked
             frontier, upcoming = upcoming, frontier
@@ -258,22 +261,34 @@ class DistanceTable:
 
     Attributes
     ----------
-    values : uint8 (n, n); ``values[i, j]`` = l_ij where l_ij <= depth, :data:`FAR` otherwise
-        (farther, in another cluster, or either vertex without edges; the diagonal of a vertex
-        without edges is FAR too)
+    values : uint8 (m, m) over the m nodes; ``values[position[i], position[j]]`` = l_ij where
+        l_ij <= depth, :data:`FAR` otherwise (farther, or in another cluster)
+    position : int64 (n,), row of each vertex in ``values``; -1 for vertices without edges. Rows
+        follow :func:`compact_source_order`, so that nodes close in the network are close in memory
     depth : the largest distance stored (1 <= depth < FAR)
     """
 
     values: np.ndarray
+    position: np.ndarray
     depth: int
 
     def check(self, graph: CSRGraph, depth: int) -> None:
         """Raise ValueError unless the table fits ``graph`` and holds distances up to ``depth``."""
         n = graph.n_vertices
-        if self.values.shape != (n, n) or self.values.dtype != np.uint8:
-            raise ValueError(f"distance table must be uint8 of shape ({n}, {n})")
+        m = graph.n_nodes
+        if (
+            self.values.shape != (m, m)
+            or self.values.dtype != np.uint8
+            or self.position.shape != (n,)
+        ):
+            raise ValueError(f"distance table must be uint8 of shape ({m}, {m}) with {n} positions")
         if self.depth < depth:
             raise ValueError(f"distance table holds depth {self.depth}, {depth} needed")
+
+    def distance(self, i: int, j: int) -> int:
+        """l_ij if it is <= depth, else FAR (also for a vertex without edges)."""
+        a, b = self.position[i], self.position[j]
+        return FAR if a < 0 or b < 0 else int(self.values[a, b])
 
 
 #: largest vertex count for which :func:`analyze_packing` builds a :class:`DistanceTable`
@@ -309,7 +324,7 @@ def distances_and_table(
     """:func:`distance_histograms` and, from the same searches, a :class:`DistanceTable`.
 
     With ``table_depth`` = 0 no table is built (None is returned, memory O(n)); otherwise the
-    table holds every distance <= ``table_depth`` (< :data:`FAR`) and costs n^2 bytes.
+    table holds every distance <= ``table_depth`` (< :data:`FAR`) and costs m^2 bytes (m nodes).
     """
     n = graph.n_vertices
     if marked is None:
@@ -320,14 +335,17 @@ def distances_and_table(
     table_depth = int(table_depth)
     if not 0 <= table_depth < FAR:
         raise ValueError(f"table_depth must be in 0..{FAR - 1}, got {table_depth}")
-    table = np.full((n, n) if table_depth else (0, 0), FAR, dtype=np.uint8)
     biggest = int(np.count_nonzero(marked)) or graph.n_nodes
     words = WORDS_LARGE if biggest >= LARGE_CLUSTER else WORDS_SMALL
     sources = compact_source_order(graph, WORD_BITS * words)
+    m = sources.size if table_depth else 0
+    table = np.full((m, m), FAR, dtype=np.uint8)
+    position = np.full(n, -1, dtype=np.int64)
+    position[sources] = np.arange(sources.size)
     hist_all, hist_marked = _distance_histograms(
-        graph.indptr, graph.indices, sources, marked, words, table, table_depth
+        graph.indptr, graph.indices, sources, marked, words, table, table_depth, position
     )
-    distances = DistanceTable(table, table_depth) if table_depth else None
+    distances = DistanceTable(table, position, table_depth) if table_depth else None
     return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked)), distances
 
 

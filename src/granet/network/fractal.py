@@ -144,7 +144,7 @@ SMALL_BALL_DEPTH = 4
 
 
 @njit(cache=True, nogil=True)
-def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_depth):
+def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, position, small_depth):
     """The colouring of :func:`_greedy_box_counts`, with distances read from a distance table.
 
     For l_B - 1 <= ``small_depth`` the colours met in a BFS ball are counted as in the BFS
@@ -169,7 +169,7 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_dep
     within = np.zeros(small_depth + 1, dtype=np.int64)
     for i in order:
         iu = U(i)
-        row = table[iu]
+        row = table[U(position[iu])]
         size = _bounded_ball(indptr, indices, i, small_depth, distance, ball)
         # within[d] = ball nodes at distance <= d (BFS order: they are ball[:within[d]])
         within[:] = 0
@@ -202,7 +202,7 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_dep
             else:
                 for c in range(n_colours[ku]):
                     cu = U(c)
-                    to_first = np.int64(row[U(first_member[ku, cu])])
+                    to_first = np.int64(row[U(position[U(first_member[ku, cu])])])
                     if to_first > limit:
                         continue
                     if to_first + radius[ku, cu] <= limit:
@@ -211,7 +211,7 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_dep
                     m = next_member[ku, U(first_member[ku, cu])]
                     allowed = True
                     while m >= 0:
-                        if np.int64(row[U(m)]) > limit:
+                        if np.int64(row[U(position[U(m)])]) > limit:
                             allowed = False
                             break
                         m = next_member[ku, U(m)]
@@ -225,7 +225,7 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_dep
             else:
                 cu = U(chosen)
                 next_member[ku, U(last_member[ku, cu])] = i
-                to_first = np.int64(row[U(first_member[ku, cu])])
+                to_first = np.int64(row[U(position[U(first_member[ku, cu])])])
                 if to_first > radius[ku, cu]:
                     radius[ku, cu] = to_first
             last_member[ku, U(chosen)] = i
@@ -279,7 +279,13 @@ def box_counts_greedy(
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         return _greedy_box_counts_table(
-            graph.indptr, graph.indices, order, box_sizes, table.values, SMALL_BALL_DEPTH
+            graph.indptr,
+            graph.indices,
+            order,
+            box_sizes,
+            table.values,
+            table.position,
+            SMALL_BALL_DEPTH,
         )
     n_colours, _ = _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
     return n_colours
@@ -431,7 +437,7 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
 
 
 @njit(cache=True, nogil=True)
-def _cbb_box_counts_table(indptr, indices, nodes, box_sizes, seed, table):
+def _cbb_box_counts_table(indptr, indices, nodes, box_sizes, seed, table, position):
     """:func:`_cbb_box_counts` with the distances from q read from a distance table.
 
     Same random stream and same candidate order (BFS order from p, then stable filtering), so the
@@ -486,11 +492,11 @@ def _cbb_box_counts_table(indptr, indices, nodes, box_sizes, seed, table):
                 where[U(last)] = slot
                 where[U(q)] = -1
                 n_uncovered -= 1
-                row = table[U(q)]
+                row = table[U(position[U(q)])]
                 kept = 0
                 for a in range(n_candidates):
                     v = candidates[U(a)]
-                    if np.int64(row[U(v)]) <= depth:
+                    if np.int64(row[U(position[U(v)])]) <= depth:
                         candidates[U(kept)] = v
                         kept += 1
                 n_candidates = kept
@@ -534,7 +540,13 @@ def box_counts_cbb(
     for trial in range(trials):
         if table is not None:
             counts = _cbb_box_counts_table(
-                graph.indptr, graph.indices, nodes, box_sizes, seed + trial, table.values
+                graph.indptr,
+                graph.indices,
+                nodes,
+                box_sizes,
+                seed + trial,
+                table.values,
+                table.position,
             )
         else:
             counts = _cbb_box_counts(graph.indptr, graph.indices, nodes, box_sizes, seed + trial)
