@@ -26,3 +26,14 @@ def packing_files(tmp_path_factory):
         write_packing(lattice_packing(n_bulk, seed=seed), path)
         paths.append(path)
     return paths
+
+
+@pytest.fixture(scope="session")
+def dem_packing_file(tmp_path_factory):
+    """A real jammed packing from the DEM: sample A, 256 bulk grains, seed 0 (about 2 s)."""
+    from granet.dem import sample_parameters
+    from granet.dem.protocol import simulate_packing
+
+    path = tmp_path_factory.mktemp("dem") / "A-256-0.nc"
+    write_packing(simulate_packing(sample_parameters("A"), 256, seed=0), path)
+    return path
