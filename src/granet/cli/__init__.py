@@ -17,6 +17,7 @@ SUBCOMMANDS = {
     "analyze": "granet.cli.analyze",
     "gather": "granet.cli.study",
     "figures": "granet.cli.study",
+    "refit": "granet.cli.refit",
 }
 
 

@@ -306,7 +306,14 @@ CBB_CENTRES = 8
 
 
 @njit(cache=True, nogil=True)
-def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
+def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position):
+    """N_B for each l_B by compact-box-burning (the kernel of :func:`box_counts_cbb`).
+
+    With a non-empty distance ``table`` (rows by ``position``) the candidates left by a new member
+    q are read from q's row, else found by the certificate-aided BFS below. Same random stream and
+    candidate order either way, so the same boxes.
+    """
+    with_table = table.shape[0] > 0
     n_centres = CBB_CENTRES
     n = indptr.size - 1
     n_sizes = box_sizes.size
@@ -368,6 +375,16 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
                 n_uncovered -= 1
                 if n_candidates == 0:
                     break
+                if with_table:
+                    row = table[U(position[U(q)])]
+                    kept = 0
+                    for a in range(n_candidates):
+                        v = candidates[U(a)]
+                        if np.int64(row[U(position[U(v)])]) <= depth:
+                            candidates[U(kept)] = v
+                            kept += 1
+                    n_candidates = kept
+                    continue
                 if used < n_centres:
                     # the first members get a full BFS each and become certificate centres
                     m = used
@@ -436,74 +453,6 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed):
     return counts
 
 
-@njit(cache=True, nogil=True)
-def _cbb_box_counts_table(indptr, indices, nodes, box_sizes, seed, table, position):
-    """:func:`_cbb_box_counts` with the distances from q read from a distance table.
-
-    Same random stream and same candidate order (BFS order from p, then stable filtering), so the
-    same boxes.
-    """
-    n = indptr.size - 1
-    n_sizes = box_sizes.size
-    counts = np.zeros(n_sizes, dtype=np.int64)
-    uncovered = np.empty(nodes.size, dtype=np.int64)
-    where = np.full(n, -1, dtype=np.int64)
-    candidates = np.empty(n, dtype=np.int64)
-    distance = np.full(n, -1, dtype=np.int64)
-    ball = np.empty(n, dtype=np.int64)
-    state = np.uint64(seed)
-    for k in range(n_sizes):
-        depth = box_sizes[k] - 1
-        for a in range(nodes.size):
-            uncovered[U(a)] = nodes[U(a)]
-            where[U(nodes[U(a)])] = a
-        n_uncovered = nodes.size
-        n_boxes = 0
-        while n_uncovered > 0:
-            state, bits = _next_random(state)
-            r = np.int64(bits % np.uint64(n_uncovered))
-            p = uncovered[U(r)]
-            last = uncovered[U(n_uncovered - 1)]
-            uncovered[U(r)] = last
-            where[U(last)] = r
-            where[U(p)] = -1
-            n_uncovered -= 1
-            n_boxes += 1
-            if depth == 0:
-                continue
-            size = _bounded_ball(indptr, indices, p, depth, distance, ball)
-            n_candidates = 0
-            for a in range(1, size):
-                v = ball[U(a)]
-                if where[U(v)] >= 0:
-                    candidates[U(n_candidates)] = v
-                    n_candidates += 1
-            for a in range(size):
-                distance[U(ball[U(a)])] = -1
-            while n_candidates > 0:
-                state, bits = _next_random(state)
-                r = np.int64(bits % np.uint64(n_candidates))
-                q = candidates[U(r)]
-                candidates[U(r)] = candidates[U(n_candidates - 1)]
-                n_candidates -= 1
-                slot = where[U(q)]
-                last = uncovered[U(n_uncovered - 1)]
-                uncovered[U(slot)] = last
-                where[U(last)] = slot
-                where[U(q)] = -1
-                n_uncovered -= 1
-                row = table[U(position[U(q)])]
-                kept = 0
-                for a in range(n_candidates):
-                    v = candidates[U(a)]
-                    if np.int64(row[U(position[U(v)])]) <= depth:
-                        candidates[U(kept)] = v
-                        kept += 1
-                n_candidates = kept
-        counts[k] = n_boxes
-    return counts
-
-
 def box_counts_cbb(
     graph: CSRGraph,
     box_sizes=DEFAULT_BOX_SIZES,
@@ -536,20 +485,14 @@ def box_counts_cbb(
     nodes = np.flatnonzero(graph.degree > 0).astype(np.int64)
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
+        values, position = table.values, table.position
+    else:
+        values, position = np.empty((0, 0), dtype=np.uint8), np.empty(0, dtype=np.int64)
     best = None
     for trial in range(trials):
-        if table is not None:
-            counts = _cbb_box_counts_table(
-                graph.indptr,
-                graph.indices,
-                nodes,
-                box_sizes,
-                seed + trial,
-                table.values,
-                table.position,
-            )
-        else:
-            counts = _cbb_box_counts(graph.indptr, graph.indices, nodes, box_sizes, seed + trial)
+        counts = _cbb_box_counts(
+            graph.indptr, graph.indices, nodes, box_sizes, seed + trial, values, position
+        )
         best = counts if best is None else np.minimum(best, counts)
     return best
 
