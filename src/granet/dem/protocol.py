@@ -54,6 +54,7 @@ from granet.dem.integrate import (
     contacts_from_pairs,
     half_kick,
     kick_drift,
+    kick_kick_drift,
     refresh_pairs,
 )
 from granet.dem.law import ContactLaw, contact_forces
@@ -344,11 +345,21 @@ def _protocol_kernel(
     pressure = 0.0
     length, area = _cell_geometry(offset, circle, line0, face)
     fraction = bulk_area / area
+    # the closing half kick of a step is deferred into the next step's opening pass
+    # (kick_kick_drift: the same bits), except where the velocities are read right away
+    deferred = False
     for step in range(1, max_chunk + 1):
-        expired = kick_drift(
-            position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
-            time_step, reference, 0.5 * skin,
-        )  # fmt: skip
+        if deferred:
+            expired = kick_kick_drift(
+                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+                rotate, time_step, reference, 0.5 * skin,
+            )  # fmt: skip
+        else:
+            expired = kick_drift(
+                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+                rotate, time_step, reference, 0.5 * skin,
+            )  # fmt: skip
+        deferred = False
         for g in range(n_walls):
             offset[g] += speed[g] * time_step
         _move_walls(
@@ -379,7 +390,11 @@ def _protocol_kernel(
             status = 2
             where = bad
             break
-        half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
+        # velocities are read at the energy checks and when the chunk returns
+        if step % check_interval == 0 or step == max_chunk:
+            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
+        else:
+            deferred = True
         # wall pressure and the servo for the next step
         for g in range(n_walls):
             wall_force[g] = 0.0
