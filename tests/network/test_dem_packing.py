@@ -104,3 +104,42 @@ def test_box_counts_match_plain_implementations(dem_packing_file, dem_metrics):
         )
         best = np.minimum(cbb_reference(csr, BOX_SIZES, 0), cbb_reference(csr, BOX_SIZES, 1))
         np.testing.assert_array_equal(row.box_count_cbb.values, best)
+
+
+def test_mass_profiles_match_direct_counts(dem_packing_file, dem_metrics):
+    # <M(R)>: same-cluster nodes within R of a node, over the centres at least R from the nearest
+    # wall-grain centre; <M(l)>: nodes within l edges, over the centres at least l b from it
+    packing = load_packing(dem_packing_file)
+    bulk = packing["wall"].values == 0
+    position = packing["position"].values
+    gap = np.linalg.norm(position[bulk][:, None] - position[~bulk][None], axis=2).min(axis=1)
+    boundary = dict(zip(np.flatnonzero(bulk).tolist(), gap.tolist(), strict=True))
+    pair = np.linalg.norm(position[:, None] - position[None], axis=2)
+    graph_zero, _ = networkx_network(packing, 0.0)
+    longest = max(pair[u, v] for u, v in graph_zero.edges)
+    for f in (0.0, 1.0):
+        graph, _ = networkx_network(packing, f)
+        row = dem_metrics.sel(f=f)
+        cluster = {
+            v: c for c, members in enumerate(nx.connected_components(graph)) for v in members
+        }
+        nodes = np.array(sorted(graph.nodes))
+        for a, radius in enumerate(row.R.values):
+            centres = [i for i in nodes if boundary[i] >= radius]
+            assert int(row.mass_profile_centres[a]) == len(centres)
+            if not centres:
+                continue
+            counts = [
+                sum(cluster[j] == cluster[i] for j in nodes[pair[i, nodes] <= radius])
+                for i in centres
+            ]
+            assert float(row.mass_profile[a]) == pytest.approx(np.mean(counts), rel=1e-12)
+        lengths = {i: nx.single_source_shortest_path_length(graph, i) for i in nodes}
+        for a, length in enumerate(row.l.values):
+            centres = [i for i in nodes if boundary[i] >= length * longest]
+            assert int(row.mass_profile_chemical_centres[a]) == len(centres)
+            if centres:
+                counts = [sum(d <= length for d in lengths[i].values()) for i in centres]
+                assert float(row.mass_profile_chemical[a]) == pytest.approx(
+                    np.mean(counts), rel=1e-12
+                )
