@@ -78,3 +78,18 @@ def test_refit_command_prints_one_row_per_run(tmp_path, capsys):
     assert len([line for line in out.splitlines() if "±" in line and line.startswith("|")]) == 1
     assert main(["refit", str(path), "--dimension", "nope"]) == 2
     assert "unknown dimension" in capsys.readouterr().err
+
+
+def test_incomplete_datasets_are_refused_by_name(seeds_dataset):
+    without_centres = seeds_dataset.drop_vars("mass_profile_centres")
+    with pytest.raises(ValueError, match="no mass_profile_centres"):
+        refit_dimension(without_centres, "mass_dimension", (2, 8))
+    with pytest.raises(ValueError, match="no l_B coordinate"):
+        refit_dimension(seeds_dataset.drop_vars("l_B"), "box_dimension", (2, 10))
+    with pytest.raises(ValueError, match="fit_range"):
+        refit_dimension(seeds_dataset, "box_dimension", (2, 5, 10))
+    # an explicit range needs neither the stored dimension nor its recorded range
+    bare = seeds_dataset.drop_vars(["box_dimension", "box_dimension_err"])
+    assert "| 3–12 |" in refit_table(bare, "box_dimension", [(3, 12)])
+    with pytest.raises(ValueError, match="does not record the fit range"):
+        refit_table(bare, "box_dimension")

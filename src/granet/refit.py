@@ -46,7 +46,8 @@ DIMENSIONS = {
 def stored_fit_range(ds: xr.Dataset, name: str) -> tuple[float, float]:
     """The fit range the dataset's ``name`` was computed with (from its attributes)."""
     spec = _spec(name)
-    for source in (ds[name].attrs.get("fit_range"), ds.attrs.get(f"metrics_option_{spec.option}")):
+    attrs = ds[name].attrs if name in ds else {}
+    for source in (attrs.get("fit_range"), ds.attrs.get(f"metrics_option_{spec.option}")):
         if source is not None:
             low, high = np.asarray(source, dtype=np.float64)
             return float(low), float(high)
@@ -79,11 +80,15 @@ def refit_dimension(
     the study dataset). The fit range is stored in the ``fit_range`` attribute.
     """
     spec = _spec(name)
-    low, high = (float(v) for v in np.asarray(fit_range, dtype=np.float64).ravel())
-    if not np.isfinite([low, high]).all() or not 0 < low < high:
+    bounds = np.asarray(fit_range, dtype=np.float64).ravel()
+    if bounds.size != 2 or not np.isfinite(bounds).all() or not 0 < bounds[0] < bounds[1]:
         raise ValueError(f"fit_range must be (low, high) with 0 < low < high, got {fit_range}")
-    if spec.profile not in ds:
-        raise ValueError(f"the dataset has no {spec.profile} to refit {name} from")
+    low, high = float(bounds[0]), float(bounds[1])
+    for needed in (spec.profile, spec.centres):
+        if needed is not None and needed not in ds:
+            raise ValueError(f"the dataset has no {needed} to refit {name} from")
+    if spec.scale not in ds.coords or spec.scale not in ds[spec.profile].dims:
+        raise ValueError(f"the dataset has no {spec.scale} coordinate for {spec.profile}")
     if min_centres is None:
         min_centres = int(
             ds.attrs.get("metrics_option_min_centres", ds.attrs.get("option_min_centres", 10))
@@ -129,7 +134,12 @@ def refit_table(ds: xr.Dataset, name: str, ranges=None, f: float = 0.0) -> str:
     Rows are the (sample, N) of the dataset; ``ranges`` defaults to the stored range. The stored
     range is marked with an asterisk.
     """
-    stored = stored_fit_range(ds, name)
+    try:
+        stored = stored_fit_range(ds, name)
+    except ValueError:
+        if not ranges:
+            raise
+        stored = None  # explicit ranges need no stored one (it only earns the asterisk)
     ranges = [stored] if not ranges else [tuple(float(v) for v in r) for r in ranges]
     if "f" not in ds.dims:
         raise ValueError("the dataset has no f dimension")

@@ -329,3 +329,25 @@ def test_distance_table_that_does_not_fit_is_refused():
     two = csr_from_edges(5, np.array([0, 3]), np.array([1, 4]))
     apart = distance_table(two, 3)
     assert (apart.distance(0, 1), apart.distance(0, 3), apart.distance(2, 2)) == (1, FAR, FAR)
+
+
+def test_greedy_order_must_list_nodes_once():
+    csr = csr_from_edges(6, np.array([0, 1, 2]), np.array([1, 2, 3]))  # vertices 4, 5: no edges
+    table = distance_table(csr, 12)
+    for bad, words in (
+        ([0, 4, 1], "without edges"),
+        ([0, 1, 1], "more than once"),
+        ([0, 9], "outside"),
+    ):
+        for with_table in (None, table):
+            with pytest.raises(ValueError, match=words):
+                box_counts_greedy(csr, BOX_SIZES, order=np.array(bad), table=with_table)
+
+
+def test_table_of_another_network_is_refused():
+    one = csr_from_edges(5, np.array([0, 1, 3]), np.array([1, 2, 4]))
+    other = csr_from_edges(5, np.array([0, 2, 3]), np.array([1, 3, 4]))  # same nodes and edge count
+    table = distance_table(one, 12)
+    for count in (box_counts_greedy, box_counts_cbb):
+        with pytest.raises(ValueError, match="another network"):
+            count(other, BOX_SIZES, table=table)

@@ -266,11 +266,14 @@ class DistanceTable:
     position : int64 (n,), row of each vertex in ``values``; -1 for vertices without edges. Rows
         follow :func:`compact_source_order`, so that nodes close in the network are close in memory
     depth : the largest distance stored (1 <= depth < FAR)
+    graph : the network it was built from (checked by :meth:`check`: a table read on another
+        network would give wrong boxes without any error)
     """
 
     values: np.ndarray
     position: np.ndarray
     depth: int
+    graph: CSRGraph
 
     def check(self, graph: CSRGraph, depth: int) -> None:
         """Raise ValueError unless the table fits ``graph`` and holds distances up to ``depth``."""
@@ -282,6 +285,11 @@ class DistanceTable:
             or self.position.shape != (n,)
         ):
             raise ValueError(f"distance table must be uint8 of shape ({m}, {m}) with {n} positions")
+        if graph is not self.graph and not (
+            np.array_equal(graph.indptr, self.graph.indptr)
+            and np.array_equal(graph.indices, self.graph.indices)
+        ):
+            raise ValueError("distance table was built from another network")
         if self.depth < depth:
             raise ValueError(f"distance table holds depth {self.depth}, {depth} needed")
 
@@ -345,7 +353,7 @@ def distances_and_table(
     hist_all, hist_marked = _distance_histograms(
         graph.indptr, graph.indices, sources, marked, words, table, table_depth, position
     )
-    distances = DistanceTable(table, position, table_depth) if table_depth else None
+    distances = DistanceTable(table, position, table_depth, graph) if table_depth else None
     return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked)), distances
 
 

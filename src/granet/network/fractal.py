@@ -245,6 +245,18 @@ def _check_box_sizes(box_sizes) -> np.ndarray:
     return box_sizes
 
 
+def _check_order(graph: CSRGraph, order: np.ndarray) -> None:
+    """Raise ValueError unless ``order`` lists nodes (vertices with edges), each at most once."""
+    if order.ndim != 1:
+        raise ValueError("order must be a one-dimensional array of node indices")
+    if order.size and (order.min() < 0 or order.max() >= graph.n_vertices):
+        raise ValueError(f"order holds indices outside 0..{graph.n_vertices - 1}")
+    if np.any(graph.degree[order] == 0):
+        raise ValueError("order holds vertices without edges (not nodes of the network)")
+    if np.unique(order).size != order.size:
+        raise ValueError("order lists a node more than once")
+
+
 def greedy_node_order(graph: CSRGraph, seed: int = 0) -> np.ndarray:
     """The nodes of ``graph`` in a random order drawn from ``seed`` (greedy colouring order)."""
     nodes = np.flatnonzero(graph.degree > 0)
@@ -276,6 +288,7 @@ def box_counts_greedy(
     if order is None:
         order = greedy_node_order(graph, seed)
     order = np.ascontiguousarray(order, dtype=np.int64)
+    _check_order(graph, order)
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         return _greedy_box_counts_table(
