@@ -203,6 +203,24 @@ def kick_kick_drift(
 
 
 @njit(cache=True)
+def opening_pass(
+    deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+    time_step, reference, half_skin,
+):  # fmt: skip
+    """The opening pass of a step: :func:`kick_kick_drift` when the previous step's closing half
+    kick was deferred into it, else :func:`kick_drift`; returns whether the list expired."""
+    if deferred:
+        return kick_kick_drift(
+            position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+            time_step, reference, half_skin,
+        )  # fmt: skip
+    return kick_drift(
+        position, velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate,
+        time_step, reference, half_skin,
+    )  # fmt: skip
+
+
+@njit(cache=True)
 def refresh_pairs(position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history):
     """Rebuild the Verlet list and carry the tangential history over by pair identity.
 
@@ -261,17 +279,11 @@ def _advance_kernel(
         where = bad
     else:
         for step in range(1, steps + 1):
-            if step == 1:
-                expired = kick_drift(
-                    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-                    rotate, time_step, reference, 0.5 * skin,
-                )  # fmt: skip
-            else:
-                # the closing half kick of the previous step, fused with this step's opening
-                expired = kick_kick_drift(
-                    position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-                    rotate, time_step, reference, 0.5 * skin,
-                )  # fmt: skip
+            # from step 2 on, the closing half kick of the previous step is fused with this one's
+            expired = opening_pass(
+                step > 1, position, velocity, omega, force, torque, velocity_kick, omega_kick,
+                moving, rotate, time_step, reference, 0.5 * skin,
+            )  # fmt: skip
             if expired:
                 grain = first_nonfinite(position, velocity)
                 if grain >= 0:

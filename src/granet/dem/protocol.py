@@ -53,8 +53,7 @@ from granet.dem.integrate import (
     check_time_step,
     contacts_from_pairs,
     half_kick,
-    kick_drift,
-    kick_kick_drift,
+    opening_pass,
     refresh_pairs,
 )
 from granet.dem.law import ContactLaw, contact_forces
@@ -349,16 +348,10 @@ def _protocol_kernel(
     # (kick_kick_drift: the same bits), except where the velocities are read right away
     deferred = False
     for step in range(1, max_chunk + 1):
-        if deferred:
-            expired = kick_kick_drift(
-                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-                rotate, time_step, reference, 0.5 * skin,
-            )  # fmt: skip
-        else:
-            expired = kick_drift(
-                position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-                rotate, time_step, reference, 0.5 * skin,
-            )  # fmt: skip
+        expired = opening_pass(
+            deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+            rotate, time_step, reference, 0.5 * skin,
+        )  # fmt: skip
         deferred = False
         for g in range(n_walls):
             offset[g] += speed[g] * time_step
