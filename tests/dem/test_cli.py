@@ -5,6 +5,7 @@ import yaml
 
 from granet.cli import main
 from granet.cli.simulate import config_parameters, parse_overrides
+from granet.dem import sample_parameters
 from granet.io import load_packing
 
 FAST = ["--set", "kinetic_energy_tolerance=1e-4"]
@@ -49,7 +50,8 @@ def test_overrides_parse_types():
         ["friction=0.25", "cell=circle", "limit_damping=false", "max_steps=10"]
     )
     assert values == {"friction": 0.25, "cell": "circle", "limit_damping": False, "max_steps": 10}
-    assert parse_overrides(["normal_stiffness=1e6"])["normal_stiffness"] == 1e6
+    stiff = sample_parameters("A", parse_overrides(["normal_stiffness=1e6"]))
+    assert stiff.normal_stiffness == 1e6 and isinstance(stiff.normal_stiffness, float)
 
 
 @pytest.mark.parametrize(

@@ -42,16 +42,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def parse_value(text: str) -> Any:
-    """A --set value as YAML (numbers, true/false, strings); '1e5'-style floats accepted."""
+    """A --set value as YAML (numbers, true/false, strings). A '1e5'-style float, which YAML 1.1
+    reads as a string, is converted where the parameters are checked (``sample_parameters``)."""
     import yaml
 
-    value = yaml.safe_load(text)
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            return value
-    return value
+    return yaml.safe_load(text)
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
