@@ -268,6 +268,35 @@ def _require_mapping(config: Mapping[str, Any], key: str) -> Mapping[str, Any]:
     return value
 
 
+def check_top_level_keys(
+    config: Any, known: Sequence[str], where: str, error: type[ValueError] = StudyConfigError
+) -> None:
+    """Raise ``error`` unless ``config`` is a mapping whose keys are all among ``known``."""
+    if not isinstance(config, Mapping):
+        raise error(f"{where}: expected a mapping at the top level")
+    unknown = sorted(set(config) - set(known))
+    if unknown:
+        raise error(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))} (expected some of "
+            f"{', '.join(known)})"
+        )
+
+
+def _preset_overrides(config: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The DEM parameters of the chosen preset (``presets[preset]``, default preset paper)."""
+    presets = _require_mapping(config, "presets")
+    preset = config.get("preset", "paper")
+    if preset not in presets:
+        raise StudyConfigError(
+            f"preset: unknown preset {preset!r} (expected one of the keys of presets: "
+            f"{', '.join(map(str, presets)) or 'none defined'})"
+        )
+    overrides = presets[preset] or {}
+    if not isinstance(overrides, Mapping):
+        raise StudyConfigError(f"presets.{preset}: expected a mapping of DEM parameters")
+    return overrides
+
+
 def simulation_overrides(config: Mapping[str, Any], sample: str) -> tuple[dict, dict]:
     """The (base, overrides) pair that defines the DEM parameters of ``sample``.
 
@@ -284,18 +313,8 @@ def simulation_overrides(config: Mapping[str, Any], sample: str) -> tuple[dict, 
         raise StudyConfigError(
             f"samples: unknown sample {sample!r} (defined samples: {', '.join(map(str, samples))})"
         )
-    presets = _require_mapping(config, "presets")
-    preset = config.get("preset", "paper")
-    if preset not in presets:
-        raise StudyConfigError(
-            f"preset: unknown preset {preset!r} (expected one of the keys of presets: "
-            f"{', '.join(map(str, presets)) or 'none defined'})"
-        )
     base = dict(_require_mapping(config, "dem"))
-    preset_overrides = presets[preset] or {}
-    if not isinstance(preset_overrides, Mapping):
-        raise StudyConfigError(f"presets.{preset}: expected a mapping of DEM parameters")
-    base.update(preset_overrides)
+    base.update(_preset_overrides(config))
     overrides = samples[sample] or {}
     if not isinstance(overrides, Mapping):
         raise StudyConfigError(f"samples.{sample}: expected a mapping of DEM parameters")
@@ -353,14 +372,7 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     ------
     StudyConfigError naming the offending key and the expected form.
     """
-    if not isinstance(config, Mapping):
-        raise StudyConfigError("config: expected a mapping at the top level")
-    unknown = sorted(set(config) - set(CONFIG_KEYS))
-    if unknown:
-        raise StudyConfigError(
-            f"config: unknown key(s) {', '.join(map(repr, unknown))} (expected some of "
-            f"{', '.join(CONFIG_KEYS)})"
-        )
+    check_top_level_keys(config, CONFIG_KEYS, "config")
     samples = _require_mapping(config, "samples")
     if not samples:
         raise StudyConfigError("samples: expected at least one sample, e.g. {A: {}}")
@@ -415,14 +427,7 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
         batch_width_milli=width,
     )
     figure_packing(config, design)  # checks workflow.figure_packing
-    # the preset is checked even when no parameters are resolved
-    presets = _require_mapping(config, "presets")
-    preset = config.get("preset", "paper")
-    if preset not in presets:
-        raise StudyConfigError(
-            f"preset: unknown preset {preset!r} (expected one of: "
-            f"{', '.join(map(str, presets)) or 'none defined in presets'})"
-        )
+    _preset_overrides(config)  # the preset is checked even when no parameters are resolved
     if check_parameters:
         for sample in design.samples:
             simulation_parameters(config, sample)

@@ -355,16 +355,14 @@ def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> Tradeof
     parameters the engine refuses, or a time step above the engine's stability limit.
     """
     from granet.dem import SimulationParameters
-    from granet.study import StudyConfigError, parameter_record, threshold_grid
+    from granet.study import (
+        StudyConfigError,
+        check_top_level_keys,
+        parameter_record,
+        threshold_grid,
+    )
 
-    if not isinstance(config, Mapping):
-        raise TradeoffConfigError("tradeoff config: expected a mapping at the top level")
-    unknown = sorted(set(config) - set(CONFIG_KEYS))
-    if unknown:
-        raise TradeoffConfigError(
-            f"tradeoff config: unknown key(s) {', '.join(map(repr, unknown))} (expected some of "
-            f"{', '.join(CONFIG_KEYS)})"
-        )
+    check_top_level_keys(config, CONFIG_KEYS, "tradeoff config", TradeoffConfigError)
     sample = config.get("sample", "A")
     if not isinstance(sample, str) or not sample:
         raise TradeoffConfigError(f"sample: expected a sample name such as A, got {sample!r}")
