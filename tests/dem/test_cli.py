@@ -78,3 +78,19 @@ def test_failed_simulation_leaves_no_file(tmp_path, capsys):
     assert main([*args, "--set", "max_steps=500"]) == 3
     assert "max_steps" in capsys.readouterr().err
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_config_gives_the_workflow_parameters():
+    from pathlib import Path
+
+    from granet.study import simulation_parameters
+
+    root = Path(__file__).resolve().parents[2]
+    for name in ("config.yaml", "config/test.yaml"):
+        config = yaml.safe_load((root / name).read_text())
+        for preset in config["presets"]:
+            chosen = {**config, "preset": preset}
+            for sample in config["samples"]:
+                assert config_parameters(chosen, sample, {}) == simulation_parameters(
+                    chosen, sample
+                )

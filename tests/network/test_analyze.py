@@ -72,6 +72,11 @@ def test_write_read_round_trip_and_cli(packing_file, tmp_path):
     np.testing.assert_array_equal(ds["f"].values, [0.0, 0.5, 1.0])
     direct = analyze_packing(packing_file, [0.0, 0.5, 1.0])
     xr.testing.assert_identical(ds.drop_attrs(), direct.drop_attrs())
+    assert ds.attrs["option_threads"] == 1
+    threaded = tmp_path / "threaded.nc"
+    assert main(["analyze", str(packing_file), "-o", str(threaded), "--thresholds", "0:1:0.5",
+                 "--threads", "2"]) == 0  # fmt: skip
+    assert load_metrics(threaded).attrs["option_threads"] == 2
 
 
 def test_deterministic(packing_file):

@@ -45,10 +45,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from granet.io import GranetFileError
-
     parser = build_parser()
     args = parser.parse_args(argv)
+    from granet.io import GranetFileError  # after parsing: --help needs no xarray
+
     try:
         return int(args.func(args) or 0)
     except (GranetFileError, ValueError, FileNotFoundError) as exc:

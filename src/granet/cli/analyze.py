@@ -72,6 +72,8 @@ def run(args) -> int:
     from granet.network import analyze_packing
 
     thresholds = parse_threshold_list(args.thresholds)
-    metrics = analyze_packing(args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials)
+    metrics = analyze_packing(
+        args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials, threads=args.threads
+    )
     write_metrics(metrics, args.output)
     return 0

@@ -3,9 +3,10 @@
     granet simulate --sample A --n 2048 --seed 0 -o packing.nc [--config config.yaml]
                     [--set key=value ...] [--quiet]
 
-With ``--config`` the parameters are: the defaults of granet.dem.parameters ← the config's
-``dem:`` block ← ``presets.<preset>`` (when the config has ``preset:``) ← the config's
-``samples.<sample>`` overrides ← ``--set`` values. Without it the built-in sample table is used.
+With ``--config`` the parameters are those of the study workflow for that config
+(``granet.study.simulation_overrides``: the defaults of granet.dem.parameters ← the config's
+``dem:`` block ← ``presets.<preset>``, preset ``paper`` by default ← the config's
+``samples.<sample>``), then the ``--set`` values. Without it the built-in sample table is used.
 """
 
 from __future__ import annotations
@@ -61,23 +62,14 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
 
 
 def config_parameters(config: dict, sample: str, overrides: dict[str, Any]):
-    """The SimulationParameters of ``sample`` from a parsed config (see the module docstring)."""
+    """The SimulationParameters of ``sample`` from a parsed config, as the workflow resolves them,
+    with ``overrides`` (the ``--set`` values) applied last."""
     from granet.dem import sample_parameters
+    from granet.study import CONFIG_KEYS, check_top_level_keys, simulation_overrides
 
-    if not isinstance(config, dict):
-        raise ValueError("config: expected a mapping at the top level")
-    base = dict(config.get("dem") or {})
-    preset = config.get("preset")
-    if preset is not None:
-        presets = config.get("presets") or {}
-        if preset not in presets:
-            known = ", ".join(sorted(presets)) or "none"
-            raise ValueError(f"config: unknown preset {preset!r} (presets: {known})")
-        base.update(presets[preset] or {})
-    samples = config.get("samples")
-    if samples is not None:
-        samples = {name: dict(values or {}) for name, values in samples.items()}
-    return sample_parameters(sample, overrides, base, samples)
+    check_top_level_keys(config, CONFIG_KEYS, "config")
+    base, sample_overrides = simulation_overrides(config, sample)
+    return sample_parameters(sample, overrides, base, {sample: sample_overrides})
 
 
 class _ProgressBar:
@@ -102,7 +94,8 @@ class _ProgressBar:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Simulate and write the packing; errors come out as one line on stderr, exit status 2."""
+    """Simulate and write the packing. Bad input: one line on stderr, exit status 2 (from
+    granet.cli.main); a failed simulation: one line, exit status 3."""
     import yaml
 
     from granet.dem import SimulationError, sample_parameters
