@@ -91,5 +91,9 @@ def test_incomplete_datasets_are_refused_by_name(seeds_dataset):
     # an explicit range needs neither the stored dimension nor its recorded range
     bare = seeds_dataset.drop_vars(["box_dimension", "box_dimension_err"])
     assert "| 3–12 |" in refit_table(bare, "box_dimension", [(3, 12)])
+    # without the variable the range comes from the option attribute (option_box_fit_range here)
+    assert stored_fit_range(bare, "box_dimension") == (2.0, 10.0)
+    del bare.attrs["option_box_fit_range"]
+    assert "| 3–12 |" in refit_table(bare, "box_dimension", [(3, 12)])
     with pytest.raises(ValueError, match="does not record the fit range"):
         refit_table(bare, "box_dimension")

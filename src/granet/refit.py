@@ -43,11 +43,20 @@ DIMENSIONS = {
 }
 
 
+def _option(ds: xr.Dataset, name: str, default=None):
+    """An analysis option from the attributes: ``metrics_option_*`` in a study dataset,
+    ``option_*`` in one ``granet analyze`` output."""
+    for prefix in ("metrics_option_", "option_"):
+        if prefix + name in ds.attrs:
+            return ds.attrs[prefix + name]
+    return default
+
+
 def stored_fit_range(ds: xr.Dataset, name: str) -> tuple[float, float]:
     """The fit range the dataset's ``name`` was computed with (from its attributes)."""
     spec = _spec(name)
     attrs = ds[name].attrs if name in ds else {}
-    for source in (attrs.get("fit_range"), ds.attrs.get(f"metrics_option_{spec.option}")):
+    for source in (attrs.get("fit_range"), _option(ds, spec.option)):
         if source is not None:
             low, high = np.asarray(source, dtype=np.float64)
             return float(low), float(high)
@@ -90,9 +99,7 @@ def refit_dimension(
     if spec.scale not in ds.coords or spec.scale not in ds[spec.profile].dims:
         raise ValueError(f"the dataset has no {spec.scale} coordinate for {spec.profile}")
     if min_centres is None:
-        min_centres = int(
-            ds.attrs.get("metrics_option_min_centres", ds.attrs.get("option_min_centres", 10))
-        )
+        min_centres = int(_option(ds, "min_centres", 10))
     profile = ds[spec.profile]
     scale = ds[spec.scale].values
     other = [d for d in profile.dims if d != spec.scale]

@@ -341,14 +341,13 @@ def analyze_packing(
     contacts = bulk_contacts(packing)
     subnet_weak, subnet_strong = weak_strong_subnetworks(contacts, opt.k_max)
 
-    all_contacts = contacts.network(0.0)
-    rows = np.repeat(np.arange(all_contacts.n_vertices), all_contacts.degree)
-    lengths = np.hypot(*(contacts.position[rows] - contacts.position[all_contacts.indices]).T)
+    branch = contacts.position[contacts.first] - contacts.position[contacts.second]
     context = {
         "cells": CellList(contacts.position, cell_size=2.0),
         "boundary": boundary_distance(contacts.position, contacts.wall_position),
-        # the longest contact bounds the Euclidean reach of one edge (chemical mass profile)
-        "step": float(lengths.max()) if lengths.size else 1.0,
+        # the longest contact bounds the Euclidean reach of one edge (chemical mass profile);
+        # bulk_contacts refuses a packing without bulk-bulk contacts, so there is one
+        "step": float(np.hypot(branch[:, 0], branch[:, 1]).max()),
     }
 
     # nested edge sets: equal edge counts mean equal networks, computed once

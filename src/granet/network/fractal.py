@@ -259,7 +259,7 @@ def _check_order(graph: CSRGraph, order: np.ndarray) -> None:
 
 def greedy_node_order(graph: CSRGraph, seed: int = 0) -> np.ndarray:
     """The nodes of ``graph`` in a random order drawn from ``seed`` (greedy colouring order)."""
-    nodes = np.flatnonzero(graph.degree > 0)
+    nodes = np.flatnonzero(graph.node_mask)
     return np.random.default_rng(seed).permutation(nodes)
 
 
@@ -495,7 +495,7 @@ def box_counts_cbb(
     box_sizes = _check_box_sizes(box_sizes)
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
-    nodes = np.flatnonzero(graph.degree > 0).astype(np.int64)
+    nodes = np.flatnonzero(graph.node_mask).astype(np.int64)
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         values, position = table.values, table.position

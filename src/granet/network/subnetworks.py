@@ -38,7 +38,7 @@ def weak_strong_subnetworks(
     -------
     (weak, strong) :class:`Subnetwork`; P(k) is NaN for an empty subnetwork.
     """
-    strong_mask = contacts.normal_force > contacts.mean_force
+    strong_mask = contacts.edge_mask(1.0)  # F > <F>: the threshold network at f/<F> = 1
     result = []
     for mask in (~strong_mask, strong_mask):
         graph = csr_from_edges(contacts.n_bulk, contacts.first[mask], contacts.second[mask])
