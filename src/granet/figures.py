@@ -55,7 +55,8 @@ F_LABEL = r"$f/\langle F\rangle$"
 # selection helpers
 
 
-def _new_figure(width: float, height: float) -> Figure:
+def new_figure(width: float, height: float) -> Figure:
+    """A figure with constrained layout on the Agg canvas (no pyplot state, thread-safe)."""
     figure = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(figure)
     return figure
@@ -172,7 +173,7 @@ def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure
     cj = np.asarray(packing["contact_j"].values, dtype=np.int64)
     force = np.asarray(packing["normal_force"].values, dtype=float)
 
-    figure = _new_figure(6.0, 6.0)
+    figure = new_figure(6.0, 6.0)
     ax = figure.add_subplot()
     colours = np.where(wall[:, None], [[0.35, 0.35, 0.4, 1.0]], [[0.85, 0.85, 0.88, 1.0]])
     discs = PatchCollection(
@@ -210,7 +211,7 @@ def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure
 def figure02(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Figure:
     """Fig. 2: degree distribution P(k) of the full network (f = 0), (a) the reference sample at
     each N, (b) all samples at their largest N."""
-    figure = _new_figure(10.0, 4.2)
+    figure = new_figure(10.0, 4.2)
     f0 = _nearest_f(ds, 0.0)
     k = ds["k"].values
     keep = k <= k_max
@@ -236,7 +237,7 @@ def figure02(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Fig
 
 def figure03(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 3: mean degree <k> against f/<F>, (a) reference sample at each N, (b) all samples."""
-    figure = _new_figure(10.0, 4.2)
+    figure = new_figure(10.0, 4.2)
     for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
         _plot_against_f(ax, ds, "mean_degree", _series(ds, reference_sample, by))
         ax.set_ylabel(r"$\langle k\rangle$")
@@ -249,7 +250,7 @@ def figure04(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 4: (a) l* = l / (sqrt(N)/2) of the reference sample, inset all samples; (b) D* =
     D / sqrt(2N), inset all samples. l and D over all clusters (``geodesic_distance_norm``,
     ``diameter_norm``)."""
-    figure = _new_figure(10.0, 4.2)
+    figure = new_figure(10.0, 4.2)
     axes = figure.subplots(1, 2)
     panels = (("geodesic_distance_norm", "$l^*$"), ("diameter_norm", "$D^*$"))
     for ax, (name, ylabel), label in zip(axes, panels, "ab", strict=True):
@@ -269,7 +270,7 @@ def figure05(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 5: (a) largest cluster / N of the reference sample at each N, inset node fraction in
     semilog scale; (b) the same for all samples. The insets carry the paper's reference line
     e^{-1.9 (f - 1)} (slope -1.9 in ln), anchored at f/<F> = 1 on the first curve."""
-    figure = _new_figure(10.0, 4.2)
+    figure = new_figure(10.0, 4.2)
     for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
         series = _series(ds, reference_sample, by)
         _plot_against_f(ax, ds, "largest_cluster_fraction", series)
@@ -292,7 +293,7 @@ def figure06(
     """Fig. 6: cluster size distribution n(s, f/<F> = 1.2) (largest cluster removed, per bulk
     grain) for all samples in log-log scale, with the reference power law s^-1.9 anchored at s = 1
     on the first sample."""
-    figure = _new_figure(5.5, 4.5)
+    figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     f_value = _nearest_f(ds, threshold)
     s = ds["s"].values.astype(float)
@@ -338,7 +339,7 @@ def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 7: mean cluster size <s> = Σ s n_s / Σ n_s (largest cluster removed) against f/<F>
     for all samples; inset the exponent alpha of n(s) ∝ s^alpha (``cluster_exponent``) where it
     is defined (the paper: 1 <= f/<F> <= 3)."""
-    figure = _new_figure(5.5, 4.5)
+    figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     series = _series(ds, reference_sample, "sample")
     _plot_against_f(ax, ds, "mean_cluster_size", series)
@@ -356,7 +357,7 @@ def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
 def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 8: (a) Euclidean mass dimension d_M, (b) box-counting dimension d_B (greedy
     colouring), against f/<F>, all samples; undefined points (network too small) are left out."""
-    figure = _new_figure(10.0, 4.2)
+    figure = new_figure(10.0, 4.2)
     panels = (("mass_dimension", "$d_M$"), ("box_dimension", "$d_B$"))
     series = _series(ds, reference_sample, "sample")
     for ax, (name, ylabel), label in zip(figure.subplots(1, 2), panels, "ab", strict=True):
@@ -370,7 +371,7 @@ def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
 def figure09(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 9: number of triangles (third-order loops, trace(A^3)/6) against f/<F> for all
     samples; inset the same in semilog scale."""
-    figure = _new_figure(5.5, 4.5)
+    figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     series = _series(ds, reference_sample, "sample")
     _plot_against_f(ax, ds, "triangles", series)
@@ -386,7 +387,7 @@ def figure09(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
 def figure10(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Figure:
     """Fig. 10: degree distributions of the weak (F <= <F>) and strong (F > <F>) subnetworks of the
     reference sample at its largest N."""
-    figure = _new_figure(5.5, 4.5)
+    figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     n = run_sizes(ds, reference_sample)[-1]
     k = ds["k"].values
@@ -427,7 +428,7 @@ DATASET_FIGURES = {
 }
 
 
-def _save(figure: Figure, path: Path, dpi: int) -> Path:
+def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
     """Save through a temporary file and a rename, so a figure file is never half-written."""
     with atomic_output(path) as tmp:
         figure.savefig(tmp, format=path.suffix.lstrip("."), dpi=dpi)
@@ -458,10 +459,10 @@ def make_figures(
     The paths written, in figure order.
     """
     from granet.io import load_packing
+    from granet.study import open_dataset
 
     if not isinstance(dataset, xr.Dataset):
-        with xr.open_dataset(dataset) as opened:
-            dataset = opened.load()
+        dataset = open_dataset(dataset)
     if not isinstance(packing, xr.Dataset):
         packing = load_packing(packing)
     if reference_sample not in run_samples(dataset):
@@ -477,5 +478,5 @@ def make_figures(
     written = []
     for number in sorted(figures):
         for fmt in formats:
-            written.append(_save(figures[number], outdir / f"fig{number:02d}.{fmt}", dpi))
+            written.append(save_figure(figures[number], outdir / f"fig{number:02d}.{fmt}", dpi))
     return written

@@ -1009,18 +1009,19 @@ def plot_tradeoff(
     cost : the cost on the y axis (wall_seconds, cpu_seconds or steps)
     dpi : resolution of raster formats
     """
-    import matplotlib
+    from matplotlib import colormaps
+    from matplotlib.lines import Line2D
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from granet.figures import new_figure, save_figure
 
     ds = ds.isel(setting=np.flatnonzero(ds["kind"].values != "reduction"))
     knobs = list(dict.fromkeys(str(k) for k in ds["knob"].values))
-    colours = {knob: plt.get_cmap("tab10")(i % 10) for i, knob in enumerate(knobs)}
+    colours = {knob: colormaps["tab10"](i % 10) for i, knob in enumerate(knobs)}
     markers = ["o", "s", "^", "D"]
     y = _per_packing(ds, cost)
     ref_index = list(ds["setting"].values).index(REFERENCE)
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), constrained_layout=True)
+    fig = new_figure(13, 7.5)
+    axes = fig.subplots(2, 3)
     for ax, (name, (_, units, label)) in zip(axes.flat, HEADLINES.items(), strict=True):
         deviation = ds[f"{name}_deviation"].values
         sigma = ds[f"{name}_deviation_sigma"].values
@@ -1051,9 +1052,9 @@ def plot_tradeoff(
         ax.set_ylabel({"wall_seconds": "wall time per packing [s]",
                        "cpu_seconds": "CPU time per packing [s]",
                        "steps": "steps per packing"}.get(cost, cost))  # fmt: skip
-    handles = [plt.Line2D([], [], color=colours[k], marker="o", ls="", label=k) for k in knobs]
+    handles = [Line2D([], [], color=colours[k], marker="o", ls="", label=k) for k in knobs]
     handles += [
-        plt.Line2D([], [], color="k", marker=markers[j % len(markers)], ls="", mfc="white",
+        Line2D([], [], color="k", marker=markers[j % len(markers)], ls="", mfc="white",
                    label=f"N = {n}")
         for j, n in enumerate(ds["N"].values)
     ]  # fmt: skip
@@ -1064,9 +1065,7 @@ def plot_tradeoff(
         fontsize=10,
     )
     for path in paths:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+        save_figure(fig, Path(path), dpi)
 
 
 def _cell(ds: xr.Dataset, name: str, i: int, j: int) -> str:
