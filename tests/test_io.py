@@ -122,3 +122,13 @@ def test_atomic_output_keeps_destination_when_writer_fails(tmp_path):
     with io.atomic_output(target) as tmp:
         tmp.write_bytes(b"new")
     assert target.read_bytes() == b"new"
+
+
+def test_write_text_atomic_replaces_whole_files(tmp_path):
+    from granet.io import write_text_atomic
+
+    path = tmp_path / "sub" / "doc.md"
+    assert write_text_atomic("first\n", path) == path
+    write_text_atomic("second\n", path)
+    assert path.read_text() == "second\n"
+    assert [p.name for p in path.parent.iterdir()] == ["doc.md"]  # no temporary file left

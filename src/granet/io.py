@@ -122,6 +122,14 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
         raise
 
 
+def write_text_atomic(text: str, path: str | os.PathLike) -> Path:
+    """Write ``text`` to ``path`` through :func:`atomic_output` (never a half-written file)."""
+    path = Path(path)
+    with atomic_output(path) as tmp:
+        tmp.write_text(text)
+    return path
+
+
 def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool = True) -> Path:
     """Write ``ds`` to ``path`` through a temporary file in the same directory and a rename.
 

@@ -50,7 +50,6 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "seed_block": 20,
     "threshold_batch_width": 1.5,
     "figure_packing": None,
-    "report_caption_dir": "workflow/report",
 }
 
 #: per-packing quantities of a block: name -> (metrics attribute, units, long name)
@@ -639,7 +638,7 @@ def _load_block(path: str | os.PathLike) -> xr.Dataset:
     for key in ("sample", "N"):
         if key not in block.attrs:
             raise ValueError(f"{path}: a metric block needs attribute {key!r}")
-    if "seed" not in block.dims or "f" not in block.dims:
+    if "f" not in block.dims:  # (it has a seed dim: the branch above took the others)
         raise ValueError(f"{path}: a metric block needs dims seed and f, has {dict(block.sizes)}")
     return block
 
@@ -943,27 +942,6 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
         ds[name].encoding = dict(entry)
     # compress=False: the encoding set on the variables (compression included) is used as is
     return write_netcdf_atomic(ds, path, compress=False)
-
-
-def variable_table(ds: xr.Dataset) -> str:
-    """A Markdown table of the dataset's per-seed variables and coordinates: name, dims, units,
-    meaning (from the ``long_name`` and ``units`` attributes). The ``_mean`` and ``_sem``
-    companions of each variable have its dims without ``seed`` and the same units."""
-    rows = ["| name | dims | units | meaning |", "|---|---|---|---|"]
-    for name in ds.coords:
-        var = ds[name]
-        rows.append(
-            f"| `{name}` | ({', '.join(var.dims)}) | {var.attrs.get('units', '-')} | "
-            f"{var.attrs.get('long_name', '')} (coordinate) |"
-        )
-    for name, var in ds.data_vars.items():
-        if name.endswith(("_mean", "_sem")) and name.rsplit("_", 1)[0] in ds.data_vars:
-            continue
-        rows.append(
-            f"| `{name}` | ({', '.join(var.dims)}) | {var.attrs.get('units', '-')} | "
-            f"{var.attrs.get('long_name', '')} |"
-        )
-    return "\n".join(rows)
 
 
 def open_dataset(path: str | os.PathLike) -> xr.Dataset:

@@ -102,8 +102,6 @@ STATUS: dict[str, tuple[str, str]] = {
     ),
 }
 
-SETTING_KINDS = ("reference", "single", "combination", "reduction")
-
 CONFIG_KEYS = (
     "sample",
     "sizes",
@@ -283,17 +281,24 @@ def _seeds(value: Any) -> tuple[int, ...]:
     return tuple(range(value))
 
 
+def _time_step_limit(params) -> float:
+    """The engine's largest accepted time step for ``params`` (its smallest, lightest disc) [τ]."""
+    from granet.dem import ContactLaw, stability_limit
+    from granet.dem.state import disc_mass
+
+    smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
+    return stability_limit(ContactLaw.from_parameters(params), smallest, params.stability_fraction)
+
+
 def _check_parameters(name: str, record: dict[str, Any], key: str):
     """Build the setting's parameters and refuse an unstable time step before any job runs."""
-    from granet.dem import ContactLaw, SimulationParameters, stability_limit
-    from granet.dem.state import disc_mass
+    from granet.dem import SimulationParameters
 
     try:
         params = SimulationParameters(**record)
     except (TypeError, ValueError) as exc:
         raise TradeoffConfigError(f"{key} (setting {name!r}): {exc}") from exc
-    smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
-    limit = stability_limit(ContactLaw.from_parameters(params), smallest, params.stability_fraction)
+    limit = _time_step_limit(params)
     if params.time_step > limit:
         raise TradeoffConfigError(
             f"{key} (setting {name!r}): time_step {params.time_step:g} is above the stability "
@@ -1185,13 +1190,9 @@ def knob_summary(ds: xr.Dataset) -> str:
 
 def _reference_time_step_limit(reference: Mapping[str, Any]) -> float:
     """The engine's largest accepted time step for the reference parameters [τ]."""
-    from granet.dem import ContactLaw, SimulationParameters, stability_limit
-    from granet.dem.state import disc_mass
+    from granet.dem import SimulationParameters
 
-    params = SimulationParameters(**reference)
-    smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
-    law = ContactLaw.from_parameters(params)
-    return stability_limit(law, smallest, params.stability_fraction)
+    return _time_step_limit(SimulationParameters(**reference))
 
 
 def render_document(ds: xr.Dataset, timing: str | None = None) -> str:

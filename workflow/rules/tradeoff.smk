@@ -93,6 +93,11 @@ rule tradeoff_report:
     input:
         "results/tradeoff.nc",
         code=source_files("tradeoff.py"),
+        # the same-moment paper/fast timing, when it was measured (a declared input, so that a
+        # new measurement rewrites the document)
+        timing=lambda wildcards: (
+            ["results/tradeoff_timing.txt"] if Path("results/tradeoff_timing.txt").is_file() else []
+        ),
     output:
         png=TRADEOFF_FIGURES[0],
         pdf=TRADEOFF_FIGURES[1],

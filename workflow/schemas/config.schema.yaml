@@ -89,9 +89,6 @@ properties:
               sample: {type: string}
               size: {type: integer, minimum: 1}
               seed: {type: integer, minimum: 0}
-      report_caption_dir:
-        type: string
-        description: "folder of the report captions, relative to the Snakefile"
 $defs:
   dem_parameters:
     type: object

@@ -4,6 +4,7 @@ import sys
 import traceback
 from pathlib import Path
 
+from granet.io import write_text_atomic
 from granet.tradeoff import load_tradeoff, plot_tradeoff, render_document
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
@@ -12,9 +13,9 @@ with open(snakemake.log[0], "w") as log:  # noqa: F821
         dataset = load_tradeoff(snakemake.input[0])  # noqa: F821
         plot_tradeoff(dataset, [snakemake.output.png, snakemake.output.pdf])  # noqa: F821
         # the same-moment timing of paper and fast, when it was measured (tradeoff_timing.py)
-        timing = Path("results/tradeoff_timing.txt")
-        text = timing.read_text() if timing.is_file() else None
-        Path(snakemake.output.doc).write_text(render_document(dataset, text))  # noqa: F821
+        timing = snakemake.input.timing  # noqa: F821
+        text = Path(timing[0]).read_text() if timing else None
+        write_text_atomic(render_document(dataset, text), snakemake.output.doc)  # noqa: F821
     except Exception:
         traceback.print_exc(file=log)  # the log is closed before Python would print it
         raise

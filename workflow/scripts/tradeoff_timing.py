@@ -14,6 +14,7 @@ import yaml
 
 from granet import tradeoff
 from granet.dem.protocol import simulate_packing
+from granet.io import write_text_atomic
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("reference")
@@ -49,9 +50,8 @@ for n in [*args.sizes, "all"]:
     )
 print("\n".join(lines))
 if args.out:
-    with open(args.out, "w") as handle:
-        handle.write(
-            f"# tradeoff_timing.py {names[0]} {names[1]} --sizes {' '.join(map(str, args.sizes))} "
-            f"--seeds {' '.join(map(str, args.seeds))} --repeats {args.repeats}\n"
-        )
-        handle.write("\n".join(lines) + "\n")
+    header = (
+        f"# tradeoff_timing.py {names[0]} {names[1]} --sizes {' '.join(map(str, args.sizes))} "
+        f"--seeds {' '.join(map(str, args.seeds))} --repeats {args.repeats}\n"
+    )
+    write_text_atomic(header + "\n".join(lines) + "\n", args.out)
