@@ -221,17 +221,33 @@ def opening_pass(
 
 
 @njit(cache=True)
-def refresh_pairs(position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history):
-    """Rebuild the Verlet list and carry the tangential history over by pair identity.
+def listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass):
+    """The per-pair reduced masses that :func:`listed_contact_forces` reads (empty unless the law
+    damps with the reduced mass)."""
+    out = np.empty(pair_i.shape[0] if reduced_mass else 0)
+    if reduced_mass:
+        pair_reduced_masses(mass, pair_i, pair_j, n_pairs, out)
+    return out
+
+
+@njit(cache=True)
+def refresh_pairs(
+    position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history, reference,
+    reduced_mass,
+):  # fmt: skip
+    """Rebuild the Verlet list around the present positions (which become ``reference``) and
+    carry the tangential history over by pair identity.
 
     Returns (pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-    pair_tangential_force) for the new list.
+    pair_tangential_force, pair_mass) for the new list.
     """
     new_i, new_j, new_start, new_n = build_pairs(position, radius, fixed, skin, n_pairs + 16)
     new_history = np.zeros((new_i.shape[0], 2))
     carry_history(row_start, pair_j, history, new_start, new_j, new_history)
+    reference[:] = position
     size = new_i.shape[0]
-    return new_i, new_j, new_start, new_n, new_history, np.zeros(size), np.zeros(size)
+    pair_mass = listed_pair_masses(mass, new_i, new_j, new_n, reduced_mass)
+    return new_i, new_j, new_start, new_n, new_history, np.zeros(size), np.zeros(size), pair_mass
 
 
 @njit(cache=True)
@@ -263,9 +279,7 @@ def _advance_kernel(
     reference = position.copy()
     rotate = coefficients[7] != 0.0
     reduced_mass = coefficients[5] != 0.0
-    pair_mass = np.empty(size if reduced_mass else 0)
-    if reduced_mass:
-        pair_reduced_masses(mass, pair_i, pair_j, n_pairs, pair_mass)
+    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass)
     status = 0
     where = -1
     done = 0
@@ -293,14 +307,11 @@ def _advance_kernel(
                     break
                 (
                     pair_i, pair_j, row_start, n_pairs, history,
-                    pair_normal_force, pair_tangential_force,
+                    pair_normal_force, pair_tangential_force, pair_mass,
                 ) = refresh_pairs(
-                    position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history
+                    position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs,
+                    history, reference, reduced_mass,
                 )  # fmt: skip
-                reference[:] = position
-                if reduced_mass:
-                    pair_mass = np.empty(pair_i.shape[0])
-                    pair_reduced_masses(mass, pair_i, pair_j, n_pairs, pair_mass)
             bad = listed_contact_forces(
                 position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
                 pair_normal_force, pair_tangential_force, coefficients, time_step, True,
@@ -324,19 +335,32 @@ def _advance_kernel(
     )  # fmt: skip
 
 
-def _raise_blow_up(status, where, step, pair_i, pair_j, grain_ids, radius, position):
+def raise_blow_up(
+    status, where, step, pair_i, pair_j, radius, position, grain_ids=None,
+    hint="time step too large, or an initial state with overlapping grains?", details=None,
+):  # fmt: skip
+    """Raise the :class:`SimulationError` of a blown-up run (kernel status 1: grain ``where`` is
+    not finite; 2: listed pair ``where`` overlaps by more than the smaller radius).
+
+    ``grain_ids`` maps kernel indices to the caller's grain numbers (None: the same); ``hint`` ends
+    the overlap message; ``details`` goes to the error.
+    """
+
+    def grain(k):
+        return int(k if grain_ids is None else grain_ids[k])
+
     if status == 1:
-        grain = int(grain_ids[where])
         raise SimulationError(
-            f"blow-up at step {step}: grain {grain} has a non-finite position or velocity "
-            "(time step too large for the contact stiffness?)"
+            f"blow-up at step {step}: grain {grain(where)} has a non-finite position or velocity "
+            "(time step too large for the contact stiffness?)",
+            details,
         )
     i, j = int(pair_i[where]), int(pair_j[where])
     overlap = radius[i] + radius[j] - float(np.hypot(*(position[i] - position[j])))
     raise SimulationError(
-        f"blow-up at step {step}: grains {int(grain_ids[i])} and {int(grain_ids[j])} overlap by "
-        f"{overlap:.4g} d, more than the smaller radius {min(radius[i], radius[j]):.4g} d "
-        "(time step too large, or an initial state with overlapping grains?)"
+        f"blow-up at step {step}: grains {grain(i)} and {grain(j)} overlap by {overlap:.4g} d, "
+        f"more than the smaller radius {min(radius[i], radius[j]):.4g} d ({hint})",
+        details,
     )
 
 
@@ -492,7 +516,7 @@ def advance(
         steps, pair_i, pair_j, row_start, n_pairs, history, force, torque,
     )  # fmt: skip
     if status != 0:
-        _raise_blow_up(status, where, done, pair_i, pair_j, order, work.radius, work.position)
+        raise_blow_up(status, where, done, pair_i, pair_j, work.radius, work.position, order)
     contacts = contacts_from_pairs(
         work.position, work.radius, pair_i, pair_j, n_pairs, pair_normal_force,
         pair_tangential_force, force, torque, order,

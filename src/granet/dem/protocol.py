@@ -53,10 +53,12 @@ from granet.dem.integrate import (
     check_time_step,
     contacts_from_pairs,
     half_kick,
+    listed_pair_masses,
     opening_pass,
+    raise_blow_up,
     refresh_pairs,
 )
-from granet.dem.law import ContactLaw, contact_forces
+from granet.dem.law import ContactLaw, contact_forces, listed_contact_forces
 from granet.dem.neighbours import build_pairs, first_nonfinite, list_expired, spatial_order
 from granet.dem.parameters import SimulationParameters
 from granet.dem.state import disc_mass
@@ -332,6 +334,8 @@ def _protocol_kernel(
     kinetic energy per grain, packing fraction, pair arrays...). status 0: chunk ended, 3: jammed
     (done), 1/2: blow-up at grain / pair ``where``, 4: relaxation stalled."""
     rotate = coefficients[7] != 0.0
+    reduced_mass = coefficients[5] != 0.0
+    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass)
     # the moving (bulk) grains come first, the wall grains after them
     n_moving = moving.shape[0]
     touched = np.zeros(position.shape[0], np.bool_)
@@ -368,23 +372,24 @@ def _protocol_kernel(
                 break
             (
                 pair_i, pair_j, row_start, n_pairs, history,
-                pair_normal_force, pair_tangential_force,
+                pair_normal_force, pair_tangential_force, pair_mass,
             ) = refresh_pairs(
-                position, radius, fixed, skin, pair_i, pair_j, row_start, n_pairs, history
+                position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs,
+                history, reference, reduced_mass,
             )  # fmt: skip
-            reference[:] = position
-        bad = contact_forces(
+        # the pair forces and the velocities are read at the energy checks and at a chunk's end
+        read_now = step % check_interval == 0 or step == max_chunk
+        bad = listed_contact_forces(
             position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
             pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-            step % check_interval == 0 or step == max_chunk, force, torque,
+            read_now, force, torque, pair_mass, reduced_mass,
         )  # fmt: skip
         done = step
         if bad >= 0:
             status = 2
             where = bad
             break
-        # velocities are read at the energy checks and when the chunk returns
-        if step % check_interval == 0 or step == max_chunk:
+        if read_now:
             half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
         else:
             deferred = True
@@ -561,7 +566,6 @@ def simulate_packing(
     omega_kick = 0.5 * params.time_step / inertia
     line0 = half_size + 0.5 * params.diameter_large
     face = float(wall_radius.mean())
-    velocity[n:] = 0.0
     coefficients = law.coefficients()
     skin = params.neighbour_skin
     _move_walls(
@@ -636,20 +640,10 @@ def simulate_packing(
                 snapshot(),
             )
         if status in (1, 2):
-            step = steps
-            if status == 1:
-                raise SimulationError(
-                    f"blow-up at step {step}: grain {where} has a non-finite position or "
-                    "velocity (time step too large for the contact stiffness?)",
-                    snapshot(),
-                )
-            i, j = int(pair_i[where]), int(pair_j[where])
-            overlap = radius[i] + radius[j] - float(np.hypot(*(position[i] - position[j])))
-            raise SimulationError(
-                f"blow-up at step {step}: grains {i} and {j} overlap by {overlap:.4g} d, more "
-                f"than the smaller radius (wall speed or time step too large?)",
-                snapshot(),
-            )
+            raise_blow_up(
+                status, where, steps, pair_i, pair_j, radius, position,
+                hint="wall speed or time step too large?", details=snapshot(),
+            )  # fmt: skip
         if phase >= 2 and energy0 is None:
             energy0 = energy
         if progress is not None:
