@@ -292,14 +292,11 @@ def listed_contact_forces(
             if sliding:
                 if shear_square != 0.0:
                     scale = fn / fs
-                    shear1 = (
-                        scale * (shear1 + damping_t * vtr1 / tangential_stiffness)
-                        - damping_t * vtr1 / tangential_stiffness
-                    )
-                    shear2 = (
-                        scale * (shear2 + damping_t * vtr2 / tangential_stiffness)
-                        - damping_t * vtr2 / tangential_stiffness
-                    )
+                    # the spring that gives exactly the capped force with the same dashpot
+                    dashpot1 = damping_t * vtr1 / tangential_stiffness
+                    dashpot2 = damping_t * vtr2 / tangential_stiffness
+                    shear1 = scale * (shear1 + dashpot1) - dashpot1
+                    shear2 = scale * (shear2 + dashpot2) - dashpot2
                     fs1 *= scale
                     fs2 *= scale
                 else:
@@ -312,7 +309,7 @@ def listed_contact_forces(
             tor3 = rinv * (dx * fs2 - dy * fs1)
             torque[i] -= radius_i * tor3
             torque[j] -= radius_j * tor3
-            tangential_force = (dx * fs2 - dy * fs1) * rinv
+            tangential_force = tor3  # F_t·t: the same product (IEEE multiplication commutes)
         force[i, 0] += fx
         force[i, 1] += fy
         force[j, 0] -= fx
