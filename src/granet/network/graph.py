@@ -20,12 +20,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 import xarray as xr
 
 from granet.io import load_packing, validate_packing
+
+if TYPE_CHECKING:  # networkx is imported where it is used: a metric job never needs it
+    import networkx as nx
 
 
 @dataclass(frozen=True)
@@ -125,6 +128,8 @@ def csr_from_networkx(graph: nx.Graph) -> tuple[CSRGraph, list]:
 
 def csr_to_networkx(csr: CSRGraph, with_isolated: bool = True) -> nx.Graph:
     """The networkx graph of ``csr`` (vertex labels 0..n-1; isolated vertices kept if asked)."""
+    import networkx as nx
+
     graph = nx.Graph()
     degree = csr.degree
     if with_isolated:
@@ -271,6 +276,8 @@ def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -
     """
     contacts = packing if isinstance(packing, BulkContacts) else bulk_contacts(packing)
     keep = contacts.edge_mask(f)
+    import networkx as nx
+
     graph = nx.Graph(mean_force=contacts.mean_force, threshold=float(f), n_bulk=contacts.n_bulk)
     first = contacts.first[keep]
     second = contacts.second[keep]
