@@ -850,7 +850,7 @@ def gather(
     common = _common_attrs(cube_parts)
     ordered.attrs.update({f"metrics_{k}": v for k, v in common.items()})
     if config is not None:
-        ordered.attrs["config"] = yaml.safe_dump(_plain(config), sort_keys=False)
+        ordered.attrs["config"] = config_record(config)
         ordered.attrs["preset"] = str(config.get("preset", "paper"))
     return ordered
 
