@@ -1,0 +1,91 @@
+"""The fidelity report: the verdict rule, the curve helpers, and claims on hand-built datasets."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granet import fidelity
+from granet.fidelity import Estimate, crossing, semilog_slope, verdict
+
+F = np.round(np.arange(61) * 0.05, 6)
+K = np.arange(17)
+SEEDS = np.arange(20)
+
+
+def test_verdict_rule():
+    paper = (1.85, 1.95)
+    assert verdict(Estimate(1.9, 0.01, "A", "x"), paper) == "reproduced"
+    # the 2σ interval [1.76, 1.84] misses by 0.01 < the range width 0.1
+    assert verdict(Estimate(1.80, 0.02, "A", "x"), paper) == "partly"
+    assert verdict(Estimate(1.10, 0.02, "A", "x"), paper) == "not reproduced"
+    assert verdict(Estimate(math.nan, 0.02, "A", "x"), paper) == "not available"
+    # a one-sided range
+    assert verdict(Estimate(-0.05, 0.01, "A", "x"), (-math.inf, 0.0)) == "reproduced"
+    assert verdict(Estimate(0.05, 0.01, "A", "x"), (-math.inf, 0.0)) == "not reproduced"
+
+
+def test_semilog_slope_and_crossing_closed_forms():
+    y = 0.9 * np.exp(-1.9 * (F - 1.0))
+    assert semilog_slope(F, y, 1.0, 2.0) == pytest.approx(1.9, rel=1e-12)
+    line = 1.0 - F / 2.0  # falls below 1/2 at f = 1 exactly
+    assert crossing(F, line, 0.5) == pytest.approx(1.0, abs=1e-12)
+    assert math.isnan(crossing(F, np.ones_like(F), 0.5))
+
+
+def _dataset(slope: float, peak: float, triangles_at_1_5: float) -> xr.Dataset:
+    """A study-shaped dataset (samples A-E, N 512-2048, 20 seeds) with known curves and noise."""
+    rng = np.random.default_rng(3)
+    samples = ["A", "B", "C", "D", "E"]
+    sizes = [512, 1024, 2048]
+    shape = (len(samples), len(sizes), SEEDS.size, F.size)
+    noise = rng.normal(0.0, 0.01, shape)
+    nodes = np.where(F < 1.0, 0.9, 0.9 * np.exp(-slope * (F - 1.0))) * np.exp(noise)
+    geodesic = np.exp(-((F - peak) ** 2) / 0.02) + noise
+    triangles = np.where(F <= 1.5 + 1e-9, triangles_at_1_5, 0.0) * np.ones(shape)
+    run = np.ones((len(samples), len(sizes)), dtype=np.int8)
+    dims = ("sample", "N", "seed", "f")
+    return xr.Dataset(
+        {
+            "node_fraction": (dims, nodes),
+            "geodesic_distance_norm": (dims, geodesic),
+            "triangles": (dims, triangles),
+            "run": (("sample", "N"), run),
+        },
+        coords={"sample": samples, "N": sizes, "seed": SEEDS, "f": F, "k": K},
+    )
+
+
+KEYS = ("node_fraction_slope", "geodesic_peak", "no_triangles")
+
+
+def _rows(ds):
+    claims = [c for c in fidelity.CLAIMS if c.key in KEYS]
+    return {row.claim.key: row for row in fidelity.evaluate(ds, claims)}
+
+
+def test_claims_reproduced_on_paper_like_data():
+    ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
+    rows = _rows(ds)
+    assert {key: row.overall for key, row in rows.items()} == dict.fromkeys(KEYS, "reproduced")
+    slopes = [e.value for e in rows["node_fraction_slope"].estimates]
+    assert np.allclose(slopes, 1.9, atol=0.02)
+
+
+def test_claims_not_reproduced_when_the_data_differ():
+    ds = _dataset(slope=1.1, peak=1.5, triangles_at_1_5=3.0)
+    rows = _rows(ds)
+    assert {key: row.overall for key, row in rows.items()} == dict.fromkeys(KEYS, "not reproduced")
+    peaks = [e.value for e in rows["geodesic_peak"].estimates]
+    assert np.allclose(peaks, 1.5, atol=0.051)
+
+
+def test_missing_variables_are_reported_not_invented():
+    ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
+    (row,) = fidelity.evaluate(ds, [c for c in fidelity.CLAIMS if c.key == "weak_network"])
+    assert row.overall == "not available"
+    text = fidelity.render_report([row], ds)
+    assert "not available" in text and "weak_contact_fraction" in text
