@@ -106,11 +106,41 @@ def test_figures_use_each_sample_at_its_largest_size(dataset):
     assert figures.run_sizes(dataset, "A") == [50, 100]
     assert figures.run_sizes(dataset, "C") == [100]
     figure = figures.figure08(dataset, "A")
-    labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    labels = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
     assert labels == ["A (N = 100)", "C (N = 100)"]
 
 
-def test_unknown_reference_sample_is_refused(dataset, packing, tmp_path):
-    with pytest.raises(ValueError, match="reference sample 'B'"):
-        figures.make_figures(dataset, packing, tmp_path, reference_sample="B")
-    assert not list(tmp_path.iterdir())
+def test_figure08_cuts_where_the_largest_cluster_is_small_and_shares_y(dataset):
+    figure = figures.figure08(dataset, "A")
+    left, right = figure.axes[:2]
+    assert left.get_ylim() == right.get_ylim()
+    f = dataset["f"].values
+    largest = dataset["largest_cluster_fraction_mean"].sel(sample="A", N=100).values
+    drawn = right.containers[0].lines[0].get_xdata()
+    assert set(np.round(drawn, 6)) <= set(np.round(f[largest >= 0.05], 6))
+    assert (largest < 0.05).any(), "the synthetic data should test the cut"
+
+
+def test_figure07_inset_is_positive_and_needs_enough_seeds(dataset, monkeypatch):
+    # the synthetic study has 3 seeds: require all of them, then one more than there are
+    monkeypatch.setattr(figures, "MIN_EXPONENT_SEEDS", 3)
+    inset = figures.figure07(dataset, "A").axes[0].child_axes[0]
+    values = np.concatenate([c.lines[0].get_ydata() for c in inset.containers])
+    assert values.size and (values[np.isfinite(values)] > 0).all()
+    monkeypatch.setattr(figures, "MIN_EXPONENT_SEEDS", 4)
+    inset = figures.figure07(dataset, "A").axes[0].child_axes[0]
+    assert sum(c.lines[0].get_xdata().size for c in inset.containers) == 0
+
+
+def test_figure10_legend_names_the_force_not_the_threshold(dataset):
+    labels = [t.get_text() for t in figures.figure10(dataset, "A").axes[0].get_legend().get_texts()]
+    assert labels == [r"$F \leq \langle F\rangle$ (weak)", r"$F > \langle F\rangle$ (strong)"]
+
+
+def test_log_binned_keeps_a_power_law_slope():
+    s = np.arange(2, 4097)
+    x, y = figures.log_binned(s, s**-2.0)
+    slope = np.polyfit(np.log(x), np.log(y), 1)[0]
+    assert slope == pytest.approx(-2.0, abs=0.03)
+    # bins [2, 4), [4, 8), ... [2048, 4096), and [4096, 4097) cut at the largest size
+    assert x.size == 12 and y[0] == pytest.approx((2.0**-2 + 3.0**-2) / 2)

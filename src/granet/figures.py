@@ -17,9 +17,12 @@ fig   content
 4     (a) l* = l / (sqrt(N)/2) for the reference sample, inset all samples; (b) D* = D / sqrt(2N)
 5     (a) largest cluster / N for the reference sample, inset node fraction (semilog) with the
       reference line of slope -1.9; (b) the same for all samples
-6     n(s, f/<F> = 1.2) for all samples, log-log, with the reference slope -1.9
-7     <s> (largest cluster removed) against f/<F>; inset the exponent alpha of n(s)
-8     (a) mass dimension d_M, (b) box-counting dimension d_B, all samples
+6     n(s, f/<F> = 1.2) for all samples, log-log and log-binned, the pooled MLE power law with
+      its 95 % band, and the reference slope -1.9
+7     <s> (largest cluster removed) against f/<F>; inset the exponent alpha of n(s) ∝ s^-alpha
+      (alpha > 0, the paper's convention) where at least 15 seeds give it
+8     (a) mass dimension d_M, (b) box-counting dimension d_B, all samples and estimators, where
+      the largest cluster holds at least 5 % of N; one y range
 9     triangles (third-order loops) against f/<F>, inset in semilog scale
 10    P(k) of the weak (F <= <F>) and strong (F > <F>) subnetworks of the reference sample
 ====  ============================================================================================
@@ -287,35 +290,75 @@ def figure05(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     return figure
 
 
+def log_binned(s: np.ndarray, density: np.ndarray, factor: float = 2.0):
+    """Log-binned distribution: bins [s_0 b^i, s_0 b^(i+1)) from s_0 = s[0], each the sum of
+    ``density`` over its integer sizes divided by the number of integers in it (so a power law
+    keeps its slope). Returns (geometric bin centres, binned density), empty bins left out."""
+    s = np.asarray(s, dtype=float)
+    density = np.nan_to_num(np.asarray(density, dtype=float))
+    edges = [s[0]]
+    while edges[-1] <= s[-1]:
+        edges.append(max(np.ceil(edges[-1] * factor), edges[-1] + 1))
+    edges = np.asarray(edges)
+    index = np.searchsorted(edges, s, side="right") - 1
+    total = np.bincount(index, weights=density, minlength=edges.size - 1)
+    # the last bin ends at the largest size stored
+    upper = np.minimum(edges[1:], s[-1] + 1)
+    width = upper - edges[:-1]
+    centre = np.sqrt(edges[:-1] * (upper - 1))
+    keep = total > 0
+    return centre[keep], total[keep] / width[keep]
+
+
+def _seed_count(ds: xr.Dataset, name: str, sample: str, n: int) -> np.ndarray:
+    """Seeds with a value of ``name`` at each f."""
+    return np.asarray(ds[name].sel(sample=sample, N=n).notnull().sum("seed").values)
+
+
 def figure06(
     ds: xr.Dataset, reference_sample: str = "A", threshold: float = CLUSTER_FIGURE_THRESHOLD
 ) -> Figure:
     """Fig. 6: cluster size distribution n(s, f/<F> = 1.2) (largest cluster removed, per bulk
-    grain) for all samples in log-log scale, with the reference power law s^-1.9 anchored at s = 1
-    on the first sample."""
+    grain, seed mean) for all samples in log-log scale, log-binned (edge ratio 2) so that single
+    clusters make no floor; the pooled discrete MLE power law of each sample
+    (``cluster_exponent_mle``, from its s_min, with its 95 % band) where the dataset has it, and
+    the paper's reference slope −1.9."""
     figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     f_value = _nearest_f(ds, threshold)
     s = ds["s"].values.astype(float)
     first = None
     for index, (sample, n, text) in enumerate(_series(ds, reference_sample, "sample")):
-        mean, sem = _curve(ds, "cluster_size_distribution", sample, n, f=f_value)
-        keep = np.isfinite(mean) & (mean > 0)
-        if not keep.any():
+        mean, _ = _curve(ds, "cluster_size_distribution", sample, n, f=f_value)
+        x, y = log_binned(s, mean)
+        if not x.size:
             continue
-        lower = np.minimum(sem[keep], mean[keep] * 0.999)  # error bars stay positive on a log axis
-        ax.errorbar(
-            s[keep],
-            mean[keep],
-            yerr=(lower, sem[keep]),
-            marker=MARKERS[index % len(MARKERS)],
-            markersize=4,
-            linestyle="none",
-            capsize=1.5,
-            label=text,
-        )
+        line = ax.plot(
+            x, y, marker=MARKERS[index % len(MARKERS)], markersize=4, linestyle="none", label=text
+        )[0]
         if first is None:
-            first = (s[keep], mean[keep])
+            first = (x, y)
+        if "cluster_exponent_mle" in ds:
+            at = dict(sample=sample, N=n, f=f_value)
+            alpha = float(ds["cluster_exponent_mle"].sel(**at))
+            s_min = float(ds["cluster_exponent_mle_smin"].sel(**at))
+            if np.isfinite(alpha) and np.isfinite(s_min):
+                # normalised on the clusters at and above s_min: Σ_{s ≥ s_min} n(s) = C Σ s^−α
+                tail = s >= s_min
+                grid = np.geomspace(s_min, s[tail][np.nan_to_num(mean[tail]) > 0].max(), 40)
+                for value, style in (
+                    (alpha, "-"),
+                    (float(ds["cluster_exponent_mle_low"].sel(**at)), ":"),
+                    (float(ds["cluster_exponent_mle_high"].sel(**at)), ":"),
+                ):
+                    norm = np.nansum(mean[tail]) / np.sum(s[tail] ** -abs(value))
+                    ax.plot(
+                        grid,
+                        norm * grid ** -abs(value),
+                        style,
+                        color=line.get_color(),
+                        linewidth=0.8,
+                    )
     if first is not None:
         x = np.geomspace(first[0][0], max(first[0][-1], first[0][0] * 10), 50)
         ax.plot(
@@ -323,22 +366,29 @@ def figure06(
             first[1][0] * (x / first[0][0]) ** -REFERENCE_SLOPE,
             "k--",
             linewidth=1,
-            label=f"slope {-REFERENCE_SLOPE:g}",
+            label=f"slope {-REFERENCE_SLOPE:g} (paper)",
         )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("$s$")
-    ax.set_ylabel(f"$n(s, {f_value:g})$")
-    ax.legend(fontsize=8)
+    ax.set_ylabel(f"$n(s, {f_value:g})$ (log bins)")
+    title = "lines: pooled MLE, dotted: 95 %" if "cluster_exponent_mle" in ds else None
+    ax.legend(fontsize=7, title=title, title_fontsize=7)
     return figure
+
+
+#: fewest seeds that must give an exponent for a point of Fig. 7's inset
+MIN_EXPONENT_SEEDS = 15
 
 
 def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 7: mean cluster size <s> = Σ s n_s / Σ n_s (largest cluster removed) against f/<F>
-    for all samples; inset the exponent alpha of n(s) ∝ s^alpha (``cluster_exponent``) where it
-    is defined (the paper: 1 <= f/<F> <= 3)."""
+    for all samples; inset the exponent of n(s) ∝ s^−α in the paper's sign convention (α > 0,
+    its "slope around 1.9"), for 1 ≤ f/<F> ≤ 3, at the f where at least
+    :data:`MIN_EXPONENT_SEEDS` seeds give a per-seed fit (``cluster_exponent``, points), and the
+    pooled MLE (``cluster_exponent_mle``, lines) where the dataset has it."""
     figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
     series = _series(ds, reference_sample, "sample")
@@ -346,25 +396,89 @@ def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     ax.set_ylabel(r"$\langle s\rangle$")
     ax.legend(fontsize=7, loc="upper left")
     inset = ax.inset_axes((0.58, 0.52, 0.4, 0.45))
-    _plot_against_f(inset, ds, "cluster_exponent", series, markersize=2)
-    inset.set_xlim(1.0, float(ds["f"].values.max()))
+    f = ds["f"].values
+    for index, (sample, n, _) in enumerate(series):
+        mean, sem = _curve(ds, "cluster_exponent", sample, n)
+        keep = (_seed_count(ds, "cluster_exponent", sample, n) >= MIN_EXPONENT_SEEDS) & (f >= 1.0)
+        points = inset.errorbar(
+            f[keep],
+            -mean[keep],
+            yerr=sem[keep],
+            linestyle="none",
+            marker=MARKERS[index % len(MARKERS)],
+            markersize=2,
+            capsize=1,
+        )
+        if "cluster_exponent_mle" in ds:
+            mle = np.abs(np.asarray(ds["cluster_exponent_mle"].sel(sample=sample, N=n).values))
+            inset.plot(
+                f[f >= 1.0], mle[f >= 1.0], "-", linewidth=0.8, color=points.lines[0].get_color()
+            )
+    inset.set_xlim(1.0, float(f.max()))
     inset.set_ylabel(r"$\alpha$", fontsize=7)
     inset.set_xlabel(F_LABEL, fontsize=6)
     inset.tick_params(labelsize=6)
     return figure
 
 
+#: Fig. 8 shows a dimension only where the largest cluster holds at least this fraction of N
+DIMENSION_MIN_LARGEST = 0.05
+#: the estimators drawn in Fig. 8, per panel (those the dataset has), with their line styles
+DIMENSION_VARIANTS = {
+    "mass": (
+        ("mass_dimension_all_centres", "-", "every node a centre"),
+        ("mass_dimension", "--", "centres ≥ R from the walls"),
+    ),
+    "box": (
+        ("box_dimension", "-", "greedy colouring"),
+        ("box_dimension_cbb", "--", "compact-box-burning"),
+        ("box_dimension_largest", "-.", "largest cluster"),
+        ("box_dimension_euclidean", ":", "Euclidean grid boxes"),
+    ),
+}
+
+
 def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
-    """Fig. 8: (a) Euclidean mass dimension d_M, (b) box-counting dimension d_B (greedy
-    colouring), against f/<F>, all samples; undefined points (network too small) are left out."""
-    figure = new_figure(10.0, 4.2)
-    panels = (("mass_dimension", "$d_M$"), ("box_dimension", "$d_B$"))
+    """Fig. 8: (a) mass dimension d_M, (b) box-counting dimension d_B against f/<F>, all samples
+    (colour) and every estimator the dataset holds (line style); a point is drawn only where the
+    largest cluster holds at least 5 % of N (beyond, the fits mean nothing); one y range for both
+    panels, as in the paper."""
+    figure = new_figure(10.0, 4.6)
     series = _series(ds, reference_sample, "sample")
-    for ax, (name, ylabel), label in zip(figure.subplots(1, 2), panels, "ab", strict=True):
-        _plot_against_f(ax, ds, name, series)
+    f = ds["f"].values
+    axes = figure.subplots(1, 2, sharey=True)
+    colours = [f"C{i}" for i in range(len(series))]
+    for ax, (panel, ylabel), label in zip(
+        axes, (("mass", "$d_M$"), ("box", "$d_B$")), "ab", strict=True
+    ):
+        styles = []
+        for name, style, text in DIMENSION_VARIANTS[panel]:
+            if f"{name}_mean" not in ds:
+                continue
+            styles.append((style, text))
+            for colour, (sample, n, _) in zip(colours, series, strict=True):
+                mean, sem = _curve(ds, name, sample, n)
+                largest, _ = _curve(ds, "largest_cluster_fraction", sample, n)
+                keep = np.isfinite(mean) & (largest >= DIMENSION_MIN_LARGEST)
+                ax.errorbar(
+                    f[keep],
+                    mean[keep],
+                    yerr=sem[keep],
+                    linestyle=style,
+                    color=colour,
+                    linewidth=1,
+                    marker="o",
+                    markersize=2,
+                    capsize=1,
+                )
+        ax.set_xlabel(F_LABEL)
         ax.set_ylabel(ylabel)
-        ax.legend(fontsize=7, loc="lower left")
         _panel_label(ax, f"({label})")
+        handles = [ax.plot([], [], color="k", linestyle=st)[0] for st, _ in styles]
+        ax.legend(handles, [text for _, text in styles], fontsize=7, loc="lower left")
+    handles = [axes[1].plot([], [], color=c, marker="o")[0] for c in colours]
+    axes[1].add_artist(axes[1].get_legend())
+    axes[1].legend(handles, [text for _, _, text in series], fontsize=7, loc="upper right")
     return figure
 
 
@@ -394,8 +508,8 @@ def figure10(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Fig
     keep = k <= k_max
     for index, (name, text) in enumerate(
         (
-            ("weak_degree_distribution", r"$f/\langle F\rangle \leq 1$ (weak)"),
-            ("strong_degree_distribution", r"$f/\langle F\rangle > 1$ (strong)"),
+            ("weak_degree_distribution", r"$F \leq \langle F\rangle$ (weak)"),
+            ("strong_degree_distribution", r"$F > \langle F\rangle$ (strong)"),
         )
     ):
         mean, sem = _curve(ds, name, reference_sample, n)
