@@ -402,7 +402,7 @@ def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
         keep = (_seed_count(ds, "cluster_exponent", sample, n) >= MIN_EXPONENT_SEEDS) & (f >= 1.0)
         points = inset.errorbar(
             f[keep],
-            -mean[keep],
+            np.abs(mean[keep]),
             yerr=sem[keep],
             linestyle="none",
             marker=MARKERS[index % len(MARKERS)],
