@@ -18,11 +18,15 @@ paper's method as we read it, the verdict of each variant is given, none is chos
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from granet.io import write_text_atomic
 
 __all__ = [
     "Claim",
@@ -31,6 +35,7 @@ __all__ = [
     "evaluate",
     "render_report",
     "verdict",
+    "write_report",
 ]
 
 #: bootstrap resamples of the seeds for locations of peaks and crossings
@@ -705,3 +710,10 @@ def render_report(rows: Sequence[Row], ds: xr.Dataset) -> str:
                 head = "| | | |"
             lines.append(f"{head} `{variant}` | {values} | {result} |")
     return "\n".join(lines) + "\n"
+
+
+def write_report(dataset: str | os.PathLike, path: str | os.PathLike) -> Path:
+    """Evaluate every claim on the study dataset file and write the report atomically."""
+    with xr.open_dataset(dataset) as ds:
+        ds = ds.load()
+    return write_text_atomic(render_report(evaluate(ds), ds), path)
