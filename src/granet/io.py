@@ -30,8 +30,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import socket
 import subprocess
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -61,22 +64,36 @@ class GranetFileError(ValueError):
     """A file is missing, truncated, of the wrong kind, or holds invalid values."""
 
 
-def git_commit(default: str = "unknown") -> str:
-    """The git commit of the granet source tree, with ``-dirty`` when it has local changes."""
+def git_commit(default: str | None = None) -> str:
+    """The source of the running granet: its git commit, or its version when it is not run from
+    its own repository.
+
+    The commit (with ``-dirty`` when tracked files have local changes) is that of the repository
+    holding the granet package directory, and only if that repository's top is the granet project
+    (the package is its ``src/granet``). A granet installed into site-packages inside some other
+    repository (a virtual environment in a project folder) reports ``default``, by default
+    ``"release <version>"``, not that repository's commit.
+    """
+    from granet import __version__
+
+    if default is None:
+        default = f"release {__version__}"
     here = Path(__file__).resolve().parent
+
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, timeout=5)
+
     try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
-        )
+        top = git("rev-parse", "--show-toplevel")
+        if top.returncode != 0:
+            return default
+        package = Path(top.stdout.strip()) / "src" / "granet"
+        if not package.is_dir() or package.resolve() != here:
+            return default
+        commit = git("rev-parse", "HEAD")
         if commit.returncode != 0:
             return default
-        status = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
+        status = git("status", "--porcelain", "--untracked-files=no")
         dirty = "-dirty" if status.stdout.strip() else ""
         return commit.stdout.strip() + dirty
     except (OSError, subprocess.SubprocessError):
@@ -96,6 +113,63 @@ def _check_finite(ds: xr.Dataset, path: Path | str) -> None:
                 raise GranetFileError(f"{path}: variable {name!r} holds NaN or Inf values")
 
 
+#: a temporary file of another machine (or of a live process) untouched for this long is abandoned
+STALE_TEMPORARY_SECONDS = 24 * 3600
+
+
+def _host_label() -> str:
+    # no dots: they separate the fields of a temporary name
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname()) or "host"
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, owned by another user
+        return True
+    except OSError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporary files that writers of ``path`` left behind when killed (``kill -9``,
+    power loss): :func:`atomic_output` names them ``.<name>.<host>.<pid>.<random>.tmp``.
+
+    A temporary of this machine whose process is gone is removed; one of another machine (a shared
+    file system) or of a live process only when untouched for :data:`STALE_TEMPORARY_SECONDS`, and
+    so is one of the older form ``.<name>.<random>.tmp``. Returns the removed paths.
+    """
+    path = Path(path)
+    prefix, suffix = f".{path.name}.", ".tmp"
+    host, now = _host_label(), time.time()
+    removed = []
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return removed
+    for entry in entries:
+        name = entry.name
+        if not (name.startswith(prefix) and name.endswith(suffix)) or not entry.is_file():
+            continue
+        fields = name[len(prefix) : -len(suffix)].split(".")
+        if len(fields) == 3 and fields[1].isdigit():
+            dead = fields[0] == host and not _process_alive(int(fields[1]))
+        elif len(fields) == 1:
+            dead = False
+        else:  # another target's temporary (a name with more dots)
+            continue
+        try:
+            if dead or now - entry.stat().st_mtime > STALE_TEMPORARY_SECONDS:
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:  # removed meanwhile, or not ours to remove
+            pass
+    return removed
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it onto ``path``.
@@ -103,11 +177,15 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     The temporary file lies in the destination directory (so the rename is atomic) and gets the
     permissions a plain ``open()`` would give. If the body raises, the temporary file is removed
     and ``path`` is left as it was: a killed or failed writer never leaves a file that looks
-    complete.
+    complete. Temporaries of ``path`` left by killed writers are removed first
+    (:func:`remove_stale_temporaries`).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    remove_stale_temporaries(path)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.name}.{_host_label()}.{os.getpid()}.", suffix=".tmp", dir=path.parent
+    )
     os.close(fd)
     try:
         yield Path(tmp)
@@ -120,6 +198,26 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def check_output_path(path: str | os.PathLike, option: str = "-o") -> Path:
+    """Refuse an output path that cannot be written, before any work is done.
+
+    The target must not be a directory, the nearest existing ancestor of it must be a writable
+    directory (missing folders are created at write time). Raises GranetFileError naming
+    ``option``; returns the path.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise GranetFileError(f"{option} {path}: is a directory, expected a file name")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise GranetFileError(f"{option} {path}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise GranetFileError(f"{option} {path}: cannot write in {parent}")
+    return path
 
 
 def write_text_atomic(text: str, path: str | os.PathLike) -> Path:
@@ -179,8 +277,45 @@ def open_checked(path: str | os.PathLike, kind: str | None = None) -> xr.Dataset
     return ds
 
 
+#: stored overlaps may differ from r_i + r_j - |x_i - x_j| recomputed from the stored positions
+#: by this much [d] per unit of the largest coordinate magnitude (at least 1 d). The DEM stores
+#: the overlap computed from these very float64 positions, so a faithful file differs by rounding
+#: only (about 1e-16 of the coordinates); a contact overlap is P/k_n ~ 1e-4 d or more at the
+#: paper's pressures and a grain moved by editing or shuffling is off by ~1 d, so 1e-9 separates
+#: the two by many orders of magnitude.
+OVERLAP_TOLERANCE = 1e-9
+
+
+def _integer_indices(ds: xr.Dataset, name: str, path) -> np.ndarray:
+    values = ds[name].values
+    if values.dtype.kind in "iu":
+        return values.astype(np.int64, copy=False)
+    if values.dtype.kind == "f":
+        fractional = np.flatnonzero(values != np.floor(values))
+        if fractional.size:
+            k = int(fractional[0])
+            raise GranetFileError(
+                f"{path}: variable {name!r} holds a fractional grain index "
+                f"({values[k].item()!r} at contact {k}); grain indices are integers"
+            )
+    raise GranetFileError(
+        f"{path}: variable {name!r} has dtype {values.dtype}, expected integer grain indices"
+    )
+
+
 def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> xr.Dataset:
-    """Check that ``ds`` has the variables, dims and consistent values of a packing."""
+    """Check that ``ds`` has the variables, dims and consistent values of a packing.
+
+    Refused (GranetFileError naming ``path`` and the variable): a missing variable or wrong dims;
+    contact indices that are not integers, outside ``0..n_grain-1``, join a grain to itself, or
+    list a pair twice; a wall flag other than 0 and 1; a non-positive radius; a negative normal
+    force or overlap; a stored overlap that differs from r_i + r_j - |x_i - x_j| recomputed from
+    the positions by more than :data:`OVERLAP_TOLERANCE` (positions edited or shuffled after the
+    run); grains spread wider than the sum of all grain diameters (no packing of touching grains
+    in a cell walled by touching grains is that wide: a corrupt or absurd position such as 1e300).
+    Cost O(N + C) for N grains and C contacts, plus a sort of the pair keys when the contacts are
+    not listed in order.
+    """
     missing = [name for name in PACKING_VARIABLES if name not in ds]
     if missing:
         raise GranetFileError(f"{path}: packing lacks variable(s) {', '.join(missing)}")
@@ -190,16 +325,68 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
                 f"{path}: variable {name!r} has dims {ds[name].dims}, expected {dims}"
             )
     n_grain = ds.sizes["grain"]
-    ci = ds["contact_i"].values
-    cj = ds["contact_j"].values
-    if ci.size and (ci.min() < 0 or cj.min() < 0 or ci.max() >= n_grain or cj.max() >= n_grain):
-        raise GranetFileError(f"{path}: contact indices outside 0..{n_grain - 1}")
+    ci = _integer_indices(ds, "contact_i", path)
+    cj = _integer_indices(ds, "contact_j", path)
+    for name, index in (("contact_i", ci), ("contact_j", cj)):
+        if index.size and (index.min() < 0 or index.max() >= n_grain):
+            raise GranetFileError(
+                f"{path}: variable {name!r}: contact indices outside 0..{n_grain - 1}"
+            )
     if np.any(ci == cj):
-        raise GranetFileError(f"{path}: a contact joins a grain to itself")
+        k = int(np.flatnonzero(ci == cj)[0])
+        raise GranetFileError(
+            f"{path}: variables 'contact_i', 'contact_j': contact {k} joins grain {ci[k]} to itself"
+        )
+    key = np.minimum(ci, cj) * n_grain + np.maximum(ci, cj)
+    if key.size > 1 and not np.all(np.diff(key) > 0):
+        key = np.sort(key)
+        if np.any(np.diff(key) == 0):
+            twice = int(key[np.flatnonzero(np.diff(key) == 0)[0]])
+            raise GranetFileError(
+                f"{path}: variables 'contact_i', 'contact_j': the pair of grains "
+                f"({twice // n_grain}, {twice % n_grain}) is listed as more than one contact"
+            )
+    wall = ds["wall"].values
+    bad_wall = (wall != 0) & (wall != 1)
+    if np.any(bad_wall):
+        k = int(np.flatnonzero(bad_wall)[0])
+        raise GranetFileError(
+            f"{path}: variable 'wall' holds {wall[k].item()!r} at grain {k}; "
+            "expected 0 (bulk) or 1 (wall)"
+        )
+    radius = np.asarray(ds["radius"].values, dtype=np.float64)
+    if np.any(radius <= 0):
+        raise GranetFileError(f"{path}: variable 'radius': non-positive radius")
     if np.any(ds["normal_force"].values < 0):
-        raise GranetFileError(f"{path}: negative normal force")
-    if np.any(ds["radius"].values <= 0):
-        raise GranetFileError(f"{path}: non-positive radius")
+        raise GranetFileError(f"{path}: variable 'normal_force': negative normal force")
+    overlap = np.asarray(ds["overlap"].values, dtype=np.float64)
+    if np.any(overlap < 0):
+        k = int(np.flatnonzero(overlap < 0)[0])
+        raise GranetFileError(
+            f"{path}: variable 'overlap' is negative ({overlap[k]:.6g} at contact {k}): "
+            "a listed contact must touch"
+        )
+    position = np.asarray(ds["position"].values, dtype=np.float64)
+    if n_grain:
+        span = float(np.max(position.max(axis=0) - position.min(axis=0)))
+        if not span <= 2.0 * float(radius.sum()):
+            raise GranetFileError(
+                f"{path}: variable 'position': the grains span {span:.6g} d, more than the sum "
+                f"of all grain diameters ({2.0 * float(radius.sum()):.6g} d)"
+            )
+    if ci.size:
+        delta = position[ci] - position[cj]
+        recomputed = radius[ci] + radius[cj] - np.hypot(delta[:, 0], delta[:, 1])
+        scale = max(1.0, float(np.abs(position).max()))
+        off = np.abs(recomputed - overlap) > OVERLAP_TOLERANCE * scale
+        if np.any(off):
+            k = int(np.flatnonzero(off)[0])
+            raise GranetFileError(
+                f"{path}: variables 'position', 'radius', 'overlap' disagree: contact {k} "
+                f"(grains {ci[k]}, {cj[k]}) has overlap {overlap[k]:.6g} d in the file but "
+                f"{recomputed[k]:.6g} d from the positions and radii ({int(off.sum())} such "
+                "contact(s)): the positions do not match the contact list"
+            )
     return ds
 
 
