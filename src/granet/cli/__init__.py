@@ -1,8 +1,9 @@
 """The ``granet`` command: thin argument parsing over the library.
 
 Each subcommand lives in its own module with two functions, ``add_parser(subparsers)`` and
-``run(args) -> int``; this module only registers them. Imports are lazy so that ``granet --help``
-does not pay for numba.
+``run(args) -> int``; this module registers them, runs them (:func:`main`: user errors as one
+line, no traceback) and reads their YAML files (:func:`read_yaml`). Imports are lazy so that
+``granet --help`` does not pay for numba.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+from pathlib import Path
+from typing import Any
 
 #: subcommand name -> module under granet.cli
 SUBCOMMANDS = {
@@ -19,6 +22,26 @@ SUBCOMMANDS = {
     "figures": "granet.cli.study",
     "refit": "granet.cli.refit",
 }
+
+
+def read_yaml(path: str | Path, option: str = "--config") -> Any:
+    """The content of the YAML file ``path`` given as ``option`` (safe loader; an empty file is
+    ``{}``). Raises FileNotFoundError or ValueError naming the option, the file and the error."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{option} {path}: no such file")
+    try:
+        with open(path) as handle:
+            content = yaml.safe_load(handle)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{option} {path}: not valid YAML: {_one_line(exc)}") from None
+    return {} if content is None else content
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,15 +67,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    from granet.io import GranetFileError  # after parsing: --help needs no xarray
+#: exit status of an interrupted command (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
 
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``granet`` with ``argv``; returns the exit status.
+
+    0: done; 2: bad input (a bad argument, config or file; an output path that cannot be
+    written), one line on stderr, no traceback; 3: a simulation that failed (granet simulate);
+    130: interrupted (Ctrl-C), one line. Files are written atomically, so an error or an
+    interruption leaves every existing file as it was.
+    """
+    command = "granet"
     try:
+        args = build_parser().parse_args(argv)
+        command = f"granet {args.command}"
         return int(args.func(args) or 0)
-    except (GranetFileError, ValueError, FileNotFoundError) as exc:
-        print(f"granet {args.command}: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (ValueError, OSError) as exc:  # granet.io.GranetFileError is a ValueError
+        print(f"{command}: error: {exc}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(f"{command}: error: out of memory", file=sys.stderr)
         return 2
 
 

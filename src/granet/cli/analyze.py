@@ -8,6 +8,8 @@ Example::
 from __future__ import annotations
 
 import argparse
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -67,10 +69,27 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
+def refuse_overwriting_input(input_path: str, output_path: str, option: str = "-o") -> None:
+    """Raise ValueError when ``output_path`` names the same file as ``input_path`` (by resolved
+    path, or as the same inode through a link): writing the output would destroy the input."""
+    source, target = Path(input_path), Path(output_path)
+    same = source.resolve() == target.resolve()
+    if not same and source.exists() and target.exists():
+        same = os.path.samefile(source, target)
+    if same:
+        raise ValueError(
+            f"{option} {output_path} is the input file {input_path}: it would be replaced"
+        )
+
+
 def run(args) -> int:
-    from granet.io import write_metrics
+    from granet.io import check_output_path, write_metrics
+    from granet.limits import check_seed
     from granet.network import analyze_packing
 
+    check_seed(args.seed, "--seed")
+    refuse_overwriting_input(args.packing, args.output)
+    check_output_path(args.output, "-o")
     thresholds = parse_threshold_list(args.thresholds)
     metrics = analyze_packing(
         args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials, threads=args.threads

@@ -1,19 +1,22 @@
 """``granet simulate``: one jammed packing of a sample, written as a packing netCDF file.
 
     granet simulate --sample A --n 2048 --seed 0 -o packing.nc [--config config.yaml]
-                    [--set key=value ...] [--quiet]
+                    [--set key=value ...] [--max-grains M] [--quiet]
 
 With ``--config`` the parameters are those of the study workflow for that config
 (``granet.study.simulation_overrides``: the defaults of granet.dem.parameters ← the config's
 ``dem:`` block ← ``presets.<preset>``, preset ``paper`` by default ← the config's
 ``samples.<sample>``), then the ``--set`` values. Without it the built-in sample table is used.
+The packing records the sample name (attribute ``sample``, as the workflow's packings do), so that
+``granet analyze`` and ``granet gather`` can place it in a dataset. ``--n`` is refused above
+``--max-grains`` (:data:`granet.limits.MAX_GRAINS` by default), the output path is checked, before
+anything is simulated.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Any
 
 
@@ -37,6 +40,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override one parameter (repeatable), e.g. --set friction=0.25",
     )
+    parser.add_argument(
+        "--max-grains",
+        type=int,
+        default=None,
+        help="largest --n accepted (default granet.limits.MAX_GRAINS = 1000000; raise it on a "
+        "machine with the memory and time for more)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
     return parser
@@ -52,12 +62,18 @@ def parse_value(text: str) -> Any:
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``["key=value", ...]`` as a dict, with a clear error for a malformed item."""
+    import yaml
+
     overrides: dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key.strip()] = parse_value(text.strip())
+        try:
+            overrides[key.strip()] = parse_value(text.strip())
+        except yaml.YAMLError as exc:
+            problem = " ".join(str(exc).split())
+            raise ValueError(f"--set {item!r}: the value is not valid YAML: {problem}") from None
     return overrides
 
 
@@ -96,19 +112,23 @@ class _ProgressBar:
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the packing. Bad input: one line on stderr, exit status 2 (from
     granet.cli.main); a failed simulation: one line, exit status 3."""
-    import yaml
+    from granet.cli import read_yaml
+    from granet.limits import MAX_GRAINS, check_count, check_seed
+
+    max_grains = MAX_GRAINS if args.max_grains is None else args.max_grains
+    if max_grains < 1:
+        raise ValueError(f"--max-grains must be a positive integer, got {max_grains}")
+    check_count(args.n, max_grains, "--n", "--max-grains")
+    check_seed(args.seed, "--seed")
 
     from granet.dem import SimulationError, sample_parameters
     from granet.dem.protocol import simulate_packing
-    from granet.io import write_packing
+    from granet.io import check_output_path, write_packing
 
+    check_output_path(args.output, "-o")
     overrides = parse_overrides(args.overrides)
     if args.config:
-        path = Path(args.config)
-        if not path.is_file():
-            raise FileNotFoundError(f"config file {path} not found")
-        with open(path) as handle:
-            config = yaml.safe_load(handle) or {}
+        config = read_yaml(args.config, "--config")
         params = config_parameters(config, args.sample, overrides)
     else:
         params = sample_parameters(args.sample, overrides)
@@ -121,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if progress is not None:
             progress.close()
+    packing.attrs["sample"] = args.sample
     write_packing(packing, args.output)
     if not args.quiet:
         attrs = packing.attrs

@@ -9,6 +9,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 
 def add_parser(subparsers) -> None:
@@ -51,20 +52,24 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``granet gather`` or ``granet figures``; returns the exit status."""
     if args.command == "gather":
-        import yaml
-
+        from granet.cli import read_yaml
+        from granet.cli.analyze import refuse_overwriting_input
+        from granet.io import check_output_path
         from granet.study import gather, write_dataset
 
-        config = None
-        if args.config:
-            with open(args.config) as handle:
-                config = yaml.safe_load(handle)
+        for path in args.metrics:
+            refuse_overwriting_input(path, args.output)
+        check_output_path(args.output, "-o")
+        # an empty config file means no config, as before
+        config = (read_yaml(args.config, "--config") or None) if args.config else None
         dataset = gather(args.metrics, config)
         write_dataset(dataset, args.output)
         print(f"wrote {args.output}: {dict(dataset.sizes)}")
         return 0
     from granet.figures import make_figures
 
+    if Path(args.output).exists() and not Path(args.output).is_dir():
+        raise ValueError(f"-o {args.output}: is a file, expected a folder for the figures")
     written = make_figures(
         args.dataset,
         args.packing,

@@ -198,7 +198,13 @@ def _options(options: dict) -> AnalysisOptions:
         converted[name] = value
     result = AnalysisOptions(**converted)
     if min(result.cbb_trials, result.min_centres, result.k_max, result.threads) < 1:
-        raise ValueError("cbb_trials, min_centres, k_max and threads must be >= 1")
+        raise ValueError(
+            ", ".join(
+                f"{name} must be >= 1, got {getattr(result, name)}"
+                for name in ("cbb_trials", "min_centres", "k_max", "threads")
+                if getattr(result, name) < 1
+            )
+        )
     if result.cluster_bin_factor <= 1:
         raise ValueError("cluster_bin_factor must be > 1")
     for name in ("box_fit_range", "mass_fit_range", "chemical_fit_range"):
