@@ -1,14 +1,13 @@
 """Rule metrics: network metrics of a seed block over a threshold batch (granet.study)."""
 
 import os
-import sys
 
 os.environ.setdefault("NUMBA_NUM_THREADS", str(snakemake.threads))  # noqa: F821
 
+from granet.joblog import job_log  # noqa: E402
 from granet.study import analyze_block, write_block  # noqa: E402
 
-with open(snakemake.log[0], "w") as log:  # noqa: F821
-    sys.stderr = log
+with job_log(snakemake.log[0]) as log:  # noqa: F821
     block = analyze_block(
         snakemake.input.packings,  # noqa: F821
         snakemake.params.seeds,  # noqa: F821
@@ -17,4 +16,4 @@ with open(snakemake.log[0], "w") as log:  # noqa: F821
         int(snakemake.wildcards.n),  # noqa: F821
     )
     write_block(block, snakemake.output[0])  # noqa: F821
-    print(f"{len(snakemake.params.seeds)} packings x {block.sizes['f']} thresholds", file=log)  # noqa: F821
+    log.info("%d packings x %d thresholds", len(snakemake.params.seeds), block.sizes["f"])  # noqa: F821
