@@ -67,7 +67,7 @@ SIMULATE = ["simulate", "--sample", "A", "--n", "16", "--seed", "0", "--quiet"]
         ),
         (["-o", "folder"], "-o folder: is a directory"),
         (["-o", "old.nc/x.nc"], "-o old.nc/x.nc: old.nc is not a directory"),
-        (["-o", "old.nc", "--config", "missing.yaml"], "--config missing.yaml: no such file"),
+        (["-o", "old.nc", "--config", "missing.yaml"], "--config missing.yaml: file not found"),
     ],
 )
 def test_simulate_bad_input_is_one_line(capsys, workdir, extra, message):

@@ -31,7 +31,7 @@ def read_yaml(path: str | Path, option: str = "--config") -> Any:
 
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{option} {path}: no such file")
+        raise FileNotFoundError(f"{option} {path}: file not found")
     try:
         with open(path) as handle:
             content = yaml.safe_load(handle)
