@@ -137,6 +137,11 @@ def test_analyze_refuses_to_replace_its_input(capsys, workdir, packing):
     assert_refused(capsys, workdir, ["analyze", "p.nc", "-o", "hard.nc"], "is the input file")
 
 
+def test_analyze_seed_out_of_range_names_seed(capsys, workdir, packing):
+    argv = ["analyze", "p.nc", "-o", "old.nc", "--seed", str(2**64)]
+    assert_refused(capsys, workdir, argv, "--seed must be an integer from 0 to 2^64 - 1")
+
+
 def test_analyze_option_below_one_is_named(capsys, workdir, packing):
     argv = ["analyze", "p.nc", "-o", "old.nc", "--thresholds", "0,1", "--cbb-trials", "0"]
     assert_refused(capsys, workdir, argv, "cbb_trials must be >= 1, got 0")

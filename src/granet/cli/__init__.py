@@ -2,14 +2,16 @@
 
 Each subcommand lives in its own module with two functions, ``add_parser(subparsers)`` and
 ``run(args) -> int``; this module registers them, runs them (:func:`main`: user errors as one
-line, no traceback) and reads their YAML files (:func:`read_yaml`). Imports are lazy so that
-``granet --help`` does not pay for numba.
+line, no traceback), reads their YAML files (:func:`read_yaml`) and guards their outputs
+(:func:`refuse_overwriting_input`). Imports are lazy so that ``granet --help`` does not pay for
+numba.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -38,6 +40,19 @@ def read_yaml(path: str | Path, option: str = "--config") -> Any:
     except yaml.YAMLError as exc:
         raise ValueError(f"{option} {path}: not valid YAML: {_one_line(exc)}") from None
     return {} if content is None else content
+
+
+def refuse_overwriting_input(input_path: str, output_path: str, option: str = "-o") -> None:
+    """Raise ValueError when ``output_path`` names the same file as ``input_path`` (by resolved
+    path, or as the same inode through a link): writing the output would destroy the input."""
+    source, target = Path(input_path), Path(output_path)
+    same = source.resolve() == target.resolve()
+    if not same and source.exists() and target.exists():
+        same = os.path.samefile(source, target)
+    if same:
+        raise ValueError(
+            f"{option} {output_path} is the input file {input_path}: it would be replaced"
+        )
 
 
 def _one_line(exc: Exception) -> str:

@@ -8,8 +8,6 @@ Example::
 from __future__ import annotations
 
 import argparse
-import os
-from pathlib import Path
 
 import numpy as np
 
@@ -69,20 +67,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-def refuse_overwriting_input(input_path: str, output_path: str, option: str = "-o") -> None:
-    """Raise ValueError when ``output_path`` names the same file as ``input_path`` (by resolved
-    path, or as the same inode through a link): writing the output would destroy the input."""
-    source, target = Path(input_path), Path(output_path)
-    same = source.resolve() == target.resolve()
-    if not same and source.exists() and target.exists():
-        same = os.path.samefile(source, target)
-    if same:
-        raise ValueError(
-            f"{option} {output_path} is the input file {input_path}: it would be replaced"
-        )
-
-
 def run(args) -> int:
+    from granet.cli import refuse_overwriting_input
     from granet.io import check_output_path, write_metrics
     from granet.limits import check_seed
     from granet.network import analyze_packing

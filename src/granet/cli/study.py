@@ -52,8 +52,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``granet gather`` or ``granet figures``; returns the exit status."""
     if args.command == "gather":
-        from granet.cli import read_yaml
-        from granet.cli.analyze import refuse_overwriting_input
+        from granet.cli import read_yaml, refuse_overwriting_input
         from granet.io import check_output_path
         from granet.study import gather, write_dataset
 
