@@ -124,12 +124,10 @@ def _host_label() -> str:
 
 def _process_alive(pid: int) -> bool:
     try:
-        os.kill(pid, 0)
+        os.kill(pid, 0)  # signal 0: only asks whether the process exists
     except ProcessLookupError:
         return False
-    except PermissionError:  # alive, owned by another user
-        return True
-    except OSError:
+    except OSError:  # e.g. PermissionError: alive, owned by another user
         return True
     return True
 
