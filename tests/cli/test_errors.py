@@ -109,11 +109,28 @@ def test_grain_count_above_the_limit_is_refused_before_allocating(capsys, workdi
 def test_interrupt_is_one_line_and_status_130(capsys, workdir, monkeypatch):
     import granet.dem.protocol
 
-    def interrupted(*args, **kwargs):
-        os.kill(os.getpid(), signal.SIGINT)  # what Ctrl-C sends
-        raise AssertionError("SIGINT did not interrupt")
+    def interrupted(params, n, seed, progress):
+        os.kill(os.getpid(), signal.SIGINT)  # what Ctrl-C sends, here during kernel loading
+        progress({})  # the next progress report, between two kernel calls, stops the run
+        raise AssertionError("SIGINT did not interrupt at the progress report")
 
     monkeypatch.setattr(granet.dem.protocol, "simulate_packing", interrupted)
+    assert_refused(
+        capsys, workdir, [*SIMULATE, "-o", "old.nc"], "granet simulate: interrupted",
+        code=EXIT_INTERRUPTED,
+    )  # fmt: skip
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_second_interrupt_stops_at_once(capsys, workdir, monkeypatch):
+    import granet.dem.protocol
+
+    def interrupted_twice(params, n, seed, progress):
+        os.kill(os.getpid(), signal.SIGINT)
+        os.kill(os.getpid(), signal.SIGINT)
+        raise AssertionError("a second SIGINT did not interrupt")
+
+    monkeypatch.setattr(granet.dem.protocol, "simulate_packing", interrupted_twice)
     assert_refused(
         capsys, workdir, [*SIMULATE, "-o", "old.nc"], "granet simulate: interrupted",
         code=EXIT_INTERRUPTED,

@@ -108,6 +108,23 @@ def main(argv: list[str] | None = None) -> int:
     except MemoryError:
         print(f"{command}: error: out of memory", file=sys.stderr)
         return 2
+    except Exception as exc:
+        # Ctrl-C while numba loads a compiled kernel surfaces as a SystemError caused by the
+        # KeyboardInterrupt
+        if _caused_by_interrupt(exc):
+            print(f"{command}: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        raise
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":

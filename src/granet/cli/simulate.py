@@ -10,12 +10,14 @@ With ``--config`` the parameters are those of the study workflow for that config
 The packing records the sample name (attribute ``sample``, as the workflow's packings do), so that
 ``granet analyze`` and ``granet gather`` can place it in a dataset. ``--n`` is refused above
 ``--max-grains`` (:data:`granet.limits.MAX_GRAINS` by default), the output path is checked, before
-anything is simulated.
+anything is simulated. Ctrl-C stops the run at the next progress report (exit status 130, nothing
+written); a second Ctrl-C stops it at once.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from typing import Any
 
@@ -109,6 +111,44 @@ class _ProgressBar:
         self.bar.close()
 
 
+class _DeferredInterrupt:
+    """Ctrl-C during a simulation stops it at the next progress report (every few thousand
+    steps), a second Ctrl-C at once.
+
+    An interrupt that lands while numba loads a compiled kernel from its cache (the first call of
+    each kernel) leaves the kernel half-loaded, and calling it then crashes the process
+    (segmentation fault); the progress callback runs between kernel calls, where stopping is safe.
+    Where SIGINT is ignored (a background job) or this is not the main thread, nothing changes.
+    """
+
+    def __init__(self):
+        self.pending = False
+        self.previous = None
+
+    def __enter__(self):
+        try:
+            if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+                self.previous = signal.signal(signal.SIGINT, self._handler)
+        except ValueError:  # not the main thread: signals are not ours to handle
+            self.previous = None
+        return self
+
+    def _handler(self, signum, frame):
+        if self.pending:
+            raise KeyboardInterrupt
+        self.pending = True
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt if Ctrl-C was pressed."""
+        if self.pending:
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc_info):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the packing. Bad input: one line on stderr, exit status 2 (from
     granet.cli.main); a failed simulation: one line, exit status 3."""
@@ -132,15 +172,22 @@ def run(args: argparse.Namespace) -> int:
         params = config_parameters(config, args.sample, overrides)
     else:
         params = sample_parameters(args.sample, overrides)
-    progress = None if args.quiet else _ProgressBar(f"{args.sample} N={args.n} seed={args.seed}")
-    try:
-        packing = simulate_packing(params, args.n, args.seed, progress)
-    except SimulationError as exc:
-        print(f"granet simulate: error: {exc}", file=sys.stderr)
-        return 3
-    finally:
-        if progress is not None:
-            progress.close()
+    bar = None if args.quiet else _ProgressBar(f"{args.sample} N={args.n} seed={args.seed}")
+    with _DeferredInterrupt() as interrupt:
+
+        def progress(info: dict) -> None:
+            interrupt.check()
+            if bar is not None:
+                bar(info)
+
+        try:
+            packing = simulate_packing(params, args.n, args.seed, progress)
+        except SimulationError as exc:
+            print(f"granet simulate: error: {exc}", file=sys.stderr)
+            return 3
+        finally:
+            if bar is not None:
+                bar.close()
     packing.attrs["sample"] = args.sample
     write_packing(packing, args.output)
     if not args.quiet:
