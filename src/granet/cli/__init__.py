@@ -1,15 +1,20 @@
 """The ``granet`` command: thin argument parsing over the library.
 
 Each subcommand lives in its own module with two functions, ``add_parser(subparsers)`` and
-``run(args) -> int``; this module only registers them. Imports are lazy so that ``granet --help``
-does not pay for numba.
+``run(args) -> int``; this module registers them, runs them (:func:`main`: user errors as one
+line, no traceback), reads their YAML files (:func:`read_yaml`) and guards their outputs
+(:func:`refuse_overwriting_input`). Imports are lazy so that ``granet --help`` does not pay for
+numba.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+from pathlib import Path
+from typing import Any
 
 #: subcommand name -> module under granet.cli
 SUBCOMMANDS = {
@@ -19,6 +24,39 @@ SUBCOMMANDS = {
     "figures": "granet.cli.study",
     "refit": "granet.cli.refit",
 }
+
+
+def read_yaml(path: str | Path, option: str = "--config") -> Any:
+    """The content of the YAML file ``path`` given as ``option`` (safe loader; an empty file is
+    ``{}``). Raises FileNotFoundError or ValueError naming the option, the file and the error."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{option} {path}: file not found")
+    try:
+        with open(path) as handle:
+            content = yaml.safe_load(handle)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{option} {path}: not valid YAML: {_one_line(exc)}") from None
+    return {} if content is None else content
+
+
+def refuse_overwriting_input(input_path: str, output_path: str, option: str = "-o") -> None:
+    """Raise ValueError when ``output_path`` names the same file as ``input_path`` (by resolved
+    path, or as the same inode through a link): writing the output would destroy the input."""
+    source, target = Path(input_path), Path(output_path)
+    same = source.resolve() == target.resolve()
+    if not same and source.exists() and target.exists():
+        same = os.path.samefile(source, target)
+    if same:
+        raise ValueError(
+            f"{option} {output_path} is the input file {input_path}: it would be replaced"
+        )
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,16 +82,49 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    from granet.io import GranetFileError  # after parsing: --help needs no xarray
+#: exit status of an interrupted command (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
 
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``granet`` with ``argv``; returns the exit status.
+
+    0: done; 2: bad input (a bad argument, config or file; an output path that cannot be
+    written), one line on stderr, no traceback; 3: a simulation that failed (granet simulate);
+    130: interrupted (Ctrl-C), one line. Files are written atomically, so an error or an
+    interruption leaves every existing file as it was.
+    """
+    command = "granet"
     try:
+        args = build_parser().parse_args(argv)
+        command = f"granet {args.command}"
         return int(args.func(args) or 0)
-    except (GranetFileError, ValueError, FileNotFoundError) as exc:
-        print(f"granet {args.command}: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (ValueError, OSError) as exc:  # granet.io.GranetFileError is a ValueError
+        print(f"{command}: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f"{command}: error: out of memory", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        # Ctrl-C while numba loads a compiled kernel surfaces as a SystemError caused by the
+        # KeyboardInterrupt
+        if _caused_by_interrupt(exc):
+            print(f"{command}: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        raise
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":

@@ -68,9 +68,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from granet.io import write_metrics
+    from granet.cli import refuse_overwriting_input
+    from granet.io import check_output_path, write_metrics
+    from granet.limits import check_seed
     from granet.network import analyze_packing
 
+    check_seed(args.seed, "--seed")
+    refuse_overwriting_input(args.packing, args.output)
+    check_output_path(args.output, "-o")
     thresholds = parse_threshold_list(args.thresholds)
     metrics = analyze_packing(
         args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials, threads=args.threads

@@ -1,19 +1,24 @@
 """``granet simulate``: one jammed packing of a sample, written as a packing netCDF file.
 
     granet simulate --sample A --n 2048 --seed 0 -o packing.nc [--config config.yaml]
-                    [--set key=value ...] [--quiet]
+                    [--set key=value ...] [--max-grains M] [--quiet]
 
 With ``--config`` the parameters are those of the study workflow for that config
 (``granet.study.simulation_overrides``: the defaults of granet.dem.parameters ← the config's
 ``dem:`` block ← ``presets.<preset>``, preset ``paper`` by default ← the config's
 ``samples.<sample>``), then the ``--set`` values. Without it the built-in sample table is used.
+The packing records the sample name (attribute ``sample``, as the workflow's packings do), so that
+``granet analyze`` and ``granet gather`` can place it in a dataset. ``--n`` is refused above
+``--max-grains`` (:data:`granet.limits.MAX_GRAINS` by default), the output path is checked, before
+anything is simulated. Ctrl-C stops the run at the next progress report (exit status 130, nothing
+written); a second Ctrl-C stops it at once.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
-from pathlib import Path
 from typing import Any
 
 
@@ -37,6 +42,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override one parameter (repeatable), e.g. --set friction=0.25",
     )
+    parser.add_argument(
+        "--max-grains",
+        type=int,
+        default=None,
+        help="largest --n accepted (default granet.limits.MAX_GRAINS = 1000000; raise it on a "
+        "machine with the memory and time for more)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
     return parser
@@ -52,12 +64,18 @@ def parse_value(text: str) -> Any:
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``["key=value", ...]`` as a dict, with a clear error for a malformed item."""
+    import yaml
+
     overrides: dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key.strip()] = parse_value(text.strip())
+        try:
+            overrides[key.strip()] = parse_value(text.strip())
+        except yaml.YAMLError as exc:
+            problem = " ".join(str(exc).split())
+            raise ValueError(f"--set {item!r}: the value is not valid YAML: {problem}") from None
     return overrides
 
 
@@ -93,34 +111,84 @@ class _ProgressBar:
         self.bar.close()
 
 
+class _DeferredInterrupt:
+    """Ctrl-C during a simulation stops it at the next progress report (every few thousand
+    steps), a second Ctrl-C at once.
+
+    An interrupt that lands while numba loads a compiled kernel from its cache (the first call of
+    each kernel) leaves the kernel half-loaded, and calling it then crashes the process
+    (segmentation fault); the progress callback runs between kernel calls, where stopping is safe.
+    Where SIGINT is ignored (a background job) or this is not the main thread, nothing changes.
+    """
+
+    def __init__(self):
+        self.pending = False
+        self.previous = None
+
+    def __enter__(self):
+        try:
+            if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+                self.previous = signal.signal(signal.SIGINT, self._handler)
+        except ValueError:  # not the main thread: signals are not ours to handle
+            self.previous = None
+        return self
+
+    def _handler(self, signum, frame):
+        if self.pending:
+            raise KeyboardInterrupt
+        self.pending = True
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt if Ctrl-C was pressed."""
+        if self.pending:
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc_info):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the packing. Bad input: one line on stderr, exit status 2 (from
     granet.cli.main); a failed simulation: one line, exit status 3."""
-    import yaml
+    from granet.cli import read_yaml
+    from granet.limits import MAX_GRAINS, check_count, check_seed
+
+    max_grains = MAX_GRAINS if args.max_grains is None else args.max_grains
+    if max_grains < 1:
+        raise ValueError(f"--max-grains must be a positive integer, got {max_grains}")
+    check_count(args.n, max_grains, "--n", "--max-grains")
+    check_seed(args.seed, "--seed")
 
     from granet.dem import SimulationError, sample_parameters
     from granet.dem.protocol import simulate_packing
-    from granet.io import write_packing
+    from granet.io import check_output_path, write_packing
 
+    check_output_path(args.output, "-o")
     overrides = parse_overrides(args.overrides)
     if args.config:
-        path = Path(args.config)
-        if not path.is_file():
-            raise FileNotFoundError(f"config file {path} not found")
-        with open(path) as handle:
-            config = yaml.safe_load(handle) or {}
+        config = read_yaml(args.config, "--config")
         params = config_parameters(config, args.sample, overrides)
     else:
         params = sample_parameters(args.sample, overrides)
-    progress = None if args.quiet else _ProgressBar(f"{args.sample} N={args.n} seed={args.seed}")
-    try:
-        packing = simulate_packing(params, args.n, args.seed, progress)
-    except SimulationError as exc:
-        print(f"granet simulate: error: {exc}", file=sys.stderr)
-        return 3
-    finally:
-        if progress is not None:
-            progress.close()
+    bar = None if args.quiet else _ProgressBar(f"{args.sample} N={args.n} seed={args.seed}")
+    with _DeferredInterrupt() as interrupt:
+
+        def progress(info: dict) -> None:
+            interrupt.check()
+            if bar is not None:
+                bar(info)
+
+        try:
+            packing = simulate_packing(params, args.n, args.seed, progress)
+        except SimulationError as exc:
+            print(f"granet simulate: error: {exc}", file=sys.stderr)
+            return 3
+        finally:
+            if bar is not None:
+                bar.close()
+    packing.attrs["sample"] = args.sample
     write_packing(packing, args.output)
     if not args.quiet:
         attrs = packing.attrs
