@@ -39,6 +39,15 @@ from granet.dem.neighbours import (
 )
 from granet.dem.state import State
 
+# Status codes of the compiled kernels (module-level ints: numba reads them as compile-time
+# constants). The protocol adds its own after these (granet.dem.protocol.JAMMED, STALLED).
+#: the step, or the chunk of steps, went through
+STEPPED = 0
+#: a grain (``where``) has a non-finite position or velocity
+NONFINITE_GRAIN = 1
+#: a listed pair (``where``) overlaps by more than the smaller of its radii
+OVERLAP_BLOW_UP = 2
+
 
 class SimulationError(RuntimeError):
     """A run that cannot go on or cannot start: unstable time step, blow-up, impossible setup.
@@ -251,6 +260,105 @@ def refresh_pairs(
 
 
 @njit(cache=True)
+def setup_forces(
+    position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+    pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
+):  # fmt: skip
+    """The force evaluation before a run's first step (LAMMPS' ``setup``): forces, torques and
+    pair forces from the present positions and velocities, the tangential history untouched.
+
+    Returns the status: :data:`STEPPED`, or :data:`OVERLAP_BLOW_UP` with the pair as second
+    value (else −1)."""
+    bad = listed_contact_forces(
+        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+        pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
+        force, torque, pair_mass, coefficients[5] != 0.0,
+    )  # fmt: skip
+    if bad >= 0:
+        return OVERLAP_BLOW_UP, bad
+    return STEPPED, -1
+
+
+@njit(cache=True)
+def verlet_step(
+    deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
+    driven_position, driven_velocity, velocity_kick, omega_kick, coefficients, time_step, skin,
+    reference, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+    pair_tangential_force, pair_mass, force, torque,
+):  # fmt: skip
+    """One velocity-Verlet step of every grain: the one step of :func:`advance` and of the
+    packing protocol (:mod:`granet.dem.protocol`).
+
+    1. Opening pass over the moving grains (:func:`opening_pass`): the half kick with the
+       forces of the previous step (twice when ``deferred``: the previous step's closing half
+       kick was left to this one) and the drift x ← x + dt v.
+    2. Prescribed motion: the fixed grains ``driven[k]`` are put at ``driven_position[k]`` with
+       the velocity ``driven_velocity[k]`` (the walls of the protocol; empty for :func:`advance`,
+       whose fixed grains never move).
+    3. Verlet list: when a moving or driven grain moved more than skin/2 since ``reference``,
+       the list is rebuilt (:func:`refresh_pairs`) after a check for non-finite grains.
+    4. Forces and torques of the contact law from x(t+dt) and v(t+dt/2)
+       (:func:`granet.dem.law.listed_contact_forces`: the integrator knows nothing else of it).
+    5. With ``close``, the closing half kick v ← v + (dt/2) F/m and the per-pair forces are
+       stored (the state is then complete at t+dt); otherwise the closing kick is deferred to
+       the next step's opening pass, the same bits (:func:`kick_kick_drift`).
+
+    Returns (status, where, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+    pair_tangential_force, pair_mass): status :data:`STEPPED`, :data:`NONFINITE_GRAIN` (grain
+    ``where``) or :data:`OVERLAP_BLOW_UP` (listed pair ``where``), and the (possibly rebuilt)
+    pair list.
+    """
+    rotate = coefficients[7] != 0.0
+    reduced_mass = coefficients[5] != 0.0
+    half_skin = 0.5 * skin
+    expired = opening_pass(
+        deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
+        rotate, time_step, reference, half_skin,
+    )  # fmt: skip
+    limit = half_skin * half_skin
+    for k in range(driven.shape[0]):
+        i = driven[k]
+        x = driven_position[k, 0]
+        y = driven_position[k, 1]
+        position[i, 0] = x
+        position[i, 1] = y
+        velocity[i, 0] = driven_velocity[k, 0]
+        velocity[i, 1] = driven_velocity[k, 1]
+        dx = x - reference[i, 0]
+        dy = y - reference[i, 1]
+        if not (dx * dx + dy * dy <= limit):
+            expired = True
+    if expired:
+        grain = first_nonfinite(position, velocity)
+        if grain >= 0:
+            return (
+                NONFINITE_GRAIN, grain, pair_i, pair_j, row_start, n_pairs, history,
+                pair_normal_force, pair_tangential_force, pair_mass,
+            )  # fmt: skip
+        (
+            pair_i, pair_j, row_start, n_pairs, history,
+            pair_normal_force, pair_tangential_force, pair_mass,
+        ) = refresh_pairs(
+            position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history,
+            reference, reduced_mass,
+        )  # fmt: skip
+    bad = listed_contact_forces(
+        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
+        pair_normal_force, pair_tangential_force, coefficients, time_step, True, close,
+        force, torque, pair_mass, reduced_mass,
+    )  # fmt: skip
+    status = STEPPED
+    if bad >= 0:
+        status = OVERLAP_BLOW_UP
+    elif close:
+        half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
+    return (
+        status, bad, pair_i, pair_j, row_start, n_pairs, history,
+        pair_normal_force, pair_tangential_force, pair_mass,
+    )  # fmt: skip
+
+
+@njit(cache=True)
 def _advance_kernel(
     position,
     velocity,
@@ -277,57 +385,34 @@ def _advance_kernel(
     pair_normal_force = np.zeros(size)
     pair_tangential_force = np.zeros(size)
     reference = position.copy()
-    rotate = coefficients[7] != 0.0
-    reduced_mass = coefficients[5] != 0.0
-    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass)
-    status = 0
-    where = -1
+    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, coefficients[5] != 0.0)
+    # fixed grains never move here: nothing is driven
+    driven = np.zeros(0, np.int64)
+    driven_motion = np.zeros((0, 2))
     done = 0
-    bad = listed_contact_forces(
+    status, where = setup_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
-        force, torque, pair_mass, reduced_mass,
+        pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
     )  # fmt: skip
-    if bad >= 0:
-        status = 2
-        where = bad
-    else:
+    if status == STEPPED:
         for step in range(1, steps + 1):
-            # from step 2 on, the closing half kick of the previous step is fused with this one's
-            expired = opening_pass(
-                step > 1, position, velocity, omega, force, torque, velocity_kick, omega_kick,
-                moving, rotate, time_step, reference, 0.5 * skin,
-            )  # fmt: skip
-            if expired:
-                grain = first_nonfinite(position, velocity)
-                if grain >= 0:
-                    status = 1
-                    where = grain
-                    done = step
-                    break
-                (
-                    pair_i, pair_j, row_start, n_pairs, history,
-                    pair_normal_force, pair_tangential_force, pair_mass,
-                ) = refresh_pairs(
-                    position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs,
-                    history, reference, reduced_mass,
-                )  # fmt: skip
-            bad = listed_contact_forces(
-                position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-                pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-                step == steps, force, torque, pair_mass, reduced_mass,
+            # every closing half kick but the last is fused into the next step's opening pass
+            (
+                status, where, pair_i, pair_j, row_start, n_pairs, history,
+                pair_normal_force, pair_tangential_force, pair_mass,
+            ) = verlet_step(
+                step > 1, step == steps, position, velocity, omega, radius, mass, fixed, moving,
+                driven, driven_motion, driven_motion, velocity_kick, omega_kick, coefficients,
+                time_step, skin, reference, pair_i, pair_j, row_start, n_pairs, history,
+                pair_normal_force, pair_tangential_force, pair_mass, force, torque,
             )  # fmt: skip
             done = step
-            if bad >= 0:
-                status = 2
-                where = bad
+            if status != STEPPED:
                 break
-        if status == 0 and steps > 0:
-            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
-        if status == 0:
+        if status == STEPPED:
             grain = first_nonfinite(position, velocity)
             if grain >= 0:
-                status = 1
+                status = NONFINITE_GRAIN
                 where = grain
     return (
         status, where, done, pair_i, pair_j, row_start, n_pairs, history,
@@ -339,8 +424,9 @@ def raise_blow_up(
     status, where, step, pair_i, pair_j, radius, position, grain_ids=None,
     hint="time step too large, or an initial state with overlapping grains?", details=None,
 ):  # fmt: skip
-    """Raise the :class:`SimulationError` of a blown-up run (kernel status 1: grain ``where`` is
-    not finite; 2: listed pair ``where`` overlaps by more than the smaller radius).
+    """Raise the :class:`SimulationError` of a blown-up run (kernel status
+    :data:`NONFINITE_GRAIN`: grain ``where`` is not finite; :data:`OVERLAP_BLOW_UP`: listed pair
+    ``where`` overlaps by more than the smaller radius).
 
     ``grain_ids`` maps kernel indices to the caller's grain numbers (None: the same); ``hint`` ends
     the overlap message; ``details`` goes to the error.
@@ -349,7 +435,7 @@ def raise_blow_up(
     def grain(k):
         return int(k if grain_ids is None else grain_ids[k])
 
-    if status == 1:
+    if status == NONFINITE_GRAIN:
         raise SimulationError(
             f"blow-up at step {step}: grain {grain(where)} has a non-finite position or velocity "
             "(time step too large for the contact stiffness?)",
@@ -515,7 +601,7 @@ def advance(
         velocity_kick, omega_kick, law.coefficients(), float(time_step), float(neighbour_skin),
         steps, pair_i, pair_j, row_start, n_pairs, history, force, torque,
     )  # fmt: skip
-    if status != 0:
+    if status != STEPPED:
         raise_blow_up(status, where, done, pair_i, pair_j, work.radius, work.position, order)
     contacts = contacts_from_pairs(
         work.position, work.radius, pair_i, pair_j, n_pairs, pair_normal_force,

@@ -170,19 +170,6 @@ def carry_history(old_row_start, old_pair_j, old_history, new_row_start, new_pai
 
 
 @njit(cache=True)
-def list_expired(position, reference, half_skin):
-    """True when some grain moved more than skin/2 since the list was built (or is not finite)."""
-    limit = half_skin * half_skin
-    for i in range(position.shape[0]):
-        dx = position[i, 0] - reference[i, 0]
-        dy = position[i, 1] - reference[i, 1]
-        # written so that NaN also expires the list (and is then caught by first_nonfinite)
-        if not (dx * dx + dy * dy <= limit):
-            return True
-    return False
-
-
-@njit(cache=True)
 def first_nonfinite(position, velocity):
     """Index of the first grain with a non-finite position or velocity, or −1."""
     for i in range(position.shape[0]):

@@ -39,9 +39,11 @@ wall-grain radius (2D pressure, m g / d); the packing fraction uses the same cel
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -49,23 +51,44 @@ from numba import njit
 
 from granet import __version__
 from granet.dem.integrate import (
+    NONFINITE_GRAIN,
+    OVERLAP_BLOW_UP,
+    STEPPED,
     SimulationError,
     check_time_step,
     contacts_from_pairs,
-    half_kick,
+    history_of_pairs,
     listed_pair_masses,
-    opening_pass,
+    pairs_with_history,
     raise_blow_up,
-    refresh_pairs,
+    setup_forces,
+    verlet_step,
 )
-from granet.dem.law import ContactLaw, contact_forces, listed_contact_forces
-from granet.dem.neighbours import build_pairs, first_nonfinite, list_expired, spatial_order
+from granet.dem.law import ContactLaw
+from granet.dem.neighbours import first_nonfinite, spatial_order
 from granet.dem.parameters import SimulationParameters
-from granet.dem.state import disc_mass
+from granet.dem.state import State, disc_mass
 from granet.io import git_commit
 
 #: protocol phases, as reported to the progress callback
 PHASES = ("compress-fast", "compress", "relax", "done")
+# the phase codes of the kernel, indices into PHASES (module-level ints: numba constants)
+#: walls at wall_speed_far, the cell still below far_packing_fraction
+COMPRESS_FAST = 0
+#: walls at wall_speed, or under the pressure servo
+COMPRESS = 1
+#: the wall pressure at the target within pressure_tolerance: waiting for the grains to settle
+RELAX = 2
+#: jammed: the run is over
+DONE = 3
+assert PHASES[COMPRESS_FAST] == "compress-fast" and PHASES[DONE] == "done"
+
+# status codes of the protocol kernel, after those of the step (integrate.STEPPED = the chunk
+# ended, NONFINITE_GRAIN, OVERLAP_BLOW_UP)
+#: the packing is jammed (relaxed at the target pressure)
+JAMMED = 3
+#: under the servo, the kinetic energy stopped falling (stall_steps)
+STALLED = 4
 
 _PLACEMENT_ATTEMPTS = 2000
 
@@ -232,9 +255,10 @@ def build_walls(params: SimulationParameters, half_size: float, rng: np.random.G
 
 
 @njit(cache=True)
-def _move_walls(position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset,
+def _move_walls(wall_position, wall_velocity, wall_of, wall_base, wall_direction, offset,
                 speed, circle, line0):  # fmt: skip
-    """Put every wall grain where its wall(s) are, with their velocity.
+    """Where every wall grain is when its wall(s) are at ``offset``, and its velocity: written
+    into ``wall_position[k]``, ``wall_velocity[k]`` for wall grain k.
 
     Square cell: a grain of a straight wall whose centre has passed the centre line of a
     perpendicular wall is parked 3 d behind its own wall (outside the cell, touching nothing);
@@ -246,8 +270,7 @@ def _move_walls(position, velocity, wall_grains, wall_of, wall_base, wall_direct
         top = line0 - offset[1]
         left = -line0 + offset[2]
         right = line0 - offset[3]
-    for k in range(wall_grains.shape[0]):
-        i = wall_grains[k]
+    for k in range(wall_base.shape[0]):
         px = wall_base[k, 0]
         py = wall_base[k, 1]
         vx = 0.0
@@ -267,10 +290,10 @@ def _move_walls(position, velocity, wall_grains, wall_of, wall_base, wall_direct
             if along <= low or along >= high:
                 px -= 3.0 * wall_direction[k, 0, 0]
                 py -= 3.0 * wall_direction[k, 0, 1]
-        position[i, 0] = px
-        position[i, 1] = py
-        velocity[i, 0] = vx
-        velocity[i, 1] = vy
+        wall_position[k, 0] = px
+        wall_position[k, 1] = py
+        wall_velocity[k, 0] = vx
+        wall_velocity[k, 1] = vy
 
 
 @njit(cache=True)
@@ -322,77 +345,60 @@ def kinetic_energy_per_grain(velocity, omega, mass, omega_kick, time_step, movin
 @njit(cache=True)
 def _protocol_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
-    wall_grains, wall_of, wall_base, wall_direction, offset, speed,
+    wall_grains, wall_of, wall_base, wall_direction, offset, speed, wall_position, wall_velocity,
     coefficients, time_step, skin, max_chunk, check_interval,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-    force, torque, reference,
+    pair_mass, force, torque, reference,
     circle, line0, face, bulk_area, target, wall_speed, wall_speed_far, far_fraction,
     servo_speed, control, best_energy, stall_steps, tolerance_energy, tolerance_pressure, n_bulk,
-    energy,
+    energy, hold_walls,
 ):  # fmt: skip
-    """Run up to max_chunk protocol steps; returns (status, where, steps, phase, pressure,
-    kinetic energy per grain, packing fraction, pair arrays...). status 0: chunk ended, 3: jammed
-    (done), 1/2: blow-up at grain / pair ``where``, 4: relaxation stalled."""
+    """Run up to max_chunk protocol steps: each is the walls' motion, then
+    :func:`granet.dem.integrate.verlet_step` (the step of :func:`granet.dem.advance`), then the
+    wall control (pressure, servo, phase, energy checks). With ``hold_walls`` the wall speeds
+    are left as they are (zero: the walls stay where they are).
+
+    Returns (status, where, steps, phase, pressure, kinetic energy per grain, packing fraction,
+    pair arrays...): status :data:`STEPPED` (the chunk ended), :data:`JAMMED` (done),
+    :data:`NONFINITE_GRAIN` / :data:`OVERLAP_BLOW_UP` (blow-up at grain / pair ``where``),
+    :data:`STALLED` (relaxation stalled); phase one of :data:`COMPRESS_FAST` ... :data:`DONE`."""
     rotate = coefficients[7] != 0.0
-    reduced_mass = coefficients[5] != 0.0
-    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass)
-    # the moving (bulk) grains come first, the wall grains after them
-    n_moving = moving.shape[0]
     touched = np.zeros(position.shape[0], np.bool_)
     n_walls = offset.shape[0]
     wall_force = np.zeros(n_walls)
-    status = 0
+    status = STEPPED
     where = -1
     done = 0
-    phase = 0
+    phase = COMPRESS_FAST
     pressure = 0.0
     length, area = _cell_geometry(offset, circle, line0, face)
     fraction = bulk_area / area
     # the closing half kick of a step is deferred into the next step's opening pass
-    # (kick_kick_drift: the same bits), except where the velocities are read right away
+    # (the same bits), except where the velocities are read right away
     deferred = False
     for step in range(1, max_chunk + 1):
-        expired = opening_pass(
-            deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
-            rotate, time_step, reference, 0.5 * skin,
-        )  # fmt: skip
-        deferred = False
+        # the prescribed motion of the wall grains over this step
         for g in range(n_walls):
             offset[g] += speed[g] * time_step
         _move_walls(
-            position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset, speed,
+            wall_position, wall_velocity, wall_of, wall_base, wall_direction, offset, speed,
             circle, line0,
         )  # fmt: skip
-        if expired or list_expired(position[n_moving:], reference[n_moving:], 0.5 * skin):
-            grain = first_nonfinite(position, velocity)
-            if grain >= 0:
-                status = 1
-                where = grain
-                done = step
-                break
-            (
-                pair_i, pair_j, row_start, n_pairs, history,
-                pair_normal_force, pair_tangential_force, pair_mass,
-            ) = refresh_pairs(
-                position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs,
-                history, reference, reduced_mass,
-            )  # fmt: skip
         # the pair forces and the velocities are read at the energy checks and at a chunk's end
-        read_now = step % check_interval == 0 or step == max_chunk
-        bad = listed_contact_forces(
-            position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-            pair_normal_force, pair_tangential_force, coefficients, time_step, True,
-            read_now, force, torque, pair_mass, reduced_mass,
+        close = step % check_interval == 0 or step == max_chunk
+        (
+            status, where, pair_i, pair_j, row_start, n_pairs, history,
+            pair_normal_force, pair_tangential_force, pair_mass,
+        ) = verlet_step(
+            deferred, close, position, velocity, omega, radius, mass, fixed, moving, wall_grains,
+            wall_position, wall_velocity, velocity_kick, omega_kick, coefficients, time_step,
+            skin, reference, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+            pair_tangential_force, pair_mass, force, torque,
         )  # fmt: skip
         done = step
-        if bad >= 0:
-            status = 2
-            where = bad
+        if status != STEPPED:
             break
-        if read_now:
-            half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
-        else:
-            deferred = True
+        deferred = not close
         # wall pressure and the servo for the next step
         for g in range(n_walls):
             wall_force[g] = 0.0
@@ -426,17 +432,18 @@ def _protocol_kernel(
             best_energy[0] = np.inf
         elif control[0] != 0 and pressure < SERVO_RELEASE * target:
             control[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
-        phase = 0 if control[0] == 0 and fraction < far_fraction else 1
+        phase = COMPRESS_FAST if control[0] == 0 and fraction < far_fraction else COMPRESS
         # steps spent fast, at wall_speed, under the servo
         control[1 + (2 if control[0] != 0 else phase)] += 1
-        free_speed = wall_speed_far if phase == 0 else wall_speed
-        for g in range(n_walls):
-            ratio = 1.0 - wall_force[g] / (length[g] * target)
-            if control[0] != 0 or ratio < 0.0:
-                # the servo; also, never push a wall on while its pressure is above the target
-                speed[g] = servo_speed * min(max(ratio, -1.0), 1.0)
-            else:
-                speed[g] = free_speed
+        free_speed = wall_speed_far if phase == COMPRESS_FAST else wall_speed
+        if not hold_walls:
+            for g in range(n_walls):
+                ratio = 1.0 - wall_force[g] / (length[g] * target)
+                if control[0] != 0 or ratio < 0.0:
+                    # the servo; also, never push a wall on while its pressure is above target
+                    speed[g] = servo_speed * min(max(ratio, -1.0), 1.0)
+                else:
+                    speed[g] = free_speed
         if step % check_interval == 0:
             energy = kinetic_energy_per_grain(
                 velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
@@ -444,10 +451,10 @@ def _protocol_kernel(
             )  # fmt: skip
             # (any phase: a tiny cell may jam below far_packing_fraction)
             if abs(pressure / target - 1.0) < tolerance_pressure:
-                phase = 2
+                phase = RELAX
                 if energy < tolerance_energy:
-                    phase = 3
-                    status = 3
+                    phase = DONE
+                    status = JAMMED
                     break
             if control[0] != 0:
                 # under the servo the kinetic energy must keep falling: a run whose energy has
@@ -458,16 +465,17 @@ def _protocol_kernel(
                 else:
                     control[4] += check_interval
                     if control[4] >= stall_steps:
-                        status = 4
+                        status = STALLED
                         break
-    if status == 0 or status == 3:
+    if status == STEPPED or status == JAMMED:
         grain = first_nonfinite(position, velocity)
         if grain >= 0:
-            status = 1
+            status = NONFINITE_GRAIN
             where = grain
     return (
         status, where, done, phase, pressure, energy, fraction,
         pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
+        pair_mass,
     )  # fmt: skip
 
 
@@ -482,6 +490,259 @@ def _progress_estimate(phase: int, fraction: float, params, energy: float, energ
     decades = math.log(max(energy0, energy) / params.kinetic_energy_tolerance)
     left = math.log(max(energy, params.kinetic_energy_tolerance) / params.kinetic_energy_tolerance)
     return 0.5 + 0.5 * min(max(1.0 - left / decades, 0.0), 1.0)
+
+
+@dataclass
+class Cell:
+    """The confining cell: walls made of fixed grains that the protocol moves as rigid bodies.
+
+    Attributes
+    ----------
+    grains : (w,) int64 indices of the wall grains among all grains.
+    wall_of, base, direction : what :func:`build_walls` returns for them (the wall(s) each grain
+        moves with, its position at zero offset, the inward unit vector(s)).
+    offset : (walls,) how far each wall has moved inward since the start [d] (updated in place).
+    speed : (walls,) the inward speed of each wall during the next step [d/τ] (in place).
+    circle : a circular cell (one ring wall) rather than a square one (four walls).
+    line0 : distance from the cell centre to the walls' centre lines at zero offset [d].
+    face : mean wall-grain radius: the cell is bounded by the centre lines moved inward by it [d].
+    bulk_area : total area of the bulk grains [d²] (the packing fraction is bulk_area / area).
+    """
+
+    grains: np.ndarray
+    wall_of: np.ndarray
+    base: np.ndarray
+    direction: np.ndarray
+    offset: np.ndarray
+    speed: np.ndarray
+    circle: bool
+    line0: float
+    face: float
+    bulk_area: float
+
+    def copy(self) -> Cell:
+        """A copy whose arrays can be changed without touching this one."""
+        return dataclasses.replace(
+            self,
+            **{
+                name: getattr(self, name).copy()
+                for name in ("grains", "wall_of", "base", "direction", "offset", "speed")
+            },
+        )
+
+
+class ProtocolRun:
+    """The packing protocol under way (module docstring): grains, cell, Verlet list and wall
+    control, advanced chunk by chunk by :meth:`run`.
+
+    Parameters
+    ----------
+    params : the simulation parameters (contact law, time step, skin, wall control).
+    state : the grains (:class:`granet.dem.state.State`, copied); the wall grains are fixed, the
+        other fixed grains (if any) are held still; the wall grains are put where ``cell`` says.
+    cell : the :class:`Cell` (copied).
+    stall_steps : see :func:`simulate_packing`.
+    control : (servo on, steps fast, at wall_speed, under the servo, steps since the kinetic
+        energy last fell by 10 %, the lowest energy since the hand-over, the last kinetic
+        energy checked): where the wall control stands; None at the start of a protocol.
+    hold_walls : set the wall speeds to zero and keep them there: the walls stay still, and
+        :meth:`run` advances the grains as :func:`granet.dem.advance` would (the same step).
+
+    Like :func:`granet.dem.advance`, the run starts with a force evaluation that leaves the
+    tangential history untouched; the history of ``state`` is loaded by pair identity.
+    """
+
+    def __init__(
+        self,
+        params: SimulationParameters,
+        state: State,
+        cell: Cell,
+        *,
+        stall_steps: int = 200_000,
+        control: tuple | None = None,
+        hold_walls: bool = False,
+    ):
+        self.params = params
+        self.coefficients = ContactLaw.from_parameters(params).coefficients()
+        self.stall_steps = int(stall_steps)
+        self.hold_walls = bool(hold_walls)
+        state = state.copy()
+        self.position, self.velocity, self.omega = state.position, state.velocity, state.omega
+        self.radius, self.mass, self.inertia = state.radius, state.mass, state.inertia
+        self.fixed = state.fixed
+        self.cell = cell.copy()
+        if self.hold_walls:
+            self.cell.speed[:] = 0.0
+        self.moving = np.flatnonzero(~self.fixed).astype(np.int64)
+        self.velocity_kick = 0.5 * params.time_step / self.mass
+        self.omega_kick = 0.5 * params.time_step / self.inertia
+        self.wall_position = np.empty((cell.grains.size, 2))
+        self.wall_velocity = np.empty((cell.grains.size, 2))
+        self._place_walls()
+        self.servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
+        if control is None:
+            control = (np.zeros(5, np.int64), np.full(1, np.inf), math.inf)
+        self.control = np.array(control[0], np.int64)
+        self.best_energy = np.array(control[1], np.float64)
+        self.energy = float(control[2])
+        self.steps = 0
+        self.phase = COMPRESS_FAST
+        self.pressure = 0.0
+        length, area = _cell_geometry(self.cell.offset, cell.circle, cell.line0, cell.face)
+        self.fraction = cell.bulk_area / area
+        self.reference = self.position.copy()
+        (
+            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history
+        ) = pairs_with_history(
+            State(self.position, self.velocity, self.omega, self.radius, self.mass,
+                  self.inertia, self.fixed, state.history_i, state.history_j, state.history),
+            params.neighbour_skin,
+        )  # fmt: skip
+        size = self.pair_i.shape[0]
+        self.pair_normal_force = np.zeros(size)
+        self.pair_tangential_force = np.zeros(size)
+        self.pair_mass = listed_pair_masses(
+            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.coefficients[5] != 0.0
+        )
+        self.force = np.zeros((state.n, 2))
+        self.torque = np.zeros(state.n)
+        status, where = setup_forces(
+            self.position, self.velocity, self.omega, self.radius, self.mass, self.pair_i,
+            self.pair_j, self.n_pairs, self.history, self.pair_normal_force,
+            self.pair_tangential_force, self.pair_mass, self.coefficients, params.time_step,
+            self.force, self.torque,
+        )  # fmt: skip
+        if status != STEPPED:
+            raise_blow_up(
+                status, where, 0, self.pair_i, self.pair_j, self.radius, self.position,
+                hint="the protocol cannot start from overlapping grains",
+            )  # fmt: skip
+
+    def _place_walls(self) -> None:
+        cell = self.cell
+        _move_walls(
+            self.wall_position, self.wall_velocity, cell.wall_of, cell.base, cell.direction,
+            cell.offset, cell.speed, cell.circle, cell.line0,
+        )  # fmt: skip
+        self.position[cell.grains] = self.wall_position
+        self.velocity[cell.grains] = self.wall_velocity
+
+    def run(self, steps: int) -> tuple[int, int]:
+        """Advance by up to ``steps`` steps (fewer when the packing jams or the run fails).
+
+        Returns (status, where): :data:`STEPPED` (all steps done), :data:`JAMMED`,
+        :data:`STALLED`, or a blow-up (:data:`NONFINITE_GRAIN`, :data:`OVERLAP_BLOW_UP`) at
+        grain or pair ``where``. ``steps``, ``phase``, ``pressure``, ``energy`` and ``fraction``
+        are updated.
+        """
+        params, cell = self.params, self.cell
+        (
+            status, where, done, self.phase, self.pressure, self.energy, self.fraction,
+            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
+            self.pair_normal_force, self.pair_tangential_force, self.pair_mass,
+        ) = _protocol_kernel(
+            self.position, self.velocity, self.omega, self.radius, self.mass, self.fixed,
+            self.moving, self.velocity_kick, self.omega_kick,
+            cell.grains, cell.wall_of, cell.base, cell.direction, cell.offset, cell.speed,
+            self.wall_position, self.wall_velocity,
+            self.coefficients, params.time_step, params.neighbour_skin, int(steps),
+            params.check_interval,
+            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
+            self.pair_normal_force, self.pair_tangential_force, self.pair_mass,
+            self.force, self.torque, self.reference,
+            cell.circle, cell.line0, cell.face, cell.bulk_area, params.pressure,
+            params.wall_speed, params.wall_speed_far, params.far_packing_fraction,
+            self.servo_speed, self.control, self.best_energy, self.stall_steps,
+            params.kinetic_energy_tolerance, params.pressure_tolerance,
+            float(self.moving.size), self.energy, self.hold_walls,
+        )  # fmt: skip
+        self.steps += done
+        return int(status), int(where)
+
+    @property
+    def servo(self) -> bool:
+        """Whether the pressure servo drives the walls."""
+        return bool(self.control[0])
+
+    def wall_control(self) -> tuple:
+        """Where the wall control stands: the ``control`` argument of a run that goes on from
+        here."""
+        return self.control.copy(), self.best_energy.copy(), self.energy
+
+    def state(self) -> State:
+        """The grains now (copies), with the tangential history of the touching pairs; the wall
+        grains are fixed grains moving at their walls' speed."""
+        hi, hj, xi = history_of_pairs(
+            self.pair_i, self.pair_j, self.n_pairs, self.history, np.arange(self.radius.size)
+        )
+        return State(
+            self.position.copy(), self.velocity.copy(), self.omega.copy(), self.radius.copy(),
+            self.mass.copy(), self.inertia.copy(), self.fixed.copy(), hi, hj, xi,
+        )  # fmt: skip
+
+
+def start_protocol(
+    params: SimulationParameters, n: int, seed: int, stall_steps: int = 200_000
+) -> ProtocolRun:
+    """Steps 1 and 2 of the protocol (module docstring): the random gas of ``n`` bulk grains
+    (numbered along a cell grid) and the walls around it, as a :class:`ProtocolRun` at step 0.
+
+    Grains: the n bulk grains first, then the wall grains (fixed). Same seed and parameters:
+    bit-identical arrays. Raises :class:`PlacementError`, :class:`SimulationError` (unstable dt),
+    ValueError (n).
+    """
+    if isinstance(n, bool) or int(n) != n or n < 1:
+        raise ValueError(f"number of grains must be a positive integer, got {n!r}")
+    n = int(n)
+    law = ContactLaw.from_parameters(params)
+    rng = np.random.default_rng(seed)
+    bulk_radius = grain_radii(params, n, rng)
+    bulk_mass = disc_mass(bulk_radius, params.diameter_large)
+    check_time_step(law, bulk_mass, params.time_step, params.stability_fraction)
+    circle = params.cell == "circle"
+    bulk_area = float(np.sum(math.pi * bulk_radius**2))
+    if circle:
+        half_size = math.sqrt(bulk_area / (math.pi * params.initial_packing_fraction))
+    else:
+        half_size = 0.5 * math.sqrt(bulk_area / params.initial_packing_fraction)
+    bulk_position = place_discs(bulk_radius, half_size, circle, rng)
+    order = spatial_order(bulk_position, 2.0 * float(bulk_radius.max()) + params.neighbour_skin)
+    bulk_position = bulk_position[order]
+    bulk_radius = bulk_radius[order]
+    bulk_mass = bulk_mass[order]
+    bulk_velocity = rng.normal(0.0, params.initial_speed, (n, 2))
+    bulk_velocity -= np.sum(bulk_mass[:, None] * bulk_velocity, axis=0) / bulk_mass.sum()
+
+    wall_position, wall_radius, wall_of, wall_direction, n_walls = build_walls(
+        params, half_size, rng
+    )
+    n_wall = wall_radius.size
+    radius = np.concatenate([bulk_radius, wall_radius])
+    mass = disc_mass(radius, params.diameter_large)
+    fixed = np.zeros(n + n_wall, bool)
+    fixed[n:] = True
+    state = State(
+        position=np.concatenate([bulk_position, wall_position]),
+        velocity=np.concatenate([bulk_velocity, np.zeros((n_wall, 2))]),
+        omega=np.zeros(n + n_wall),
+        radius=radius,
+        mass=mass,
+        inertia=0.5 * mass * radius**2,
+        fixed=fixed,
+    )
+    cell = Cell(
+        grains=np.arange(n, n + n_wall, dtype=np.int64),
+        wall_of=wall_of,
+        base=wall_position.copy(),
+        direction=wall_direction,
+        offset=np.zeros(n_walls),
+        speed=np.full(n_walls, params.wall_speed_far),
+        circle=circle,
+        line0=half_size + 0.5 * params.diameter_large,
+        face=float(wall_radius.mean()),
+        bulk_area=bulk_area,
+    )
+    return ProtocolRun(params, state, cell, stall_steps=stall_steps)
 
 
 def simulate_packing(
@@ -521,151 +782,82 @@ def simulate_packing(
     ------
     PlacementError, SimulationError (unstable dt, blow-up, max_steps reached), ValueError (n).
     """
-    if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"number of grains must be a positive integer, got {n!r}")
-    n = int(n)
     started = time.perf_counter()
     started_cpu = time.process_time()
-    law = ContactLaw.from_parameters(params)
-    rng = np.random.default_rng(seed)
-    bulk_radius = grain_radii(params, n, rng)
-    bulk_mass = disc_mass(bulk_radius, params.diameter_large)
-    check_time_step(law, bulk_mass, params.time_step, params.stability_fraction)
-    circle = params.cell == "circle"
-    bulk_area = float(np.sum(math.pi * bulk_radius**2))
-    if circle:
-        half_size = math.sqrt(bulk_area / (math.pi * params.initial_packing_fraction))
-    else:
-        half_size = 0.5 * math.sqrt(bulk_area / params.initial_packing_fraction)
-    bulk_position = place_discs(bulk_radius, half_size, circle, rng)
-    order = spatial_order(bulk_position, 2.0 * float(bulk_radius.max()) + params.neighbour_skin)
-    bulk_position = bulk_position[order]
-    bulk_radius = bulk_radius[order]
-    bulk_mass = bulk_mass[order]
-    bulk_velocity = rng.normal(0.0, params.initial_speed, (n, 2))
-    bulk_velocity -= np.sum(bulk_mass[:, None] * bulk_velocity, axis=0) / bulk_mass.sum()
-
-    wall_position, wall_radius, wall_of, wall_direction, n_walls = build_walls(
-        params, half_size, rng
-    )
-    n_wall = wall_radius.size
-    position = np.ascontiguousarray(np.concatenate([bulk_position, wall_position]))
-    radius = np.concatenate([bulk_radius, wall_radius])
-    mass = disc_mass(radius, params.diameter_large)
-    inertia = 0.5 * mass * radius**2
-    velocity = np.ascontiguousarray(np.concatenate([bulk_velocity, np.zeros((n_wall, 2))]))
-    omega = np.zeros(n + n_wall)
-    fixed = np.zeros(n + n_wall, bool)
-    fixed[n:] = True
-    moving = np.arange(n, dtype=np.int64)
-    wall_grains = np.arange(n, n + n_wall, dtype=np.int64)
-    wall_base = wall_position.copy()
-    offset = np.zeros(n_walls)
-    speed = np.full(n_walls, params.wall_speed_far)
-    velocity_kick = 0.5 * params.time_step / mass
-    omega_kick = 0.5 * params.time_step / inertia
-    line0 = half_size + 0.5 * params.diameter_large
-    face = float(wall_radius.mean())
-    coefficients = law.coefficients()
-    skin = params.neighbour_skin
-    _move_walls(
-        position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset, speed,
-        circle, line0,
-    )  # fmt: skip
-    servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
-    # [servo on?, steps with the walls fast, at wall_speed, under the servo, steps under the
-    # servo since the kinetic energy last fell by 10 %]; the lowest energy since the hand-over
-    control = np.zeros(5, np.int64)
-    best_energy = np.full(1, np.inf)
-
-    pair_i, pair_j, row_start, n_pairs = build_pairs(
-        position, radius, fixed, skin, 8 * (n + n_wall)
-    )
-    history = np.zeros((pair_i.shape[0], 2))
-    pair_normal_force = np.zeros(pair_i.shape[0])
-    pair_tangential_force = np.zeros(pair_i.shape[0])
-    force = np.zeros((n + n_wall, 2))
-    torque = np.zeros(n + n_wall)
-    reference = position.copy()
-    bad = contact_forces(
-        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, params.time_step, False, True,
-        force, torque,
-    )  # fmt: skip
-    if bad >= 0:
-        raise SimulationError("initial placement has overlapping grains")  # cannot happen
+    run = start_protocol(params, n, seed, stall_steps)
+    n = int(n)
+    n_wall = run.cell.grains.size
 
     def snapshot() -> dict:
         # what the grains looked like when the run stopped, for a post-mortem
-        return {"position": position.copy(), "velocity": velocity.copy(), "radius": radius,
-                "wall": np.arange(n + n_wall) >= n, "steps": steps}  # fmt: skip
+        return {"position": run.position.copy(), "velocity": run.velocity.copy(),
+                "radius": run.radius, "wall": np.arange(n + n_wall) >= n,
+                "steps": run.steps}  # fmt: skip
 
-    steps = 0
     energy0 = None
-    pressure = 0.0
-    energy = math.inf
-    fraction = params.initial_packing_fraction
     while True:
-        chunk = min(chunk_steps, params.max_steps - steps)
+        chunk = min(chunk_steps, params.max_steps - run.steps)
         if chunk <= 0:
             raise SimulationError(
                 f"no jammed state after max_steps = {params.max_steps} steps "
-                f"(pressure {pressure:.4g} for a target {params.pressure:.4g}, kinetic energy "
-                f"per grain {energy:.3g} for a tolerance {params.kinetic_energy_tolerance:.3g}, "
-                f"packing fraction {fraction:.4f}); raise max_steps or the tolerances",
+                f"(pressure {run.pressure:.4g} for a target {params.pressure:.4g}, kinetic "
+                f"energy per grain {run.energy:.3g} for a tolerance "
+                f"{params.kinetic_energy_tolerance:.3g}, packing fraction {run.fraction:.4f}); "
+                "raise max_steps or the tolerances",
                 snapshot(),
             )
-        (
-            status, where, done, phase, pressure, energy, fraction,
-            pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-        ) = _protocol_kernel(
-            position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
-            wall_grains, wall_of, wall_base, wall_direction, offset, speed,
-            coefficients, params.time_step, skin, chunk, params.check_interval,
-            pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-            force, torque, reference,
-            circle, line0, face, bulk_area, params.pressure, params.wall_speed,
-            params.wall_speed_far, params.far_packing_fraction,
-            servo_speed, control, best_energy, stall_steps, params.kinetic_energy_tolerance,
-            params.pressure_tolerance, float(n), energy,
-        )  # fmt: skip
-        steps += done
-        if status == 4:
+        status, where = run.run(chunk)
+        phase, energy = run.phase, run.energy
+        if status == STALLED:
             raise SimulationError(
-                f"relaxation stalled at step {steps} (phase {PHASES[phase]}): the kinetic energy "
-                f"per grain, {energy:.3g}, has not fallen by 10 % in {stall_steps} steps "
-                f"(tolerance {params.kinetic_energy_tolerance:.3g}, pressure {pressure:.4g} for "
-                f"a target {params.pressure:.4g}); the integration heats the packing: lower "
+                f"relaxation stalled at step {run.steps} (phase {PHASES[phase]}): the kinetic "
+                f"energy per grain, {energy:.3g}, has not fallen by 10 % in {stall_steps} steps "
+                f"(tolerance {params.kinetic_energy_tolerance:.3g}, pressure {run.pressure:.4g} "
+                f"for a target {params.pressure:.4g}); the integration heats the packing: lower "
                 f"time_step (now {params.time_step:g}) or the damping",
                 snapshot(),
             )
-        if status in (1, 2):
+        if status in (NONFINITE_GRAIN, OVERLAP_BLOW_UP):
             raise_blow_up(
-                status, where, steps, pair_i, pair_j, radius, position,
+                status, where, run.steps, run.pair_i, run.pair_j, run.radius, run.position,
                 hint="wall speed or time step too large?", details=snapshot(),
             )  # fmt: skip
-        if phase >= 2 and energy0 is None:
+        if phase >= RELAX and energy0 is None:
             energy0 = energy
         if progress is not None:
             progress(
                 {
                     "phase": PHASES[phase],
-                    "step": steps,
-                    "time": steps * params.time_step,
-                    "packing_fraction": fraction,
-                    "pressure": pressure,
+                    "step": run.steps,
+                    "time": run.steps * params.time_step,
+                    "packing_fraction": run.fraction,
+                    "pressure": run.pressure,
                     "kinetic_energy": energy,
                     "progress": 1.0
-                    if status == 3
-                    else _progress_estimate(phase, fraction, params, energy, energy0 or energy),
+                    if status == JAMMED
+                    else _progress_estimate(phase, run.fraction, params, energy, energy0 or energy),
                 }
             )
-        if status == 3:
+        if status == JAMMED:
             break
 
+    position, velocity, omega, radius, mass = (
+        run.position,
+        run.velocity,
+        run.omega,
+        run.radius,
+        run.mass,
+    )
+    steps, control, fraction, pressure, energy = (
+        run.steps,
+        run.control,
+        run.fraction,
+        run.pressure,
+        run.energy,
+    )
     contacts = contacts_from_pairs(
-        position, radius, pair_i, pair_j, n_pairs, pair_normal_force, pair_tangential_force,
-        force, torque, np.arange(n + n_wall),
+        position, radius, run.pair_i, run.pair_j, run.n_pairs, run.pair_normal_force,
+        run.pair_tangential_force, run.force, run.torque, np.arange(n + n_wall),
     )  # fmt: skip
     wall = np.zeros(n + n_wall, np.int8)
     wall[n:] = 1
