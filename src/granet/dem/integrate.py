@@ -317,7 +317,7 @@ def verlet_step(
     )  # fmt: skip
     limit = half_skin * half_skin
     for k in range(driven.shape[0]):
-        i = driven[k]
+        i = np.uint64(driven[k])  # unsigned: no negative-index wraparound code
         x = driven_position[k, 0]
         y = driven_position[k, 1]
         position[i, 0] = x

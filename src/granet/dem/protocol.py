@@ -271,29 +271,49 @@ def _move_walls(wall_position, wall_velocity, wall_of, wall_base, wall_direction
         left = -line0 + offset[2]
         right = line0 - offset[3]
     for k in range(wall_base.shape[0]):
-        px = wall_base[k, 0]
-        py = wall_base[k, 1]
-        vx = 0.0
-        vy = 0.0
-        for m in range(2):
-            g = wall_of[k, m]
-            if g >= 0:
-                px += offset[g] * wall_direction[k, m, 0]
-                py += offset[g] * wall_direction[k, m, 1]
-                vx += speed[g] * wall_direction[k, m, 0]
-                vy += speed[g] * wall_direction[k, m, 1]
-        if not circle and wall_of[k, 1] < 0:
-            g = wall_of[k, 0]
+        # every wall grain moves with wall_of[k, 0]; a corner grain also with wall_of[k, 1]
+        # (unsigned indices: no negative-index wraparound code)
+        g = np.uint64(wall_of[k, 0])
+        nx = wall_direction[k, 0, 0]
+        ny = wall_direction[k, 0, 1]
+        px = wall_base[k, 0] + offset[g] * nx
+        py = wall_base[k, 1] + offset[g] * ny
+        vx = 0.0 + speed[g] * nx
+        vy = 0.0 + speed[g] * ny
+        if wall_of[k, 1] >= 0:
+            h = np.uint64(wall_of[k, 1])
+            px += offset[h] * wall_direction[k, 1, 0]
+            py += offset[h] * wall_direction[k, 1, 1]
+            vx += speed[h] * wall_direction[k, 1, 0]
+            vy += speed[h] * wall_direction[k, 1, 1]
+        elif not circle:
             along = px if g < 2 else py
             low = left if g < 2 else bottom
             high = right if g < 2 else top
             if along <= low or along >= high:
-                px -= 3.0 * wall_direction[k, 0, 0]
-                py -= 3.0 * wall_direction[k, 0, 1]
+                px -= 3.0 * nx
+                py -= 3.0 * ny
         wall_position[k, 0] = px
         wall_position[k, 1] = py
         wall_velocity[k, 0] = vx
         wall_velocity[k, 1] = vy
+
+
+@njit(cache=True)
+def _wall_forces(force, wall_grains, wall_of, wall_direction, wall_force):
+    """The total force the grains exert on each wall along its outward normal, into
+    ``wall_force`` (minus the force on the wall grains along the inward direction)."""
+    for g in range(wall_force.shape[0]):
+        wall_force[g] = 0.0
+    for k in range(wall_grains.shape[0]):
+        i = np.uint64(wall_grains[k])  # unsigned: no negative-index wraparound code
+        fx = force[i, 0]
+        fy = force[i, 1]
+        g = np.uint64(wall_of[k, 0])
+        wall_force[g] -= fx * wall_direction[k, 0, 0] + fy * wall_direction[k, 0, 1]
+        if wall_of[k, 1] >= 0:
+            h = np.uint64(wall_of[k, 1])
+            wall_force[h] -= fx * wall_direction[k, 1, 0] + fy * wall_direction[k, 1, 1]
 
 
 @njit(cache=True)
@@ -400,17 +420,7 @@ def _protocol_kernel(
             break
         deferred = not close
         # wall pressure and the servo for the next step
-        for g in range(n_walls):
-            wall_force[g] = 0.0
-        for k in range(wall_grains.shape[0]):
-            i = wall_grains[k]
-            for m in range(2):
-                g = wall_of[k, m]
-                if g >= 0:
-                    wall_force[g] -= (
-                        force[i, 0] * wall_direction[k, m, 0]
-                        + force[i, 1] * wall_direction[k, m, 1]
-                    )
+        _wall_forces(force, wall_grains, wall_of, wall_direction, wall_force)
         length, area = _cell_geometry(offset, circle, line0, face)
         fraction = bulk_area / area
         total_force = 0.0
