@@ -22,13 +22,12 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 import dem_states  # noqa: E402
-import granet_side  # noqa: E402
-import lammps_io  # noqa: E402
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 from granet.dem.integrate import half_kick, kick_drift  # noqa: E402
 from granet.dem.law import contact_forces  # noqa: E402
+from granet.testing import lammps  # noqa: E402
 
 
 @njit
@@ -54,14 +53,14 @@ def _loop_integrate(steps, position, velocity, omega, force, torque, velocity_ki
     return expired
 
 
-def profile(system: lammps_io.DiscSystem, steps: int, time_step: float = 1e-4) -> dict:
+def profile(system: lammps.DiscSystem, steps: int, time_step: float = 1e-4) -> dict:
     """ns per particle-step of each piece (see module docstring) for one state."""
     from granet.dem import advance
     from granet.dem.integrate import pairs_with_history, permuted
     from granet.dem.neighbours import build_pairs, spatial_order
 
-    law = granet_side.granet_law(lammps_io.GranularLaw())
-    state = granet_side.granet_state(system)
+    law = lammps.granet_law(lammps.GranularLaw())
+    state = lammps.granet_state(system)
     skin = 0.2
     per = 1e9 / (steps * system.n)
     advance(state, law, 10, time_step)  # compile everything once
@@ -121,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gas-n", type=int, default=0)
     parser.add_argument("--steps", type=int, default=2000)
     args = parser.parse_args(argv)
-    cases = [("dense", n, dem_states.dense_packing(n)) for n in args.sizes]
+    cases = [("dense", n, lammps.dense_packing(n)) for n in args.sizes]
     if args.gas_n:
         cases.append(("gas", args.gas_n, dem_states.dilute_gas(args.gas_n)))
     print(

@@ -57,8 +57,8 @@ from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import dem_states  # noqa: E402
-import granet_side  # noqa: E402
-import lammps_io  # noqa: E402
+
+from granet.testing import lammps  # noqa: E402
 
 
 def machine() -> dict:
@@ -96,8 +96,8 @@ def time_granet(system, law, steps: int, warmup: int, time_step: float):
     the state after ``warmup``."""
     from granet.dem import advance
 
-    granet_law = granet_side.granet_law(law)
-    state = granet_side.granet_state(system)
+    granet_law = lammps.granet_law(law)
+    state = lammps.granet_state(system)
     if warmup:
         state, _ = advance(state, granet_law, warmup, time_step)
     started = time.perf_counter()
@@ -109,7 +109,7 @@ def time_granet(system, law, steps: int, warmup: int, time_step: float):
 
 def time_lammps(system, law, steps: int, warmup: int, time_step: float, suffix: str | None):
     """LAMMPS' Loop time of the timed run (after a warm-up run of ``warmup`` steps)."""
-    result = lammps_io.run_lammps(
+    result = lammps.run_lammps(
         system,
         law,
         steps,
@@ -258,13 +258,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.suffix in ("plain", "none", ""):
         args.suffix = None
-    if lammps_io.find_lmp() is None:
+    if lammps.find_lmp() is None:
         print("LAMMPS not found: pip install '.[bench]' or set GRANET_LMP", file=sys.stderr)
         return 2
     info = machine()
     print(f"machine: {info}")
     results: dict = {"machine": info, "args": {k: str(v) for k, v in vars(args).items()}}
-    law = lammps_io.GranularLaw()  # the paper's law in LAMMPS' damping convention
+    law = lammps.GranularLaw()  # the paper's law in LAMMPS' damping convention
     rows = []
     print(
         "| case  |     N | fixed | steps | LAMMPS ns | granet ns | ratio (wall) | "
@@ -276,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
         cases.append(("gas", args.gas_n))
     for name, n in cases:
         if name == "dense":
-            system = dem_states.dense_packing(n)
+            system = lammps.dense_packing(n)
         else:
             system = dem_states.dilute_gas(n)
         row = bench_case(name, system, law, args)

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-from engine_states import boxed_state
 
 from granet.dem import ContactLaw, SimulationError, State, advance, stability_limit
+
+from .engine_states import boxed_state
 
 ELASTIC = ContactLaw(normal_damping=0.0, tangential_damping=0.0, friction=0.0)
 

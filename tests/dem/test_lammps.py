@@ -1,6 +1,6 @@
 """granet's DEM against LAMMPS ``pair gran/hooke/history`` (opt-in: ``pip install '.[bench]'``).
 
-The harness (benchmarks/dem/lammps_io.py) is first checked on its own: a LAMMPS run of a few discs
+The harness (granet.testing.lammps) is first checked on its own: a LAMMPS run of a few discs
 must equal, to round-off, a direct transcription of the LAMMPS equations (pair_reference.py); a
 zero-step run must give back the input bit for bit. Then the same states are advanced in granet
 (``damping: reduced_mass``) and in LAMMPS: a head-on collision of two discs and a dense jammed
@@ -10,17 +10,16 @@ packing with fixed edge grains, stirred so that contacts open, close and slide.
 from __future__ import annotations
 
 import dataclasses
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks" / "dem"))
+from granet.dem import advance
+from granet.testing import lammps
 
-import lammps_io  # noqa: E402
+from .pair_reference import advance_reference
 
-LMP = lammps_io.find_lmp()
+LMP = lammps.find_lmp()
 
 pytestmark = [
     pytest.mark.lammps,
@@ -31,10 +30,10 @@ pytestmark = [
 ]
 
 
-def few_discs() -> lammps_io.DiscSystem:
+def few_discs() -> lammps.DiscSystem:
     """Three moving discs that collide (two of them with a small initial overlap) and a fixed
     one they hit: exercises normal, tangential, rolling and fixed-grain terms."""
-    return lammps_io.DiscSystem(
+    return lammps.DiscSystem(
         position=[[-0.5, 0.0], [0.388, 0.03], [1.3, -0.1], [0.3, -0.79]],
         velocity=[[1.0, 0.0], [-0.3, -1.5], [-1.0, 0.5], [0.0, 0.0]],
         omega=[0.3, 0.0, -2.0, 0.0],
@@ -46,7 +45,7 @@ def few_discs() -> lammps_io.DiscSystem:
 
 def test_zero_step_run_returns_the_input_bit_for_bit():
     system = few_discs()
-    result = lammps_io.run_lammps(system, lammps_io.GranularLaw(), steps=0, lmp=LMP)
+    result = lammps.run_lammps(system, lammps.GranularLaw(), steps=0, lmp=LMP)
     assert np.array_equal(result.position, system.position)
     assert np.array_equal(result.velocity, system.velocity)
     assert np.array_equal(result.omega, system.omega)
@@ -54,13 +53,12 @@ def test_zero_step_run_returns_the_input_bit_for_bit():
 
 @pytest.mark.parametrize("friction", [0.0, 0.05, 0.5])
 def test_lammps_follows_the_documented_equations(friction):
-    """LAMMPS and pair_reference (the equations of lammps_io's docstring) agree to round-off."""
-    import pair_reference
-
+    """LAMMPS and pair_reference (the equations of granet.testing.lammps' docstring) agree to
+    round-off."""
     system = few_discs()
-    law = lammps_io.GranularLaw(friction=friction)
-    result = lammps_io.run_lammps(system, law, steps=3000, time_step=1e-4, lmp=LMP)
-    reference, force, torque = pair_reference.advance_reference(system, law, 3000, 1e-4)
+    law = lammps.GranularLaw(friction=friction)
+    result = lammps.run_lammps(system, law, steps=3000, time_step=1e-4, lmp=LMP)
+    reference, force, torque = advance_reference(system, law, 3000, 1e-4)
     moved = np.abs(reference.position - system.position).max()
     assert moved > 0.05  # the discs really travelled and collided
     assert np.abs(result.position - reference.position).max() < 1e-12
@@ -72,13 +70,11 @@ def test_lammps_follows_the_documented_equations(friction):
 def test_many_distinct_masses_are_set_grain_by_grain():
     """More distinct masses than atom types allowed: masses go through per-grain ``set atom``
     lines; the run must still follow the equations to round-off."""
-    import pair_reference
-
     rng = np.random.default_rng(3)
-    n = lammps_io.MAX_MASS_TYPES + 4
+    n = lammps.MAX_MASS_TYPES + 4
     radius = rng.uniform(0.35, 0.5, n)
     x = np.cumsum(2 * radius) - radius - 0.002 * np.arange(n)  # a row, neighbours overlapping
-    system = lammps_io.DiscSystem(
+    system = lammps.DiscSystem(
         position=np.column_stack([x, rng.uniform(-0.05, 0.05, n)]),
         velocity=rng.normal(0.0, 0.3, (n, 2)),
         omega=rng.normal(0.0, 1.0, n),
@@ -86,9 +82,9 @@ def test_many_distinct_masses_are_set_grain_by_grain():
         mass=(2 * radius) ** 2,
         fixed=np.zeros(n, bool),
     )
-    law = lammps_io.GranularLaw()
-    result = lammps_io.run_lammps(system, law, steps=200, lmp=LMP)
-    reference, _, _ = pair_reference.advance_reference(system, law, 200, 1e-4)
+    law = lammps.GranularLaw()
+    result = lammps.run_lammps(system, law, steps=200, lmp=LMP)
+    reference, _, _ = advance_reference(system, law, 200, 1e-4)
     assert np.abs(reference.position - system.position).max() > 1e-4  # the row moved
     assert np.abs(result.position - reference.position).max() < 1e-12
     assert np.abs(result.velocity - reference.velocity).max() < 1e-11
@@ -97,15 +93,15 @@ def test_many_distinct_masses_are_set_grain_by_grain():
 def test_bad_systems_are_refused_with_the_field_named():
     good = few_discs()
     with pytest.raises(ValueError, match="position"):
-        lammps_io.DiscSystem(
+        lammps.DiscSystem(
             np.full((4, 2), np.nan), good.velocity, good.omega, good.radius, good.mass, good.fixed
         )
     with pytest.raises(ValueError, match="velocity"):
-        lammps_io.DiscSystem(
+        lammps.DiscSystem(
             good.position, np.zeros((3, 2)), good.omega, good.radius, good.mass, good.fixed
         )
     with pytest.raises(ValueError, match="positive"):
-        lammps_io.DiscSystem(
+        lammps.DiscSystem(
             good.position, good.velocity, good.omega, -good.radius, good.mass, good.fixed
         )
 
@@ -120,7 +116,7 @@ def test_absolute_damping_has_no_lammps_equivalent():
         friction = 0.5
 
     with pytest.raises(ValueError, match="reduced_mass"):
-        lammps_io.GranularLaw.from_contact_law(AbsoluteLaw())
+        lammps.GranularLaw.from_contact_law(AbsoluteLaw())
 
 
 # --- granet against LAMMPS -------------------------------------------------------------------
@@ -128,15 +124,12 @@ def test_absolute_damping_has_no_lammps_equivalent():
 
 def run_both(system, law, steps, granet_law=None):
     """Final states of LAMMPS and granet (``granet_law`` overrides the converted law)."""
-    import granet_side
 
-    from granet.dem import advance
-
-    reference = lammps_io.run_lammps(system, law, steps, time_step=1e-4, lmp=LMP)
+    reference = lammps.run_lammps(system, law, steps, time_step=1e-4, lmp=LMP)
     state, _ = advance(
-        granet_side.granet_state(system), granet_law or granet_side.granet_law(law), steps, 1e-4
+        lammps.granet_state(system), granet_law or lammps.granet_law(law), steps, 1e-4
     )
-    return reference, granet_side.system_of(state)
+    return reference, lammps.system_of(state)
 
 
 def largest_differences(reference, final):
@@ -149,35 +142,31 @@ def largest_differences(reference, final):
 
 @pytest.mark.parametrize("impact_parameter, spin", [(0.0, 0.0), (0.3, 3.0)])
 def test_two_disc_collision_agrees_to_round_off(impact_parameter, spin):
-    import compare_lammps
-
-    system = compare_lammps.two_discs(impact_parameter=impact_parameter, spin=spin)
-    law = lammps_io.GranularLaw()
+    system = lammps.two_discs(impact_parameter=impact_parameter, spin=spin)
+    law = lammps.GranularLaw()
     reference, final = run_both(system, law, 600)
     dx, dv, dw = largest_differences(reference, final)
     assert dx < 1e-14 and dv < 1e-12 and dw < 1e-12
     # the collision happened and ended: the discs separate
     assert final.velocity[0, 0] - final.velocity[1, 0] < 0
     if impact_parameter == 0.0:
-        expected = compare_lammps.restitution_formula(law, system.mass[0], system.mass[1])
-        assert compare_lammps.restitution(system, final) == pytest.approx(expected, rel=0.01)
+        expected = lammps.restitution_formula(law, system.mass[0], system.mass[1])
+        assert lammps.restitution(system, final) == pytest.approx(expected, rel=0.01)
     else:
         assert abs(final.omega[1]) > 0.1  # friction spun the second disc
 
 
 @pytest.fixture(scope="module")
 def stirred_packing():
-    import dem_states
-
-    packing = dem_states.dense_packing(512, seed=1)
-    statistics = dem_states.contact_statistics(packing)
+    packing = lammps.dense_packing(512, seed=1)
+    statistics = lammps.contact_statistics(packing)
     assert 3.0 < statistics["contacts_per_bulk_grain"] < 4.5  # a jammed state, not a gas
-    return dem_states.stir(packing, speed=0.1, seed=1)
+    return lammps.stir(packing, speed=0.1, seed=1)
 
 
 @pytest.mark.parametrize("friction", [0.0, 0.5])
 def test_dense_packing_agrees_to_round_off(stirred_packing, friction):
-    law = lammps_io.GranularLaw(friction=friction)
+    law = lammps.GranularLaw(friction=friction)
     reference, final = run_both(stirred_packing, law, 1000)
     moved = np.linalg.norm(reference.position - stirred_packing.position, axis=1).max()
     assert moved > 1e-3  # contacts really changed during the run
@@ -190,10 +179,9 @@ def test_dense_packing_agrees_to_round_off(stirred_packing, friction):
 def test_the_comparison_sees_a_changed_law(stirred_packing):
     """Clamping the attractive dashpot (granet's default, not LAMMPS') must show up far above
     the round-off tolerances used above: the comparison can fail."""
-    import granet_side
 
-    law = lammps_io.GranularLaw()
-    clamped = dataclasses.replace(granet_side.granet_law(law), limit_damping=True)
+    law = lammps.GranularLaw()
+    clamped = dataclasses.replace(lammps.granet_law(law), limit_damping=True)
     reference, final = run_both(stirred_packing, law, 1000, granet_law=clamped)
     dx, dv, _ = largest_differences(reference, final)
     assert dx > 1e-8 and dv > 1e-6

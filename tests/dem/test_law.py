@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from engine_states import boxed_state
 
 from granet.dem import ContactLaw, State, advance
 from granet.dem.law import contact_forces
+
+from .engine_states import boxed_state
 
 
 def _head_on(law, masses, speed, steps, time_step):

@@ -1,21 +1,23 @@
 """A direct, all-pairs transcription of the LAMMPS granular step, for a handful of discs.
 
-It exists to check that :mod:`lammps_io` drives LAMMPS the way its docstring says (data-file
-masses, Velocities section, history reset, setup force without history update, integrator order,
-fixed grains): the same few-disc system advanced here and in LAMMPS must agree to round-off. It is
-O(n^2) per step and plain Python: use it for n of order ten and a few thousand steps.
+It exists to check that :mod:`granet.testing.lammps` drives LAMMPS the way its docstring says
+(data-file masses, Velocities section, history reset, setup force without history update,
+integrator order, fixed grains): the same few-disc system advanced here and in LAMMPS must agree
+to round-off. It is O(n^2) per step and plain Python: use it for n of order ten and a few thousand
+steps.
 
 Per step (velocity Verlet as ``fix nve/sphere disc``, inertia m r^2 / 2):
 
     v += dt/2 F/m,  w += dt/2 T/I,  x += dt v,  (F, T) = forces(x, v, w),  v += dt/2 F/m,  w += ...
 
-with the pair law of ``pair gran/hooke/history`` written out in :mod:`lammps_io`.
+with the pair law of ``pair gran/hooke/history`` written out in :mod:`granet.testing.lammps`.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from lammps_io import DiscSystem, GranularLaw
+
+from granet.testing.lammps import DiscSystem, GranularLaw
 
 
 def pair_forces(

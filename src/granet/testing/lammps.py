@@ -1,4 +1,11 @@
-"""Run a 2D disc system in LAMMPS (``pair gran/hooke/history``) and read the result back.
+"""LAMMPS as the reference of granet's DEM: disc systems run in LAMMPS, the same systems in granet.
+
+Support code for tests/dem/test_lammps.py and the scripts under benchmarks/dem/ (not part of the
+stable API). :func:`run_lammps` runs a 2D disc system in LAMMPS (``pair gran/hooke/history``)
+and reads the result back; :func:`granet_state`, :func:`granet_law` and :func:`advance_granet`
+give granet the same system and law; :func:`dense_packing` (a jammed packing built by LAMMPS),
+:func:`stir`, :func:`contact_statistics`, :func:`two_discs` and the restitution helpers build
+and check the compared states.
 
 This is the reference side of the granet DEM checks: a set of discs (positions, velocities, angular
 velocities, radii, masses, which grains are held fixed) is written as a LAMMPS data file, an input
@@ -36,6 +43,9 @@ Everything is in granet's reduced units (``units lj``: m = 1, d = 1, tau = 1).
 
 from __future__ import annotations
 
+import hashlib
+import json
+import math
 import os
 import re
 import shutil
@@ -46,6 +56,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from granet.dem import ContactLaw, State, advance
+from granet.dem.state import disc_mass
 
 #: more distinct masses than this and masses are set grain by grain instead of by atom type
 MAX_MASS_TYPES = 32
@@ -513,3 +526,308 @@ def run_lammps(
             cpu_fraction=cpu_fraction,
             log=log,
         )
+
+
+# --- states compared in both codes --------------------------------------------------------
+
+#: the disc diameters of the compared states (sample A's: 1 and 7/9)
+DIAMETER_LARGE = 1.0
+DIAMETER_SMALL = 7.0 / 9.0
+
+
+def default_cache_dir() -> Path:
+    """Where built packings are kept between runs (``$GRANET_BENCH_CACHE`` or the temp dir)."""
+    return Path(
+        os.environ.get("GRANET_BENCH_CACHE", Path(tempfile.gettempdir()) / "granet-bench-cache")
+    )
+
+
+def _periodic_packing_script(
+    n: int,
+    side_initial: float,
+    side_final: float,
+    n_large: int,
+    seed: int,
+    law: GranularLaw,
+    compress_steps: int,
+    relax_steps: int,
+    time_step: float,
+) -> str:
+    half0 = 0.5 * side_initial
+    half1 = 0.5 * side_final
+    mass_small = DIAMETER_SMALL**2
+    return "\n".join(
+        [
+            "units lj",
+            "dimension 2",
+            "boundary p p p",
+            "atom_style sphere",
+            "atom_modify map array",
+            "comm_modify vel yes",
+            f"region box block {-half0!r} {half0!r} {-half0!r} {half0!r} -0.5 0.5",
+            "create_box 2 box",
+            # the overlap keyword keeps new centres at least one large diameter apart
+            f"create_atoms 1 random {n_large} {seed} NULL overlap 1.0 maxtry 1000",
+            f"create_atoms 2 random {n - n_large} {seed + 1} NULL overlap 1.0 maxtry 1000",
+            f"set type 1 diameter {DIAMETER_LARGE!r}",
+            f"set type 2 diameter {DIAMETER_SMALL!r}",
+            "set type 1 mass 1.0",
+            f"set type 2 mass {mass_small!r}",
+            law.pair_style(),
+            "pair_coeff * *",
+            "neighbor 0.2 bin",
+            "neigh_modify delay 0 every 1 check yes",
+            f"timestep {time_step!r}",
+            "fix integrate all nve/sphere disc",
+            "fix planar all enforce2d",
+            f"fix compress all deform 1 x final {-half1!r} {half1!r} "
+            f"y final {-half1!r} {half1!r} remap x",
+            "thermo_style custom step ke press",
+            f"thermo {max(compress_steps, 1)}",
+            f"run {compress_steps}",
+            "unfix compress",
+            f"run {relax_steps}",
+            "write_dump all custom packing.dump id type radius x y vx vy omegaz fx fy tqz "
+            "modify sort id format float %.17g",
+        ]
+    )
+
+
+def dense_packing(
+    n: int,
+    seed: int = 1,
+    packing_fraction: float = 0.82,
+    fraction_large: float = 0.15,
+    wall_width: float = 1.0,
+    compress_steps: int = 20000,
+    relax_steps: int = 10000,
+    time_step: float = 1e-4,
+    law: GranularLaw | None = None,
+    cache_dir: str | Path | None = None,
+) -> DiscSystem:
+    """A jammed packing of ``n`` discs, fixed grains along its edges (see module docstring).
+
+    Parameters
+    ----------
+    n : total number of grains (bulk + fixed edge grains).
+    seed : LAMMPS random seed for the placement.
+    packing_fraction : final fraction of the periodic box covered by discs.
+    fraction_large : fraction of discs of diameter 1 (the rest 7/9).
+    wall_width : grains with centres closer than this to the box edge are fixed [d].
+    compress_steps, relax_steps, time_step : the LAMMPS protocol.
+    law : contact law for the preparation (default: the paper's, mu = 0.5).
+    cache_dir : built packings are stored there as .npz keyed by every argument.
+
+    Returns
+    -------
+    DiscSystem with the grains in LAMMPS id order (placement order: spatially random).
+    """
+    if n < 16:
+        raise ValueError(f"dense_packing needs n >= 16, got {n}")
+    if not 0.1 < packing_fraction < 0.9:
+        raise ValueError(f"packing_fraction {packing_fraction} outside (0.1, 0.9)")
+    law = law or GranularLaw()
+    settings = dict(
+        n=n,
+        seed=seed,
+        packing_fraction=packing_fraction,
+        fraction_large=fraction_large,
+        wall_width=wall_width,
+        compress_steps=compress_steps,
+        relax_steps=relax_steps,
+        time_step=time_step,
+        law=law.pair_style(),
+        version=2,
+    )
+    key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
+    cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    cached = cache / f"dense-{n}-{key}.npz"
+    if cached.exists():
+        with np.load(cached) as stored:
+            return DiscSystem(**{name: stored[name] for name in stored.files})
+
+    n_large = int(round(fraction_large * n))
+    area = math.pi * (n_large * 0.25 * DIAMETER_LARGE**2 + (n - n_large) * 0.25 * DIAMETER_SMALL**2)
+    side_final = math.sqrt(area / packing_fraction)
+    side_initial = math.sqrt(area / 0.1)
+    lmp = find_lmp()
+    if lmp is None:
+        raise LammpsError("dense_packing builds its packings with LAMMPS, which was not found")
+    with tempfile.TemporaryDirectory(prefix="granet-pack-") as where:
+        script = _periodic_packing_script(
+            n,
+            side_initial,
+            side_final,
+            n_large,
+            seed,
+            law,
+            compress_steps,
+            relax_steps,
+            time_step,
+        )
+        Path(where, "in.pack").write_text(script + "\n")
+        done = subprocess.run(
+            [lmp, "-in", "in.pack", "-log", "log.lammps", "-screen", "none", "-nocite"],
+            cwd=where,
+            capture_output=True,
+            text=True,
+            env=dict(os.environ, OMP_NUM_THREADS="1"),
+            stdin=subprocess.DEVNULL,
+        )
+        log = Path(where, "log.lammps").read_text() if Path(where, "log.lammps").exists() else ""
+        if done.returncode != 0 or "ERROR" in log:
+            errors = [line for line in log.splitlines() if "ERROR" in line]
+            raise LammpsError(f"LAMMPS packing failed: {'; '.join(errors) or done.stderr[-2000:]}")
+        data = read_dump(Path(where, "packing.dump"), n)
+
+    radius = data["radius"].copy()
+    position = np.column_stack([data["x"], data["y"]])
+    half = 0.5 * side_final
+    # positions are wrapped into [-half, half); drop the periodicity by fixing the edge grains
+    edge_distance = half - np.abs(position).max(axis=1)
+    fixed = edge_distance < wall_width
+    velocity = np.column_stack([data["vx"], data["vy"]])
+    omega = data["omegaz"].copy()
+    velocity[fixed] = 0.0
+    omega[fixed] = 0.0
+    system = DiscSystem(position, velocity, omega, radius, disc_mass(radius), fixed)
+    cache.mkdir(parents=True, exist_ok=True)
+    partial = cached.with_suffix(".tmp.npz")
+    np.savez(
+        partial,
+        position=system.position,
+        velocity=system.velocity,
+        omega=system.omega,
+        radius=system.radius,
+        mass=system.mass,
+        fixed=system.fixed,
+    )
+    os.replace(partial, cached)
+    return system
+
+
+def stir(system: DiscSystem, speed: float, seed: int = 0) -> DiscSystem:
+    """A copy with Gaussian random velocities (std ``speed`` [d/tau]) and spins (std
+    ``speed`` / r) added to the mobile grains: makes contacts open, close and slide during a
+    comparison run instead of sitting still."""
+    rng = np.random.default_rng(seed)
+    stirred = system.copy()
+    mobile = ~stirred.fixed
+    stirred.velocity[mobile] += rng.normal(0.0, speed, size=(int(mobile.sum()), 2))
+    stirred.omega[mobile] += rng.normal(0.0, speed, size=int(mobile.sum())) / stirred.radius[mobile]
+    return stirred
+
+
+def contact_statistics(system: DiscSystem) -> dict[str, float]:
+    """Mean overlap [d], mean contacts per bulk grain, and fraction of bulk grains with fewer
+    than 2 contacts (rattlers) — to check that a dense state is jammed. O(n) with a cell grid."""
+    position, radius = system.position, system.radius
+    cell = 2.0 * radius.max()
+    keys = np.floor(position / cell).astype(np.int64)
+    buckets: dict[tuple[int, int], list[int]] = {}
+    for i, (kx, ky) in enumerate(keys):
+        buckets.setdefault((int(kx), int(ky)), []).append(i)
+    contacts = np.zeros(system.n, dtype=np.int64)
+    overlaps = []
+    for (kx, ky), members in buckets.items():
+        for gx in range(kx - 1, kx + 2):
+            for gy in range(ky - 1, ky + 2):
+                for j in buckets.get((gx, gy), ()):
+                    for i in members:
+                        if j <= i:
+                            continue
+                        gap = position[i] - position[j]
+                        overlap = radius[i] + radius[j] - math.sqrt(gap @ gap)
+                        if overlap > 0:
+                            contacts[i] += 1
+                            contacts[j] += 1
+                            if not (system.fixed[i] and system.fixed[j]):
+                                overlaps.append(overlap)
+    bulk = ~system.fixed
+    return {
+        "mean_overlap": float(np.mean(overlaps)) if overlaps else 0.0,
+        "contacts_per_bulk_grain": float(contacts[bulk].mean()),
+        "rattler_fraction": float(np.mean(contacts[bulk] < 2)),
+        "fixed_fraction": float(np.mean(system.fixed)),
+    }
+
+
+def two_discs(impact_parameter: float = 0.0, spin: float = 0.0) -> DiscSystem:
+    """A disc of diameter 1 and one of diameter 7/9, 0.05 d apart, approaching at relative
+    speed 2 d/tau; ``impact_parameter`` offsets the second one sideways [d]."""
+    r1, r2 = 0.5, 7.0 / 18.0
+    gap = 0.05
+    return DiscSystem(
+        position=[[-r1 - gap / 2, 0.0], [r2 + gap / 2, impact_parameter]],
+        velocity=[[1.0, 0.0], [-1.0, 0.0]],
+        omega=[spin, 0.0],
+        radius=[r1, r2],
+        mass=[1.0, (2 * r2) ** 2],
+        fixed=[False, False],
+    )
+
+
+def restitution_formula(law: GranularLaw, mass_1: float, mass_2: float) -> float:
+    """Normal restitution of a linear spring-dashpot with damping force m_eff γ v:
+    e = exp(-π β / sqrt(1 - β²)), β = γ / (2 ω0), ω0 = sqrt(k / m_eff) — the dashpot allowed
+    to pull, contact ending when the overlap returns to zero."""
+    reduced = mass_1 * mass_2 / (mass_1 + mass_2)
+    omega0 = math.sqrt(law.normal_stiffness / reduced)
+    beta = law.normal_damping / (2.0 * omega0)
+    return math.exp(-math.pi * beta / math.sqrt(1.0 - beta * beta))
+
+
+def restitution(system: DiscSystem, final: DiscSystem) -> float:
+    """-(relative normal velocity after)/(before) along the line of centres, for two discs."""
+    before = system.velocity[0, 0] - system.velocity[1, 0]
+    after = final.velocity[0, 0] - final.velocity[1, 0]
+    return -after / before
+
+
+# --- the granet side: the same system and law in granet.dem ------------------------------
+
+
+def granet_state(system: DiscSystem):
+    """A fresh ``granet.dem.State`` (no tangential history, inertia m r^2/2) of ``system``."""
+    return State(
+        position=system.position.copy(),
+        velocity=system.velocity.copy(),
+        omega=system.omega.copy(),
+        radius=system.radius.copy(),
+        mass=system.mass.copy(),
+        inertia=0.5 * system.mass * system.radius**2,
+        fixed=system.fixed.copy(),
+    )
+
+
+def granet_law(law: GranularLaw, frictionless_reduction: bool = True):
+    """The ``granet.dem.ContactLaw`` equal to the LAMMPS coefficients ``law``: damping
+    proportional to the reduced mass, attractive dashpot allowed (LAMMPS' default)."""
+    return ContactLaw(
+        normal_stiffness=law.normal_stiffness,
+        tangential_stiffness=law.tangential_stiffness,
+        normal_damping=law.normal_damping,
+        tangential_damping=law.tangential_damping,
+        friction=law.friction,
+        damping="reduced_mass",
+        limit_damping=False,
+        frictionless_reduction=frictionless_reduction,
+    )
+
+
+def system_of(state) -> DiscSystem:
+    """The DiscSystem of a granet State (history dropped)."""
+    return DiscSystem(
+        position=np.array(state.position),
+        velocity=np.array(state.velocity),
+        omega=np.array(state.omega),
+        radius=np.array(state.radius),
+        mass=np.array(state.mass),
+        fixed=np.array(state.fixed),
+    )
+
+
+def advance_granet(system: DiscSystem, law: GranularLaw, steps: int, time_step: float = 1e-4):
+    """Advance ``system`` in granet; returns (final DiscSystem, granet State, granet Contacts)."""
+    state, contacts = advance(granet_state(system), granet_law(law), steps, time_step)
+    return system_of(state), state, contacts
