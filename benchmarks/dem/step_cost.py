@@ -1,6 +1,7 @@
 """The packing protocol's cost per particle-step against granet.dem.advance, on the same state.
 
-    .venv/bin/python benchmarks/dem/step_cost.py [--n 2048] [--steps 4000] [--repeats 5]
+    .venv/bin/python benchmarks/dem/step_cost.py [--n 2048] [--settle 10000] [--steps 2000]
+        [--repeats 5]
 
 The state: the protocol for sample A (``start_protocol(params, n, seed)``, with a kinetic-energy
 tolerance it cannot reach, so that it never stops) run until the servo holds the wall pressure at
@@ -20,8 +21,9 @@ All start with one force evaluation and a fresh Verlet list, and run the same co
 (``granet.dem.integrate.verlet_step``). Cost: process CPU time of the call / (steps × N), N = the
 bulk grains (the same N for all, so the ratios do not depend on that choice); a warm-up call of
 each compiles first. Printed: every repeat, the best and the median of each, the ratios to
-advance of the medians and of the bests, and the touching contacts at the end of each run (the
-servo keeps the packing loaded; with the walls still it relaxes a little).
+advance (the median over the repeats of the ratio within a repeat, the figure to quote on a
+loaded machine; the ratio of the medians; the ratio of the bests), and the touching contacts at
+the end of each run (the servo keeps the packing loaded; with the walls still it relaxes a little).
 """
 
 from __future__ import annotations
@@ -84,8 +86,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2048, help="bulk grains")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--settle", type=int, default=3000, help="steps under the servo first")
-    parser.add_argument("--steps", type=int, default=4000, help="timed steps per call")
+    parser.add_argument(
+        "--settle", type=int, default=10000, help="steps after the relax phase began"
+    )
+    parser.add_argument("--steps", type=int, default=2000, help="timed steps per call")
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
 
@@ -116,9 +120,14 @@ def main(argv: list[str] | None = None) -> int:
     best = {name: min(values) for name, values in costs.items()}
     median = {name: statistics.median(values) for name, values in costs.items()}
     for name in runs:
+        # the machine's load drifts: the ratio within a repeat (calls next to each other) is the
+        # steadier figure, its median over the repeats the one to quote
+        ratios = [p / a for p, a in zip(costs[name], costs["advance"], strict=True)]
+        paired = statistics.median(ratios)
         print(
             f"{name:>8}: best {best[name]:.1f}, median {median[name]:.1f} ns per particle-step "
-            f"(CPU); / advance: {median[name] / median['advance']:.3f} (medians), "
+            f"(CPU); / advance: {paired:.3f} (median of the per-repeat ratios), "
+            f"{median[name] / median['advance']:.3f} (medians), "
             f"{best[name] / best['advance']:.3f} (bests)"
         )
     return 0

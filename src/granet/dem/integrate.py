@@ -282,9 +282,9 @@ def setup_forces(
 @njit(cache=True)
 def verlet_step(
     deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
-    driven_position, driven_velocity, velocity_kick, omega_kick, coefficients, time_step, skin,
-    reference, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-    pair_tangential_force, pair_mass, force, torque,
+    velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+    pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
+    pair_mass, force, torque,
 ):  # fmt: skip
     """One velocity-Verlet step of every grain: the one step of :func:`advance` and of the
     packing protocol (:mod:`granet.dem.protocol`).
@@ -292,9 +292,10 @@ def verlet_step(
     1. Opening pass over the moving grains (:func:`opening_pass`): the half kick with the
        forces of the previous step (twice when ``deferred``: the previous step's closing half
        kick was left to this one) and the drift x ← x + dt v.
-    2. Prescribed motion: the fixed grains ``driven[k]`` are put at ``driven_position[k]`` with
-       the velocity ``driven_velocity[k]`` (the walls of the protocol; empty for :func:`advance`,
-       whose fixed grains never move).
+    2. Prescribed motion: the fixed grains ``driven`` (the walls of the protocol; none for
+       :func:`advance`, whose fixed grains never move) are where the caller put them for
+       t+dt, with their velocities: the caller moves them before the call (the opening pass
+       touches only the moving grains, so before or after it is the same).
     3. Verlet list: when a moving or driven grain moved more than skin/2 since ``reference``,
        the list is rebuilt (:func:`refresh_pairs`) after a check for non-finite grains.
     4. Forces and torques of the contact law from x(t+dt) and v(t+dt/2)
@@ -318,14 +319,8 @@ def verlet_step(
     limit = half_skin * half_skin
     for k in range(driven.shape[0]):
         i = np.uint64(driven[k])  # unsigned: no negative-index wraparound code
-        x = driven_position[k, 0]
-        y = driven_position[k, 1]
-        position[i, 0] = x
-        position[i, 1] = y
-        velocity[i, 0] = driven_velocity[k, 0]
-        velocity[i, 1] = driven_velocity[k, 1]
-        dx = x - reference[i, 0]
-        dy = y - reference[i, 1]
+        dx = position[i, 0] - reference[i, 0]
+        dy = position[i, 1] - reference[i, 1]
         if not (dx * dx + dy * dy <= limit):
             expired = True
     if expired:
@@ -388,7 +383,6 @@ def _advance_kernel(
     pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, coefficients[5] != 0.0)
     # fixed grains never move here: nothing is driven
     driven = np.zeros(0, np.int64)
-    driven_motion = np.zeros((0, 2))
     done = 0
     status, where = setup_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
@@ -402,9 +396,9 @@ def _advance_kernel(
                 pair_normal_force, pair_tangential_force, pair_mass,
             ) = verlet_step(
                 step > 1, step == steps, position, velocity, omega, radius, mass, fixed, moving,
-                driven, driven_motion, driven_motion, velocity_kick, omega_kick, coefficients,
-                time_step, skin, reference, pair_i, pair_j, row_start, n_pairs, history,
-                pair_normal_force, pair_tangential_force, pair_mass, force, torque,
+                driven, velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+                pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+                pair_tangential_force, pair_mass, force, torque,
             )  # fmt: skip
             done = step
             if status != STEPPED:

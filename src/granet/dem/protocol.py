@@ -255,10 +255,10 @@ def build_walls(params: SimulationParameters, half_size: float, rng: np.random.G
 
 
 @njit(cache=True)
-def _move_walls(wall_position, wall_velocity, wall_of, wall_base, wall_direction, offset,
+def _move_walls(position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset,
                 speed, circle, line0):  # fmt: skip
-    """Where every wall grain is when its wall(s) are at ``offset``, and its velocity: written
-    into ``wall_position[k]``, ``wall_velocity[k]`` for wall grain k.
+    """Put every wall grain ``wall_grains[k]`` where its wall(s) at ``offset`` hold it, with
+    their velocity.
 
     Square cell: a grain of a straight wall whose centre has passed the centre line of a
     perpendicular wall is parked 3 d behind its own wall (outside the cell, touching nothing);
@@ -293,10 +293,11 @@ def _move_walls(wall_position, wall_velocity, wall_of, wall_base, wall_direction
             if along <= low or along >= high:
                 px -= 3.0 * nx
                 py -= 3.0 * ny
-        wall_position[k, 0] = px
-        wall_position[k, 1] = py
-        wall_velocity[k, 0] = vx
-        wall_velocity[k, 1] = vy
+        i = np.uint64(wall_grains[k])
+        position[i, 0] = px
+        position[i, 1] = py
+        velocity[i, 0] = vx
+        velocity[i, 1] = vy
 
 
 @njit(cache=True)
@@ -365,7 +366,7 @@ def kinetic_energy_per_grain(velocity, omega, mass, omega_kick, time_step, movin
 @njit(cache=True)
 def _protocol_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
-    wall_grains, wall_of, wall_base, wall_direction, offset, speed, wall_position, wall_velocity,
+    wall_grains, wall_of, wall_base, wall_direction, offset, speed,
     coefficients, time_step, skin, max_chunk, check_interval,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     pair_mass, force, torque, reference,
@@ -400,8 +401,9 @@ def _protocol_kernel(
         # the prescribed motion of the wall grains over this step
         for g in range(n_walls):
             offset[g] += speed[g] * time_step
+        # (before the opening pass of the step, which touches only the moving grains)
         _move_walls(
-            wall_position, wall_velocity, wall_of, wall_base, wall_direction, offset, speed,
+            position, velocity, wall_grains, wall_of, wall_base, wall_direction, offset, speed,
             circle, line0,
         )  # fmt: skip
         # the pair forces and the velocities are read at the energy checks and at a chunk's end
@@ -411,8 +413,8 @@ def _protocol_kernel(
             pair_normal_force, pair_tangential_force, pair_mass,
         ) = verlet_step(
             deferred, close, position, velocity, omega, radius, mass, fixed, moving, wall_grains,
-            wall_position, wall_velocity, velocity_kick, omega_kick, coefficients, time_step,
-            skin, reference, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
+            velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+            pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
             pair_tangential_force, pair_mass, force, torque,
         )  # fmt: skip
         done = step
@@ -586,8 +588,6 @@ class ProtocolRun:
         self.moving = np.flatnonzero(~self.fixed).astype(np.int64)
         self.velocity_kick = 0.5 * params.time_step / self.mass
         self.omega_kick = 0.5 * params.time_step / self.inertia
-        self.wall_position = np.empty((cell.grains.size, 2))
-        self.wall_velocity = np.empty((cell.grains.size, 2))
         self._place_walls()
         self.servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
         if control is None:
@@ -631,11 +631,9 @@ class ProtocolRun:
     def _place_walls(self) -> None:
         cell = self.cell
         _move_walls(
-            self.wall_position, self.wall_velocity, cell.wall_of, cell.base, cell.direction,
+            self.position, self.velocity, cell.grains, cell.wall_of, cell.base, cell.direction,
             cell.offset, cell.speed, cell.circle, cell.line0,
         )  # fmt: skip
-        self.position[cell.grains] = self.wall_position
-        self.velocity[cell.grains] = self.wall_velocity
 
     def run(self, steps: int) -> tuple[int, int]:
         """Advance by up to ``steps`` steps (fewer when the packing jams or the run fails).
@@ -654,7 +652,6 @@ class ProtocolRun:
             self.position, self.velocity, self.omega, self.radius, self.mass, self.fixed,
             self.moving, self.velocity_kick, self.omega_kick,
             cell.grains, cell.wall_of, cell.base, cell.direction, cell.offset, cell.speed,
-            self.wall_position, self.wall_velocity,
             self.coefficients, params.time_step, params.neighbour_skin, int(steps),
             params.check_interval,
             self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
