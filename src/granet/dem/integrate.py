@@ -1,5 +1,9 @@
 """Time integration: velocity Verlet for discs, and :func:`advance`, the engine's public step.
 
+:func:`verlet_step` is the one compiled step of the engine: :func:`advance` is a loop of it, and
+so is the packing protocol (:mod:`granet.dem.protocol`), which moves its walls (fixed grains)
+before each step and runs its wall control after it.
+
 The integrator is that of LAMMPS ``fix nve/sphere`` (with the ``disc`` inertia), in its order, so
 that a step-by-step comparison can agree to round-off:
 
@@ -11,6 +15,8 @@ that a step-by-step comparison can agree to round-off:
 Before the first step the forces are evaluated once without touching the tangential history
 (LAMMPS' ``setup``). The energy error of the scheme is O(dt²) (tests/dem/test_integrate.py
 measures the order). The force law lives in :mod:`granet.dem.law`; this module only calls it.
+Steps 4 and 1 of consecutive steps are fused into one pass (the same bits) wherever the
+velocities are not read in between.
 
 Stability: the run is refused before it starts when dt > stability_fraction · min(2/ω_max,
 2/c_max), with ω_max = √(2 k_n / m_min) the frequency of two of the lightest moving grains in

@@ -32,6 +32,10 @@
    :func:`simulate_packing`, 200000 by default) steps under the servo
    (a time step too large for the dashpots heats the packing for ever).
 
+Each step of the protocol is the walls' motion, then :func:`granet.dem.integrate.verlet_step` (the
+step of :func:`granet.dem.advance`), then the wall control; :class:`ProtocolRun` holds a run
+between chunks of steps and can go on from any state (tests/dem/test_one_step.py).
+
 The wall pressure is the total force the bulk exerts on the walls along their outward normals,
 divided by the perimeter of the cell bounded by the wall-grain centre lines moved inward by the mean
 wall-grain radius (2D pressure, m g / d); the packing fraction uses the same cell.
