@@ -10,9 +10,10 @@ attractive dashpot, as LAMMPS' default):
 * ``oblique``: the same with an impact parameter and spin (tangential spring, sliding, rolling).
 * ``--packing FILE``: a packing written by ``granet simulate`` (its wall grains held fixed),
   stirred and as it is, without and with friction.
-* ``dense``: a jammed packing of ``--n`` grains with fixed edge grains (dem_states.dense_packing),
-  stirred with random velocities of ``--stir`` d/tau so that contacts open, close and slide,
-  advanced ``--steps`` steps without friction (mu = 0) and with friction (mu = 0.5).
+* ``dense``: a jammed packing of ``--n`` grains with fixed edge grains
+  (granet.testing.lammps.dense_packing), stirred with random velocities of ``--stir`` d/tau so
+  that contacts open, close and slide, advanced ``--steps`` steps without friction (mu = 0) and
+  with friction (mu = 0.5).
 
 Differences are reported as max over grains of |Δx| [d], |Δv| [d/tau], |Δω| [1/tau].
 """

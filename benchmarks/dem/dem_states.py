@@ -1,15 +1,9 @@
-"""Disc systems for the granet-vs-LAMMPS comparisons and speed benchmarks.
+"""Disc systems for the speed benchmarks and comparisons, beside those of granet.testing.lammps.
 
-Both codes must run the *same* state, and granet has no periodic boundaries, so every state here
-is confined by fixed grains:
+Both codes must run the *same* state, and granet has no periodic boundaries, so every state is
+confined by fixed grains. The dense jammed packing built by LAMMPS is
+:func:`granet.testing.lammps.dense_packing` (the tests use it too); here:
 
-* :func:`dense_packing` — a jammed bidisperse packing. LAMMPS builds it in a periodic square box:
-  discs placed at random at packing fraction 0.1, compressed affinely (``fix deform``, positions
-  remapped) to ``packing_fraction`` (0.82 by default), then relaxed at constant volume; with the
-  paper's contact law (mu = 0.5, damping ~ reduced mass). The periodic images are then dropped:
-  every grain whose centre lies within ``wall_width`` (1 d, the largest contact distance) of the
-  box edge becomes a fixed grain (velocity and spin zeroed). A bulk grain's contacts are all with
-  grains inside the box, so the bulk keeps exactly the forces it had in the periodic packing.
 * :func:`dilute_gas` — discs placed at random without overlap at packing fraction 0.1 in a square
   whose edges are rows of touching fixed discs of diameter d, with Gaussian velocities.
 

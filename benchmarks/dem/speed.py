@@ -6,8 +6,9 @@
 Cost is reported in ns per particle-step: wall time of the timed run / (steps × N), N counting
 every grain (the fixed edge grains too: both codes compute their contacts, neither moves them).
 
-* dense: a jammed packing at packing fraction 0.82 (sample A's composition; dem_states.
-  dense_packing: built by LAMMPS in a periodic box, edge grains then fixed), N = --sizes.
+* dense: a jammed packing at packing fraction 0.82 (sample A's composition;
+  granet.testing.lammps.dense_packing: built by LAMMPS in a periodic box, edge grains then
+  fixed), N = --sizes.
 * gas: discs at packing fraction 0.1 in a square of fixed wall discs, Gaussian velocities of
   std 1 d/tau (dem_states.dilute_gas), N = --gas-n.
 
