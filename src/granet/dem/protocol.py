@@ -78,14 +78,13 @@ from granet.io import git_commit
 PHASES = ("compress-fast", "compress", "relax", "done")
 # the phase codes of the kernel, indices into PHASES (module-level ints: numba constants)
 #: walls at wall_speed_far, the cell still below far_packing_fraction
-COMPRESS_FAST = 0
+COMPRESS_FAST = PHASES.index("compress-fast")
 #: walls at wall_speed, or under the pressure servo
-COMPRESS = 1
+COMPRESS = PHASES.index("compress")
 #: the wall pressure at the target within pressure_tolerance: waiting for the grains to settle
-RELAX = 2
+RELAX = PHASES.index("relax")
 #: jammed: the run is over
-DONE = 3
-assert PHASES[COMPRESS_FAST] == "compress-fast" and PHASES[DONE] == "done"
+DONE = PHASES.index("done")
 
 # status codes of the protocol kernel, after those of the step (integrate.STEPPED = the chunk
 # ended, NONFINITE_GRAIN, OVERLAP_BLOW_UP)
@@ -449,8 +448,13 @@ def _protocol_kernel(
         elif control[0] != 0 and pressure < SERVO_RELEASE * target:
             control[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
         phase = COMPRESS_FAST if control[0] == 0 and fraction < far_fraction else COMPRESS
-        # steps spent fast, at wall_speed, under the servo
-        control[1 + (2 if control[0] != 0 else phase)] += 1
+        # steps spent under the servo (control[3]), fast (control[1]), at wall_speed (control[2])
+        if control[0] != 0:
+            control[3] += 1
+        elif phase == COMPRESS_FAST:
+            control[1] += 1
+        else:
+            control[2] += 1
         free_speed = wall_speed_far if phase == COMPRESS_FAST else wall_speed
         if not hold_walls:
             for g in range(n_walls):
