@@ -558,13 +558,15 @@ class ProtocolRun:
     Parameters
     ----------
     params : the simulation parameters (contact law, time step, skin, wall control).
-    state : the grains (:class:`granet.dem.state.State`, copied); the wall grains are fixed, the
-        other fixed grains (if any) are held still; the wall grains are put where ``cell`` says.
+    state : the grains (:class:`granet.dem.state.State`, copied); the wall grains are fixed
+        grains, put where ``cell`` says; other fixed grains (if any) are held still with zero
+        velocity and spin, as in :func:`granet.dem.advance`.
     cell : the :class:`Cell` (copied).
     stall_steps : see :func:`simulate_packing`.
-    control : (servo on, steps fast, at wall_speed, under the servo, steps since the kinetic
-        energy last fell by 10 %, the lowest energy since the hand-over, the last kinetic
-        energy checked): where the wall control stands; None at the start of a protocol.
+    control : where the wall control stands, as :meth:`wall_control` returns it: (the counters
+        [servo on, steps with the walls fast, at wall_speed, under the servo, steps since the
+        kinetic energy last fell by 10 %], the lowest energy since the hand-over as a 1-array,
+        the kinetic energy of the last check); None at the start of a protocol.
     hold_walls : set the wall speeds to zero and keep them there: the walls stay still, and
         :meth:`run` advances the grains as :func:`granet.dem.advance` would (the same step).
 
@@ -591,6 +593,10 @@ class ProtocolRun:
         self.radius, self.mass, self.inertia = state.radius, state.mass, state.inertia
         self.fixed = state.fixed
         self.cell = cell.copy()
+        still = self.fixed.copy()
+        still[cell.grains] = False
+        self.velocity[still] = 0.0
+        self.omega[still] = 0.0
         if self.hold_walls:
             self.cell.speed[:] = 0.0
         self.moving = np.flatnonzero(~self.fixed).astype(np.int64)
