@@ -6,8 +6,12 @@ import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
 
-from granet import figures, study
+from granet import figures
 from granet.network.synthetic import lattice_packing
+from granet.study.blocks import block_from_metrics, write_block
+from granet.study.dataset import gather
+from granet.study.design import study_design
+from granet.testing.study import synthetic_metrics
 
 
 @pytest.fixture(scope="module")
@@ -22,17 +26,17 @@ def dataset(tmp_path_factory):
         "thresholds": {"ranges": [{"start": 0.0, "stop": 2.5, "step": 0.1}]},
         "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
     }
-    design = study.study_design(config, check_parameters=False)
+    design = study_design(config, check_parameters=False)
     folder = tmp_path_factory.mktemp("blocks")
     paths = []
     for sample, n, block, batch in design.metric_jobs():
         seeds = design.seed_blocks()[block]
         thresholds = np.array(design.batches()[batch]) / 1000
-        metrics = [study.synthetic_metrics(n, seed, thresholds) for seed in seeds]
+        metrics = [synthetic_metrics(n, seed, thresholds) for seed in seeds]
         path = folder / f"{sample}-{n}-{block}.nc"
-        study.write_block(study.block_from_metrics(metrics, seeds, sample, n), path)
+        write_block(block_from_metrics(metrics, seeds, sample, n), path)
         paths.append(path)
-    return study.gather(paths, config)
+    return gather(paths, config)
 
 
 @pytest.fixture(scope="module")

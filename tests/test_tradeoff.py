@@ -19,7 +19,7 @@ import yaml
 from granet import tradeoff
 from granet.dem import sample_parameters
 from granet.io import GranetFileError
-from granet.study import synthetic_metrics
+from granet.testing.study import synthetic_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 

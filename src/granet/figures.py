@@ -3,7 +3,7 @@
 Each ``figureNN`` function returns a :class:`matplotlib.figure.Figure` laid out like the paper's
 figure of that number (panels, insets, axis scales, normalisations); :func:`make_figures` writes all
 ten as PNG and PDF. Curves are seed means with the standard error of the mean as error bars
-(``<name>_mean``, ``<name>_sem`` of :func:`granet.study.gather`).
+(``<name>_mean``, ``<name>_sem`` of :func:`granet.study.dataset.gather`).
 
 Which data each figure shows (the paper's "sample A" is ``reference_sample``; "all samples with
 N = 2048" is every sample at its largest size in the dataset):
@@ -447,7 +447,7 @@ def make_figures(
 
     Parameters
     ----------
-    dataset : the study dataset (:func:`granet.study.gather`) or its file
+    dataset : the study dataset (:func:`granet.study.dataset.gather`) or its file
     packing : the packing drawn in Fig. 1, or its file (``granet.io`` packing format)
     outdir : output folder (created)
     reference_sample : the paper's "sample A" (panels that compare sizes)
@@ -459,7 +459,7 @@ def make_figures(
     The paths written, in figure order.
     """
     from granet.io import load_packing
-    from granet.study import open_dataset
+    from granet.study.dataset import open_dataset
 
     if not isinstance(dataset, xr.Dataset):
         dataset = open_dataset(dataset)

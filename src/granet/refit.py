@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from granet.network.fractal import box_dimension, mass_dimension
-from granet.study import seed_mean_sem
+from granet.study.statistics import seed_mean_sem
 
 
 @dataclass(frozen=True)

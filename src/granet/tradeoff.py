@@ -360,12 +360,8 @@ def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> Tradeof
     parameters the engine refuses, or a time step above the engine's stability limit.
     """
     from granet.dem import SimulationParameters
-    from granet.study import (
-        StudyConfigError,
-        check_top_level_keys,
-        parameter_record,
-        threshold_grid,
-    )
+    from granet.study.config import check_top_level_keys, parameter_record
+    from granet.thresholds import ThresholdError, threshold_grid
 
     check_top_level_keys(config, CONFIG_KEYS, "tradeoff config", TradeoffConfigError)
     sample = config.get("sample", "A")
@@ -375,7 +371,7 @@ def expand_grid(config: Mapping[str, Any], reference_parameters: Any) -> Tradeof
     seeds = _seeds(config.get("seeds", 5))
     try:
         milli = threshold_grid(config.get("thresholds", {}))
-    except StudyConfigError as exc:
+    except ThresholdError as exc:
         raise TradeoffConfigError(str(exc)) from exc
     if milli[0] != 0:
         raise TradeoffConfigError(
@@ -830,7 +826,7 @@ def add_statistics(ds: xr.Dataset) -> xr.Dataset:
     is finite or exactly reproduced. Costs c: ``c_total`` summed over seeds and ``speedup_c`` =
     c_total[reference] / c_total. Entries of (setting, N) not run are NaN (0 for the flags).
     """
-    from granet.study import seed_mean_sem
+    from granet.study.statistics import seed_mean_sem
 
     ds = ds.copy()
     names = list(ds["setting"].values)
@@ -1326,7 +1322,7 @@ def workflow_design(grid: Mapping[str, Any], study_config: Mapping[str, Any]) ->
     config with ``preset: paper``, whatever preset the study itself uses. Study-config errors are
     re-raised as :class:`TradeoffConfigError`.
     """
-    from granet.study import StudyConfigError, parameter_record, simulation_parameters
+    from granet.study.config import StudyConfigError, parameter_record, simulation_parameters
 
     try:
         paper = simulation_parameters(dict(study_config, preset=REFERENCE), grid.get("sample", "A"))

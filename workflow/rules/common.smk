@@ -3,7 +3,15 @@
 from pathlib import Path
 
 import granet
-import granet.study as study
+from granet.study.config import (
+    StudyConfigError,
+    config_record,
+    parameter_record,
+    schema_error_message,
+    simulation_parameters,
+)
+from granet.study.design import figure_packing, study_design
+from granet.thresholds import THRESHOLD_RESOLUTION
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
@@ -12,10 +20,10 @@ from snakemake.utils import validate
 try:
     validate(config, "../schemas/config.schema.yaml")
 except WorkflowError as exc:
-    raise WorkflowError(study.schema_error_message(config, "workflow/schemas/config.schema.yaml", exc))
+    raise WorkflowError(schema_error_message(config, "workflow/schemas/config.schema.yaml", exc))
 try:
-    DESIGN = study.study_design(config)
-except study.StudyConfigError as exc:
+    DESIGN = study_design(config)
+except StudyConfigError as exc:
     raise WorkflowError(f"invalid config: {exc}")
 
 
@@ -37,12 +45,16 @@ def source_files(*names):
 
 
 DEM_CODE = source_files("dem")
-NETWORK_CODE = source_files("network", "study.py")
-GATHER_CODE = source_files("study.py", "io.py")
+NETWORK_CODE = source_files("network", "thresholds.py", "study/__init__.py", "study/blocks.py")
+GATHER_CODE = source_files(
+    "thresholds.py",
+    "io.py",
+    *(f"study/{name}.py" for name in ("__init__", "config", "design", "blocks", "statistics", "dataset")),
+)
 FIGURES_CODE = source_files("figures.py")
 
 SAMPLE_PARAMETERS = {
-    sample: study.parameter_record(study.simulation_parameters(config, sample))
+    sample: parameter_record(simulation_parameters(config, sample))
     for sample in DESIGN.samples
 }
 SEED_BLOCKS = DESIGN.seed_blocks()
@@ -62,13 +74,13 @@ def block_packings(wildcards):
 
 def batch_thresholds(wildcards):
     """Thresholds f/<F> of a batch (exact thousandths, as floats)."""
-    return [milli / study.THRESHOLD_RESOLUTION for milli in BATCHES[wildcards.batch]]
+    return [milli / THRESHOLD_RESOLUTION for milli in BATCHES[wildcards.batch]]
 
 
 METRIC_FILES = [
     METRICS.format(sample=sample, n=n, block=block, batch=batch)
     for sample, n, block, batch in DESIGN.metric_jobs()
 ]
-FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = study.figure_packing(config, DESIGN)
+FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = figure_packing(config, DESIGN)
 FIGURE_NUMBERS = [f"{number:02d}" for number in range(1, 11)]
 FIGURES = [f"results/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]

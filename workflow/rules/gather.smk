@@ -8,7 +8,7 @@ rule gather:
     output:
         "results/dataset.nc",
     params:
-        config=study.config_record(config),
+        config=config_record(config),
     log:
         "results/logs/gather.log",
     benchmark:

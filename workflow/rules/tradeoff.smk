@@ -19,7 +19,7 @@ import granet.tradeoff as tradeoff
 TRADEOFF_CONFIG_FILE = os.environ.get("GRANET_TRADEOFF_CONFIG", "config/tradeoff.yaml")
 TRADEOFF_POINT = "results/tradeoff/points/{setting}/N{n}.nc"
 TRADEOFF_FIGURES = ["results/figures/tradeoff.png", "results/figures/tradeoff.pdf"]
-TRADEOFF_CODE = source_files("dem", "network", "study.py", "io.py", "tradeoff.py")
+TRADEOFF_CODE = source_files("dem", "network", "study", "thresholds.py", "io.py", "tradeoff.py")
 
 TRADEOFF_GRID = tradeoff.read_grid(TRADEOFF_CONFIG_FILE)
 TRADEOFF_DESIGN = None
@@ -29,7 +29,7 @@ if TRADEOFF_GRID is not None:
     except WorkflowError as exc:
         raise WorkflowError(
             f"{TRADEOFF_CONFIG_FILE}: "
-            f"{study.schema_error_message(TRADEOFF_GRID, 'workflow/schemas/tradeoff.schema.yaml', exc)}"
+            f"{schema_error_message(TRADEOFF_GRID, 'workflow/schemas/tradeoff.schema.yaml', exc)}"
         )
     try:
         TRADEOFF_DESIGN = tradeoff.workflow_design(TRADEOFF_GRID, config)

@@ -4,7 +4,7 @@ import sys
 
 import yaml
 
-from granet.study import gather, write_dataset
+from granet.study.dataset import gather, write_dataset
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log

@@ -5,7 +5,7 @@ import sys
 
 os.environ.setdefault("NUMBA_NUM_THREADS", str(snakemake.threads))  # noqa: F821
 
-from granet.study import analyze_block, write_block  # noqa: E402
+from granet.study.blocks import analyze_block, write_block  # noqa: E402
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log

@@ -9,38 +9,10 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
+from granet.thresholds import DEFAULT_THRESHOLD_TEXT, parse_thresholds
 
-
-def parse_threshold_list(text: str) -> np.ndarray:
-    """Parse ``start:stop:step`` (stop included) or a comma list ``0,0.5,1`` into f/<F> values.
-
-    The range form gives ``start + i * step`` for i = 0, 1, ... while the value is <= stop (to
-    within 1e-9 step), rounded to 12 decimals so that 0:3:0.05 gives exactly 0.05, 0.1, ...
-    """
-    text = text.strip()
-    if not text:
-        raise ValueError("empty --thresholds")
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"--thresholds {text!r}: expected start:stop:step")
-        try:
-            start, stop, step = (float(p) for p in parts)
-        except ValueError:
-            raise ValueError(
-                f"--thresholds {text!r}: start, stop and step must be numbers"
-            ) from None
-        if not (np.isfinite(start) and np.isfinite(stop) and np.isfinite(step)) or step <= 0:
-            raise ValueError(f"--thresholds {text!r}: step must be positive and values finite")
-        if stop < start:
-            raise ValueError(f"--thresholds {text!r}: stop is below start")
-        count = int(np.floor((stop - start) / step + 1e-9)) + 1
-        return np.round(start + step * np.arange(count), 12)
-    try:
-        return np.asarray([float(p) for p in text.split(",")], dtype=np.float64)
-    except ValueError:
-        raise ValueError(f"--thresholds {text!r}: expected numbers separated by commas") from None
+#: the CLI's name for the one threshold parser (text form ``start:stop:step`` or ``0,0.5,1``)
+parse_threshold_list = parse_thresholds
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -53,8 +25,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("-o", "--output", required=True, help="metrics file to write (netCDF)")
     parser.add_argument(
         "--thresholds",
-        default="0:3:0.05",
-        help="f/<F> values: start:stop:step (stop included) or a comma list (default 0:3:0.05)",
+        default=DEFAULT_THRESHOLD_TEXT,
+        help="f/<F> values: start:stop:step (stop included) or a comma list "
+        f"(default {DEFAULT_THRESHOLD_TEXT})",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the box-covering orders")
     parser.add_argument(
@@ -71,7 +44,7 @@ def run(args) -> int:
     from granet.io import write_metrics
     from granet.network import analyze_packing
 
-    thresholds = parse_threshold_list(args.thresholds)
+    thresholds = parse_thresholds(args.thresholds)
     metrics = analyze_packing(
         args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials, threads=args.threads
     )

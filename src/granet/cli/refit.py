@@ -39,7 +39,7 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from granet.refit import refit_table
-    from granet.study import open_dataset
+    from granet.study.dataset import open_dataset
 
     ds = open_dataset(args.dataset)
     print(refit_table(ds, args.dimension, args.ranges, args.f))

@@ -4,7 +4,7 @@
                     [--set key=value ...] [--quiet]
 
 With ``--config`` the parameters are those of the study workflow for that config
-(``granet.study.simulation_overrides``: the defaults of granet.dem.parameters ← the config's
+(``granet.study.config.simulation_overrides``: the defaults of granet.dem.parameters ← the config's
 ``dem:`` block ← ``presets.<preset>``, preset ``paper`` by default ← the config's
 ``samples.<sample>``), then the ``--set`` values. Without it the built-in sample table is used.
 """
@@ -65,7 +65,7 @@ def config_parameters(config: dict, sample: str, overrides: dict[str, Any]):
     """The SimulationParameters of ``sample`` from a parsed config, as the workflow resolves them,
     with ``overrides`` (the ``--set`` values) applied last."""
     from granet.dem import sample_parameters
-    from granet.study import CONFIG_KEYS, check_top_level_keys, simulation_overrides
+    from granet.study.config import CONFIG_KEYS, check_top_level_keys, simulation_overrides
 
     check_top_level_keys(config, CONFIG_KEYS, "config")
     base, sample_overrides = simulation_overrides(config, sample)

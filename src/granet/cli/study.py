@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "gather":
         import yaml
 
-        from granet.study import gather, write_dataset
+        from granet.study.dataset import gather, write_dataset
 
         config = None
         if args.config:

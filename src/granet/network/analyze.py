@@ -37,12 +37,11 @@ from granet.network.fractal import (
     euclidean_mass_profile,
     mass_dimension,
 )
-from granet.network.graph import BulkContacts, bulk_contacts, check_threshold
+from granet.network.graph import BulkContacts, bulk_contacts
 from granet.network.loops import loop_statistics
 from granet.network.subnetworks import weak_strong_subnetworks
+from granet.thresholds import DEFAULT_THRESHOLDS, parse_thresholds
 
-#: the default threshold grid f/<F> = 0, 0.05, ..., 3 (61 values)
-DEFAULT_THRESHOLDS = np.round(np.arange(61) * 0.05, 12)
 #: fixed length of the degree axis, so that datasets of different packings concatenate
 K_MAX = 16
 
@@ -172,18 +171,6 @@ INTEGER_VARIABLES = {
     "mass_profile_centres",
     "mass_profile_chemical_centres",
 }
-
-
-def parse_thresholds(thresholds) -> np.ndarray:
-    """Thresholds f/<F> as a float64 array: finite, >= 0, distinct, in the order given."""
-    values = np.atleast_1d(np.asarray(thresholds, dtype=np.float64))
-    if values.ndim != 1 or values.size == 0:
-        raise ValueError("thresholds must be a non-empty one-dimensional list of numbers")
-    for value in values:
-        check_threshold(value)
-    if np.unique(values).size != values.size:
-        raise ValueError("thresholds must be distinct")
-    return values
 
 
 def _options(options: dict) -> AnalysisOptions:

@@ -1,6 +1,6 @@
 """A metric job without its work: imports, a tiny analysis (loads numba's cache), a marker file."""
 
-import granet.study  # noqa: F401
+import granet.study.blocks  # noqa: F401
 from granet.network import analyze_packing
 from granet.network.synthetic import lattice_packing
 

@@ -83,7 +83,7 @@ def test_failed_simulation_leaves_no_file(tmp_path, capsys):
 def test_config_gives_the_workflow_parameters():
     from pathlib import Path
 
-    from granet.study import simulation_parameters
+    from granet.study.config import simulation_parameters
 
     root = Path(__file__).resolve().parents[2]
     for name in ("config.yaml", "config/test.yaml"):

@@ -1,0 +1,323 @@
+"""The study dataset: metric blocks gathered over (sample, N, seed, f), seed means, the file.
+
+:func:`gather` combines block files into the dataset indexed by ``sample``, ``N``, ``seed``,
+``f`` (and ``k``, ``s``, ``l_B``, ``R``), with ``<name>_mean`` and ``<name>_sem`` over seeds
+beside each per-seed variable; :func:`write_dataset` writes it atomically with an explicit
+encoding. Every variable and unit of the dataset is listed in ``docs/study.md``.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from granet import __version__
+from granet.io import git_commit, write_netcdf_atomic
+from granet.study.blocks import attr_equal, load_block
+from granet.study.config import config_record
+from granet.study.design import study_design
+from granet.study.statistics import seed_mean_sem
+from granet.thresholds import THRESHOLD_RESOLUTION
+
+__all__ = [
+    "DATASET_KIND",
+    "DISTRIBUTION_DIMS",
+    "dataset_encoding",
+    "gather",
+    "open_dataset",
+    "package_versions",
+    "write_dataset",
+]
+
+DATASET_KIND = "granet-study"
+
+
+#: metric dims that are distributions (besides the threshold f)
+DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R")
+
+
+def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
+    """Blocks of one (sample, N): concatenate threshold batches along f, then seed blocks."""
+    by_seeds: dict[tuple[int, ...], list[xr.Dataset]] = {}
+    for block in blocks:
+        by_seeds.setdefault(tuple(int(s) for s in block["seed"].values), []).append(block)
+    seed_parts = []
+    f_grids = set()
+    for seeds, parts in sorted(by_seeds.items()):
+        parts = sorted(parts, key=lambda b: float(b["f"].min()))
+        joined = xr.concat(
+            parts,
+            dim="f",
+            data_vars="minimal",
+            coords="minimal",
+            compat="equals",
+            join="exact",
+            combine_attrs="drop_conflicts",
+        )
+        f_values = joined["f"].values
+        if np.any(np.diff(f_values) <= 0):
+            raise ValueError(f"{label} seeds {seeds}: overlapping threshold batches")
+        f_grids.add(tuple(np.round(f_values * THRESHOLD_RESOLUTION).astype(np.int64)))
+        seed_parts.append(joined)
+    if len(f_grids) != 1:
+        raise ValueError(f"{label}: seed blocks were analysed on different threshold grids")
+    group = xr.concat(
+        seed_parts, dim="seed", join="exact", combine_attrs="drop_conflicts", data_vars="all"
+    )
+    if np.any(np.diff(group["seed"].values) <= 0):
+        group = group.sortby("seed")
+        if np.any(np.diff(group["seed"].values) == 0):
+            raise ValueError(f"{label}: a seed appears in two blocks")
+    return group
+
+
+def _largest_nonzero_size(groups: Iterable[xr.Dataset]) -> int:
+    largest = 1
+    for group in groups:
+        if "cluster_size_distribution" in group and "s" in group.dims:
+            counts = group["cluster_size_distribution"].fillna(0).values
+            axis = group["cluster_size_distribution"].dims.index("s")
+            other = tuple(a for a in range(counts.ndim) if a != axis)
+            nonzero = np.flatnonzero(np.any(counts != 0, axis=other))
+            if nonzero.size:
+                largest = max(largest, int(group["s"].values[nonzero[-1]]))
+    return largest
+
+
+def gather(
+    block_paths: Sequence[str | os.PathLike],
+    config: Mapping[str, Any] | None = None,
+) -> xr.Dataset:
+    """Combine metric block files into the study dataset.
+
+    Parameters
+    ----------
+    block_paths : files written by :func:`write_block` (one sample and N, some seeds, some
+        thresholds)
+    config : the study config; stored as a YAML attribute, and its design (samples, sizes, seeds,
+        thresholds) must match the blocks exactly. Without it the design is taken from the blocks.
+
+    Returns
+    -------
+    xr.Dataset with coordinates sample, N, seed, f (f/<F>), f_milli (f in exact thousandths) and the
+    distribution coordinates k, s, l_B, R; every per-seed variable ``x(sample, N, seed, ...)`` with
+    ``x_mean`` and ``x_sem`` over seeds beside it; ``run(sample, N)`` = 1 where the study runs that
+    combination (NaN elsewhere, listed in the attribute ``missing_combinations``). ``s`` is cut at
+    the largest cluster size with a nonzero count anywhere (n(s) = 0 beyond).
+    """
+    if not block_paths:
+        raise ValueError("gather: no metric block files given")
+    groups_in: dict[tuple[str, int], list[xr.Dataset]] = {}
+    for path in block_paths:
+        block = load_block(path)
+        groups_in.setdefault((str(block.attrs["sample"]), int(block.attrs["N"])), []).append(block)
+    groups = {
+        key: _combine_group(parts, f"{key[0]} N={key[1]}") for key, parts in groups_in.items()
+    }
+
+    design = study_design(config, check_parameters=False) if config is not None else None
+    if design is not None:
+        expected = {(s, n) for s in design.samples for n in design.sizes[s]}
+        if set(groups) != expected:
+            missing = sorted(expected - set(groups))
+            extra = sorted(set(groups) - expected)
+            raise ValueError(
+                f"gather: blocks do not match the config (missing {missing}, unexpected {extra})"
+            )
+        samples = list(design.samples)
+        sizes = list(design.all_sizes)
+        seeds = list(design.seeds)
+        f_milli = np.array(design.thresholds_milli, dtype=np.int64)
+    else:
+        samples = list(dict.fromkeys(s for s, _ in sorted(groups)))
+        sizes = sorted({n for _, n in groups})
+        seeds = sorted({int(s) for g in groups.values() for s in g["seed"].values})
+        f_milli = np.array(
+            sorted(
+                {
+                    int(v)
+                    for g in groups.values()
+                    for v in np.round(g["f"].values * THRESHOLD_RESOLUTION)
+                }
+            ),
+            dtype=np.int64,
+        )
+    for (sample, n), group in groups.items():
+        group_seeds = [int(s) for s in group["seed"].values]
+        group_f = np.round(group["f"].values * THRESHOLD_RESOLUTION).astype(np.int64)
+        if group_seeds != seeds:
+            raise ValueError(
+                f"gather: {sample} N={n} has seeds {group_seeds}, the study has {seeds}"
+            )
+        if not np.array_equal(group_f, f_milli):
+            raise ValueError(
+                f"gather: {sample} N={n} was analysed at other thresholds than the study's grid"
+            )
+
+    s_max = _largest_nonzero_size(groups.values())
+    f_values = f_milli / THRESHOLD_RESOLUTION
+    cube_parts = []
+    for (sample, n), group in sorted(
+        groups.items(), key=lambda kv: (samples.index(kv[0][0]), kv[0][1])
+    ):
+        group = group.assign_coords(f=f_values)
+        if "s" in group.dims:
+            group = group.reindex(s=np.arange(1, s_max + 1), fill_value=0.0)
+        # float64 everywhere so that absent combinations can be NaN (counts included)
+        group = group.map(
+            lambda v: v.astype(np.float64) if v.dtype.kind in "iufb" else v, keep_attrs=True
+        )
+        cube_parts.append(group.expand_dims(sample=[sample], N=[n]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        cube = xr.merge(cube_parts, join="outer", compat="no_conflicts", combine_attrs="override")
+    cube = cube.reindex(sample=samples, N=sizes)
+    # keep the metric variables' attributes (units, long_name) from the first block
+    reference = cube_parts[0]
+    ordered = xr.Dataset()
+    for name in reference.data_vars:
+        per_seed = cube[name].transpose("sample", "N", "seed", ...).astype(np.float64)
+        per_seed.attrs = {k: v for k, v in reference[name].attrs.items() if k != "allow_nan"}
+        per_seed.attrs["allow_nan"] = 1
+        mean, sem = seed_mean_sem(per_seed)
+        ordered[name] = per_seed
+        ordered[f"{name}_mean"] = mean.assign_attrs(
+            {**per_seed.attrs, "long_name": f"{per_seed.attrs.get('long_name', name)}, seed mean"}
+        )
+        ordered[f"{name}_sem"] = sem.assign_attrs(
+            {
+                **per_seed.attrs,
+                "long_name": f"{per_seed.attrs.get('long_name', name)}, standard error of the "
+                "seed mean",
+            }
+        )
+    run = np.zeros((len(samples), len(sizes)), dtype=np.int8)
+    for sample, n in groups:
+        run[samples.index(sample), sizes.index(n)] = 1
+    ordered["run"] = xr.DataArray(
+        run,
+        dims=("sample", "N"),
+        attrs={"long_name": "1 where the study runs this sample at this N, else 0", "units": "1"},
+    )
+    ordered = ordered.assign_coords(
+        sample=np.array(samples, dtype=str),
+        N=np.array(sizes, dtype=np.int32),
+        seed=np.array(seeds, dtype=np.int32),
+        f=f_values.astype(np.float64),
+        f_milli=("f", f_milli.astype(np.int32)),
+    )
+    for dim in DISTRIBUTION_DIMS:
+        if dim in cube.coords:
+            values = cube[dim].values
+            dtype = np.int32 if dim in ("k", "s") else values.dtype
+            ordered = ordered.assign_coords({dim: values.astype(dtype)})
+    _coordinate_attrs(ordered)
+    missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
+    ordered.attrs = {
+        "title": "Contact networks of 2D granular packings: study dataset",
+        "reference": "R. Arévalo, I. Zuriguel, D. Maza, Topological properties of the contact "
+        "network of granular packings (2007)",
+        "conventions": "x(sample, N, seed, ...) per seed; x_mean and x_sem over seeds; NaN where "
+        "undefined or not run",
+        "missing_combinations": ", ".join(f"{s}/N={n}" for s, n in missing) or "none",
+        "granet_version": __version__,
+        "git_commit": git_commit(),
+        "package_versions": package_versions(),
+        "max_cluster_size_stored": int(s_max),
+    }
+    common = _common_attrs(cube_parts)
+    ordered.attrs.update({f"metrics_{k}": v for k, v in common.items()})
+    if config is not None:
+        ordered.attrs["config"] = config_record(config)
+        ordered.attrs["preset"] = str(config.get("preset", "paper"))
+    return ordered
+
+
+def _common_attrs(parts: Sequence[xr.Dataset]) -> dict[str, Any]:
+    first = parts[0].attrs
+    return {
+        k: v
+        for k, v in first.items()
+        if k not in ("sample", "N", "granet_kind")
+        and all(attr_equal(p.attrs.get(k), v) for p in parts[1:])
+    }
+
+
+def _coordinate_attrs(ds: xr.Dataset) -> None:
+    units = {
+        "sample": ("sample name (see config samples)", None),
+        "N": ("number of bulk grains", "1"),
+        "seed": ("simulation seed", "1"),
+        "f": ("force threshold f/<F>: contacts with normal force > f <F> are edges", "1"),
+        "f_milli": ("force threshold f/<F> in exact thousandths", "1e-3"),
+        "k": ("degree (contacts per node)", "1"),
+        "s": ("cluster size (nodes)", "1"),
+        "l": ("geodesic (chemical) distance of the cluster-growing mass profile", "edges"),
+        "l_B": ("box size of the box covering (chemical distance)", "edges"),
+        "R": ("radius of the mass-dimension circles", "d"),
+    }
+    for name, (long_name, unit) in units.items():
+        if name in ds.coords:
+            ds[name].attrs["long_name"] = long_name
+            if unit is not None:
+                ds[name].attrs["units"] = unit
+            # coordinates are never missing: no _FillValue
+            ds[name].encoding["_FillValue"] = None
+
+
+def package_versions() -> str:
+    """Versions of the packages that shape the results, as ``name=version`` joined by ``; ``."""
+    names = ("numpy", "numba", "networkx", "xarray", "netCDF4", "matplotlib", "snakemake", "scipy")
+    found = []
+    for name in names:
+        try:
+            found.append(f"{name}={metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            continue
+    found.append(f"python={platform.python_version()}")
+    return "; ".join(found)
+
+
+def dataset_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    """The explicit netCDF encoding of every variable and coordinate of the study dataset.
+
+    Floats: float64 with NaN as _FillValue; integers: their own dtype (int32, int8) and no fill
+    value (they are never missing); coordinates: no fill value. Data variables are compressed with
+    zlib level 4 and shuffle.
+    """
+    encoding: dict[str, dict[str, Any]] = {}
+    for name, var in ds.variables.items():
+        kind = var.dtype.kind
+        if kind not in "iuf":
+            continue
+        entry: dict[str, Any] = {"dtype": var.dtype.name}
+        entry["_FillValue"] = np.nan if kind == "f" and name in ds.data_vars else None
+        if name in ds.data_vars and var.ndim > 0:
+            entry.update(zlib=True, complevel=4, shuffle=True)
+        encoding[str(name)] = entry
+    return encoding
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write the study dataset atomically (``granet.io.write_netcdf_atomic``), kind
+    ``granet-study``, with the explicit encoding of :func:`dataset_encoding`."""
+    ds = ds.copy()
+    ds.attrs["granet_kind"] = DATASET_KIND
+    for name, entry in dataset_encoding(ds).items():
+        ds[name].encoding = dict(entry)
+    # compress=False: the encoding set on the variables (compression included) is used as is
+    return write_netcdf_atomic(ds, path, compress=False)
+
+
+def open_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """Read a study dataset fully into memory (the file is closed on return)."""
+    with xr.open_dataset(path) as ds:
+        return ds.load()

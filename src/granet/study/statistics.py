@@ -1,0 +1,99 @@
+"""Statistics over seeds: the seed mean, its standard error, and deviations from a reference.
+
+Every study averages over independent seeds (Arévalo, Zuriguel & Maza 2007 average their
+quantities over realisations); a sweep compares each setting with a reference setting by the
+difference of seed means and the combined standard error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+
+__all__ = ["ReferenceComparison", "compare_with_reference", "seed_mean_sem"]
+
+
+def seed_mean_sem(values: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray]:
+    """Mean over ``seed`` and its standard error, ignoring NaN seeds.
+
+    mean = (1/n) Σ x_i ; sem = sqrt(Σ (x_i - mean)² / (n - 1)) / sqrt(n), with n the number of
+    finite seeds (sem is NaN where n < 2, mean is NaN where n = 0).
+    """
+    count = values.notnull().sum("seed")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = values.mean("seed", skipna=True)
+        std = values.std("seed", ddof=1, skipna=True)
+    sem = (std / np.sqrt(count)).where(count >= 2)
+    return mean.where(count >= 1), sem
+
+
+@dataclasses.dataclass(frozen=True)
+class ReferenceComparison:
+    """Each setting's seed statistics against those of its reference (arrays over setting, ...).
+
+    Attributes
+    ----------
+    mean, sem : seed mean and its standard error (:func:`seed_mean_sem`)
+    deviation : Δ = mean − mean[reference], set to 0 where ``exact``
+    sigma : σ_Δ = √(sem² + sem[reference]²), the standard error of Δ for independent seeds
+    exact : True where every seed reproduces its reference's value (NaN equal to NaN)
+    paired_max : max over seeds of |x − x[reference]| at the same seed (0 where ``exact``, NaN
+        where no seed has both values finite)
+    """
+
+    mean: np.ndarray
+    sem: np.ndarray
+    deviation: np.ndarray
+    sigma: np.ndarray
+    exact: np.ndarray
+    paired_max: np.ndarray
+
+    def significant(self, factor: float) -> np.ndarray:
+        """True where |Δ| > factor σ_Δ and the setting does not reproduce its reference."""
+        with np.errstate(invalid="ignore"):
+            return (np.abs(self.deviation) > factor * self.sigma) & ~self.exact
+
+
+def compare_with_reference(values: xr.DataArray, reference: Sequence[int]) -> ReferenceComparison:
+    """Compare every setting with its reference setting, seed by seed and in the seed mean.
+
+    Parameters
+    ----------
+    values : per-seed values with the setting axis first and ``seed`` last, e.g. (setting, N,
+        seed); NaN where a seed gave no value
+    reference : for each setting (index along the first axis), the index of its reference
+
+    Returns
+    -------
+    ReferenceComparison with arrays of shape ``values.shape[:-1]``: the bias Δ of the seed mean
+    and its combined standard error σ_Δ = √(SEM² + SEM_ref²).
+    """
+    if values.dims[-1] != "seed":
+        raise ValueError(f"compare_with_reference: the last dim must be seed, got {values.dims}")
+    reference = list(reference)
+    per_seed = values.values
+    mean, sem = (v.values for v in seed_mean_sem(values))
+    deviation = mean - mean[reference]
+    sigma = np.sqrt(sem**2 + sem[reference] ** 2)
+    # same seed, same value (NaN == NaN counts as equal: both undefined the same way)
+    same = (per_seed == per_seed[reference]) | (np.isnan(per_seed) & np.isnan(per_seed[reference]))
+    exact = np.all(same, axis=-1)
+    with np.errstate(invalid="ignore"):
+        difference = np.abs(per_seed - per_seed[reference])
+    finite = np.isfinite(difference)
+    paired = np.where(
+        finite.any(axis=-1), np.max(np.where(finite, difference, -np.inf), axis=-1), np.nan
+    )
+    return ReferenceComparison(
+        mean=mean,
+        sem=sem,
+        deviation=np.where(exact, 0.0, deviation),
+        sigma=sigma,
+        exact=exact,
+        paired_max=np.where(exact, 0.0, paired),
+    )

@@ -1,0 +1,1 @@
+"""Support code for granet's tests and benchmarks (not part of the stable API)."""
