@@ -1,12 +1,13 @@
 # The study of Arévalo, Zuriguel & Maza (2007): samples A–E, the paper's sizes, 20 seeds, the
 # network metrics over the force threshold f/<F>. Checked by workflow/schemas/config.schema.yaml
-# and granet.study.study_design before any job runs. Units: m, d, tau = sqrt(d/g) (docs/dem.md).
+# and granet.study.design.study_design before any job runs. Units: m, d, tau = sqrt(d/g)
+# (docs/dem.md).
 
 # DEM settings: presets.<preset> is applied on top of dem:, then each sample's overrides.
 preset: paper
 presets:
   paper: {}
-  # fast: measured by the speed/accuracy trade study (docs/tradeoff.md, `snakemake tradeoff`):
+  # fast: measured by the speed/accuracy trade study (results/tradeoff.md, `snakemake tradeoff`):
   # 2.8x fewer steps and 2.5x less CPU than paper, every headline result within 2 seed SEMs.
   fast: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
 

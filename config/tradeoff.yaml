@@ -1,7 +1,7 @@
-# The speed/accuracy trade study (snakemake --cores 2 tradeoff; docs/tradeoff.md).
+# The speed/accuracy trade study (snakemake --cores 2 tradeoff; results/tradeoff.md).
 # Reference: sample A with the paper's settings (config.yaml, preset paper). Each value under
 # vary: is one setting with only that knob changed; settings: are named combinations and
-# reductions. Checked by workflow/schemas/tradeoff.schema.yaml and granet.tradeoff.expand_grid.
+# reductions. Checked by workflow/schemas/tradeoff.schema.yaml and granet.study.tradeoff.grid.expand_grid.
 # Sized for <= 25 min on the shared 2-core machine (loaded ~4x by other work): every knob at
 # N = 512; at N = 1024 the reference, the fast-preset candidates and the single knobs they are
 # made of (time step, tolerance, wall speed 5) and the cheap k_n = 1e4.
@@ -19,7 +19,7 @@ scale_damping_with_stiffness: true
 scale_time_step_with_stiffness: true
 vary:
   # 2e-4 is the largest the engine accepts with the paper's damping (granet.dem.stability_limit:
-  # 3e-4 heats up and never relaxes, docs/tradeoff.md)
+  # 3e-4 heats up and never relaxes, results/tradeoff.md)
   time_step:
     - {values: [2.5e-5, 5.0e-5, 1.5e-4], sizes: [512]}
     - {values: [2.0e-4]}

@@ -1,10 +1,10 @@
-# The speed/accuracy trade study (issue 5, docs/tradeoff.md):
+# The speed/accuracy trade study (issue 5, results/tradeoff.md):
 #
 #     snakemake --cores 2 tradeoff
 #
 # Sample A over the grid of config/tradeoff.yaml: one knob at a time around the paper's settings
 # (preset paper of config.yaml), plus named combinations and the engine's reductions. The grid file
-# is read and checked here (workflow/schemas/tradeoff.schema.yaml, then granet.tradeoff: unknown
+# is read and checked here (workflow/schemas/tradeoff.schema.yaml, then granet.study.tradeoff.grid: unknown
 # knobs, unstable time steps, ... stop the workflow before any job), so the main config and its
 # schema are untouched. Another grid file: environment variable GRANET_TRADEOFF_CONFIG.
 #
@@ -13,15 +13,20 @@
 
 import os
 
-import granet.tradeoff as tradeoff
+from granet.study.tradeoff.grid import (
+    TradeoffConfigError,
+    read_grid,
+    require_design,
+    workflow_design,
+)
 
 
 TRADEOFF_CONFIG_FILE = os.environ.get("GRANET_TRADEOFF_CONFIG", "config/tradeoff.yaml")
 TRADEOFF_POINT = "results/tradeoff/points/{setting}/N{n}.nc"
 TRADEOFF_FIGURES = ["results/figures/tradeoff.png", "results/figures/tradeoff.pdf"]
-TRADEOFF_CODE = source_files("dem", "network", "study", "thresholds.py", "io.py", "tradeoff.py")
+TRADEOFF_CODE = source_files("dem", "network", "study", "thresholds.py", "io.py")
 
-TRADEOFF_GRID = tradeoff.read_grid(TRADEOFF_CONFIG_FILE)
+TRADEOFF_GRID = read_grid(TRADEOFF_CONFIG_FILE)
 TRADEOFF_DESIGN = None
 if TRADEOFF_GRID is not None:
     try:
@@ -32,8 +37,8 @@ if TRADEOFF_GRID is not None:
             f"{schema_error_message(TRADEOFF_GRID, 'workflow/schemas/tradeoff.schema.yaml', exc)}"
         )
     try:
-        TRADEOFF_DESIGN = tradeoff.workflow_design(TRADEOFF_GRID, config)
-    except tradeoff.TradeoffConfigError as exc:
+        TRADEOFF_DESIGN = workflow_design(TRADEOFF_GRID, config)
+    except TradeoffConfigError as exc:
         raise WorkflowError(f"invalid trade-study grid {TRADEOFF_CONFIG_FILE}: {exc}")
 
 
@@ -43,12 +48,12 @@ rule tradeoff_point:
     output:
         TRADEOFF_POINT,
     params:
-        parameters=lambda w: tradeoff.require_design(
+        parameters=lambda w: require_design(
             TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
         ).parameter_record(w.setting),
-        seeds=lambda w: list(tradeoff.require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).seeds),
+        seeds=lambda w: list(require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).seeds),
         thresholds=lambda w: list(
-            tradeoff.require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).thresholds
+            require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).thresholds
         ),
     wildcard_constraints:
         setting=r"[A-Za-z0-9_.+\-]+",
@@ -67,7 +72,7 @@ rule tradeoff_gather:
     input:
         points=lambda w: [
             TRADEOFF_POINT.format(setting=setting, n=n)
-            for setting, n in tradeoff.require_design(
+            for setting, n in require_design(
                 TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
             ).points()
         ],
@@ -76,7 +81,7 @@ rule tradeoff_gather:
         "results/tradeoff.nc",
     params:
         grid=TRADEOFF_GRID,
-        reference=lambda w: tradeoff.require_design(
+        reference=lambda w: require_design(
             TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
         ).reference_parameters,
     log:
@@ -92,7 +97,7 @@ rule tradeoff_gather:
 rule tradeoff_report:
     input:
         "results/tradeoff.nc",
-        code=source_files("tradeoff.py"),
+        code=source_files("study/tradeoff", "study/sweep.py", "figures.py"),
         # the same-moment paper/fast timing, when it was measured (a declared input, so that a
         # new measurement rewrites the document)
         timing=lambda wildcards: (
@@ -101,7 +106,7 @@ rule tradeoff_report:
     output:
         png=TRADEOFF_FIGURES[0],
         pdf=TRADEOFF_FIGURES[1],
-        doc="docs/tradeoff.md",
+        doc="results/tradeoff.md",
     log:
         "results/logs/tradeoff/report.log",
     benchmark:
@@ -116,4 +121,4 @@ rule tradeoff:
     input:
         "results/tradeoff.nc",
         TRADEOFF_FIGURES,
-        "docs/tradeoff.md",
+        "results/tradeoff.md",

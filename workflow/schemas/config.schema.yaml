@@ -4,7 +4,7 @@ title: granet study config
 description: >
   The study design (samples, sizes, seeds, thresholds), the DEM parameters (dem: base block,
   presets applied on top of it, per-sample overrides) and workflow knobs. Checked with
-  snakemake.utils.validate before any job; granet.study.study_design adds the semantic checks.
+  snakemake.utils.validate before any job; granet.study.design.study_design adds the semantic checks.
 type: object
 additionalProperties: false
 required: [dem, samples, sizes, seeds, thresholds]
@@ -100,7 +100,7 @@ $defs:
       fraction_large: {type: number, minimum: 0, maximum: 1}
       friction: {type: number, minimum: 0}
       normal_stiffness: {type: number, exclusiveMinimum: 0}
-      tangential_stiffness_ratio: {type: number, minimum: 0}
+      tangential_stiffness_ratio: {type: number, exclusiveMinimum: 0}
       normal_damping: {type: number, minimum: 0}
       tangential_damping: {type: number, minimum: 0}
       damping: {type: string, enum: [absolute, reduced_mass]}

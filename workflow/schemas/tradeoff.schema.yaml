@@ -5,7 +5,7 @@ description: >
   One sample at a few sizes and seeds, the reference (the paper's settings of config.yaml, preset
   paper) and the settings compared with it: one knob at a time (vary) and named settings
   (combinations, reductions). Checked with snakemake.utils.validate by workflow/rules/tradeoff.smk;
-  granet.tradeoff.expand_grid adds the semantic checks (knob names, stability of the time step).
+  granet.study.tradeoff.grid.expand_grid adds the semantic checks (knob names, stability of the time step).
 type: object
 additionalProperties: false
 required: [sizes, thresholds]

@@ -1,9 +1,11 @@
-"""Rule tradeoff_gather: every (setting, N) point into results/tradeoff.nc (granet.tradeoff)."""
+"""Rule tradeoff_gather: every (setting, N) point into results/tradeoff.nc."""
 
 import sys
 import traceback
 
-from granet.tradeoff import expand_grid, gather, load_point, write_tradeoff
+from granet.study.tradeoff.dataset import gather, write_tradeoff
+from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.measure import load_point
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log

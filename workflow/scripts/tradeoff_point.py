@@ -7,7 +7,7 @@ import traceback
 os.environ.setdefault("NUMBA_NUM_THREADS", str(snakemake.threads))  # noqa: F821
 
 from granet.dem import SimulationParameters  # noqa: E402
-from granet.tradeoff import run_point, write_point  # noqa: E402
+from granet.study.tradeoff.measure import run_point, write_point  # noqa: E402
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log

@@ -1,11 +1,13 @@
-"""Rule tradeoff_report: the trade figure and docs/tradeoff.md from results/tradeoff.nc."""
+"""Rule tradeoff_report: the trade figure and results/tradeoff.md from results/tradeoff.nc."""
 
 import sys
 import traceback
 from pathlib import Path
 
 from granet.io import write_text_atomic
-from granet.tradeoff import load_tradeoff, plot_tradeoff, render_document
+from granet.study.tradeoff.dataset import load_tradeoff
+from granet.study.tradeoff.plot import plot_tradeoff
+from granet.study.tradeoff.report import render_document
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log

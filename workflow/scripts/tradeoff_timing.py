@@ -12,9 +12,9 @@ import argparse
 
 import yaml
 
-from granet import tradeoff
 from granet.dem.protocol import simulate_packing
 from granet.io import write_text_atomic
+from granet.study.tradeoff.grid import read_grid, workflow_design
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("reference")
@@ -27,7 +27,7 @@ parser.add_argument("--config", default="config.yaml")
 parser.add_argument("--out", help="also write the lines to this file (results/tradeoff_timing.txt)")
 args = parser.parse_args()
 with open(args.config) as handle:
-    design = tradeoff.workflow_design(tradeoff.read_grid(args.grid), yaml.safe_load(handle))
+    design = workflow_design(read_grid(args.grid), yaml.safe_load(handle))
 names = (args.reference, args.setting)
 totals = {(name, n): [0.0, 0.0, 0] for name in names for n in args.sizes}
 for _ in range(args.repeats):

@@ -36,6 +36,9 @@ from numba import njit
 
 from granet.dem.parameters import DAMPING_CONVENTIONS, SimulationParameters
 
+#: the paper's parameters (SimulationParameters defaults): the one source of the law's defaults
+_PAPER = SimulationParameters()
+
 
 @dataclass(frozen=True)
 class ContactLaw:
@@ -54,14 +57,16 @@ class ContactLaw:
         (identical result: the capped tangential force is exactly 0).
     """
 
-    normal_stiffness: float = 1.0e5
-    tangential_stiffness: float = 1.0e5 * 2.0 / 7.0
-    normal_damping: float = 150.0
-    tangential_damping: float = 300.0
-    friction: float = 0.5
-    damping: str = "absolute"
-    limit_damping: bool = True
-    frictionless_reduction: bool = True
+    normal_stiffness: float = _PAPER.normal_stiffness
+    # k_s = 2/7 k_n (the paper) rounded as (2 k_n)/7, one ulp above k_n * the double 2/7 that
+    # from_parameters gives; kept so that results built on ContactLaw() stay bit-identical
+    tangential_stiffness: float = _PAPER.normal_stiffness * 2.0 / 7.0
+    normal_damping: float = _PAPER.normal_damping
+    tangential_damping: float = _PAPER.tangential_damping
+    friction: float = _PAPER.friction
+    damping: str = _PAPER.damping
+    limit_damping: bool = _PAPER.limit_damping
+    frictionless_reduction: bool = _PAPER.frictionless_reduction
 
     def __post_init__(self) -> None:
         if self.damping not in DAMPING_CONVENTIONS:

@@ -16,12 +16,24 @@ import pytest
 import xarray as xr
 import yaml
 
-from granet import tradeoff
 from granet.dem import sample_parameters
 from granet.io import GranetFileError
+from granet.study.tradeoff.choice import choose_fast, knob_candidates
+from granet.study.tradeoff.dataset import gather, load_tradeoff, write_tradeoff
+from granet.study.tradeoff.grid import TradeoffConfigError, expand_grid
+from granet.study.tradeoff.measure import (
+    HEADLINES,
+    crossing_threshold,
+    headline_values,
+    point_dataset,
+    run_point,
+    write_point,
+)
+from granet.study.tradeoff.plot import plot_tradeoff
+from granet.study.tradeoff.report import markdown_table, render_document
 from granet.testing.study import synthetic_metrics
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 THRESHOLDS = {"ranges": [{"start": 0.0, "stop": 2.0, "step": 0.25}], "values": []}
 
@@ -46,7 +58,7 @@ def test_one_at_a_time_settings_change_one_knob_each(paper):
         vary={"time_step": [5.0e-5, 2.0e-4], "wall_speed": {"values": [7.5], "sizes": [64]}},
         settings={"combo": {"overrides": {"time_step": 2.0e-4, "wall_speed": 7.5}}},
     )
-    design = tradeoff.expand_grid(config, paper)
+    design = expand_grid(config, paper)
     assert design.names == (
         "paper",
         "time_step-5e-05",
@@ -66,7 +78,7 @@ def test_one_at_a_time_settings_change_one_knob_each(paper):
     assert design.setting("combo").kind == "combination"
     assert design.parameters("combo").time_step == 2.0e-4
     assert len(design.points()) == 2 + 2 * 2 + 1 + 2
-    groups = tradeoff.expand_grid(
+    groups = expand_grid(
         grid(vary={"time_step": [{"values": [5.0e-5], "sizes": [64]}, {"values": [2.0e-4]}]}), paper
     )
     assert [(s.name, s.sizes) for s in groups.settings[1:]] == [
@@ -76,7 +88,7 @@ def test_one_at_a_time_settings_change_one_knob_each(paper):
 
 
 def test_varying_stiffness_keeps_the_damping_ratio(paper):
-    design = tradeoff.expand_grid(grid(vary={"normal_stiffness": [1.0e4, 1.0e6]}), paper)
+    design = expand_grid(grid(vary={"normal_stiffness": [1.0e4, 1.0e6]}), paper)
     m_eff = 0.5 * (7.0 / 9.0) ** 2  # two small discs
     for name in ("normal_stiffness-10000", "normal_stiffness-1e+06"):
         params = design.parameters(name)
@@ -93,7 +105,7 @@ def test_varying_stiffness_keeps_the_damping_ratio(paper):
         assert omega_dt == pytest.approx(
             math.sqrt(paper.normal_stiffness / m_eff) * paper.time_step
         )
-    unscaled = tradeoff.expand_grid(
+    unscaled = expand_grid(
         grid(
             vary={"normal_stiffness": [1.0e5 * 1.1]},
             scale_damping_with_stiffness=False,
@@ -126,8 +138,8 @@ def test_varying_stiffness_keeps_the_damping_ratio(paper):
     ],
 )
 def test_bad_grids_are_refused_naming_the_key(paper, changes, key):
-    with pytest.raises(tradeoff.TradeoffConfigError, match=re.escape(key)):
-        tradeoff.expand_grid(grid(**changes), paper)
+    with pytest.raises(TradeoffConfigError, match=re.escape(key)):
+        expand_grid(grid(**changes), paper)
 
 
 def test_a_reference_must_be_run_at_the_settings_sizes(paper):
@@ -137,8 +149,8 @@ def test_a_reference_must_be_run_at_the_settings_sizes(paper):
             "reduced": {"overrides": {"friction": 0.0}, "kind": "reduction", "reference": "base"},
         }
     )
-    with pytest.raises(tradeoff.TradeoffConfigError, match="not run at N = \\[128\\]"):
-        tradeoff.expand_grid(config, paper)
+    with pytest.raises(TradeoffConfigError, match="not run at N = \\[128\\]"):
+        expand_grid(config, paper)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -147,14 +159,14 @@ def test_a_reference_must_be_run_at_the_settings_sizes(paper):
 
 def test_crossing_threshold_interpolates_the_first_fall_below_half():
     f = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
-    assert tradeoff.crossing_threshold(f, 1.0 - f / 2.5) == pytest.approx(1.25)
+    assert crossing_threshold(f, 1.0 - f / 2.5) == pytest.approx(1.25)
     # the first crossing counts, not a later one after a rise
     fraction = np.array([0.9, 0.4, 0.6, 0.3, 0.1])
-    assert tradeoff.crossing_threshold(f, fraction) == pytest.approx(0.5 * 0.4 / 0.5)
-    assert math.isnan(tradeoff.crossing_threshold(f, np.full(5, 0.8)))  # never below
-    assert math.isnan(tradeoff.crossing_threshold(f, np.full(5, 0.2)))  # no bracket
+    assert crossing_threshold(f, fraction) == pytest.approx(0.5 * 0.4 / 0.5)
+    assert math.isnan(crossing_threshold(f, np.full(5, 0.8)))  # never below
+    assert math.isnan(crossing_threshold(f, np.full(5, 0.2)))  # no bracket
     with pytest.raises(ValueError, match="increasing"):
-        tradeoff.crossing_threshold(f[::-1], fraction)
+        crossing_threshold(f[::-1], fraction)
 
 
 def test_headline_values_are_taken_at_f0_and_at_the_crossing():
@@ -164,7 +176,7 @@ def test_headline_values_are_taken_at_f0_and_at_the_crossing():
     metrics["triangles"][0] = 50.0
     metrics["degree_distribution"].loc[{"f": 0.0, "k": 3}] = 0.25
     metrics["box_dimension"][0] = 1.7
-    values = tradeoff.headline_values(metrics)
+    values = headline_values(metrics)
     assert values["mean_degree"] == pytest.approx(float(metrics["mean_degree"][0]))
     assert values["p3"] == pytest.approx(0.25)
     assert values["f_half"] == pytest.approx(0.5 + 0.5 * 0.2 / 0.25)
@@ -175,10 +187,10 @@ def test_headline_values_are_taken_at_f0_and_at_the_crossing():
 
 def test_headline_values_need_the_zero_threshold():
     with pytest.raises(ValueError, match="f/<F> = 0"):
-        tradeoff.headline_values(synthetic_metrics(50, 0, [0.5, 1.0]))
+        headline_values(synthetic_metrics(50, 0, [0.5, 1.0]))
     metrics = synthetic_metrics(50, 0, [0.0, 1.0]).drop_vars("box_dimension")
     with pytest.raises(ValueError, match="box_dimension"):
-        tradeoff.headline_values(metrics)
+        headline_values(metrics)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -194,7 +206,7 @@ def synthetic_point(setting, n, shift=0.0, spread=1.0, cpu=10.0, seeds=(0, 1, 2,
         record = {q: v + shift + spread * 0.01 * (seed - 2) for q, v in base.items()}
         record.update(wall_seconds=2 * cpu, cpu_seconds=cpu, steps=1000 * cpu, jammed=1.0)
         records.append(record)
-    return tradeoff.point_dataset(records, seeds, setting, n)
+    return point_dataset(records, seeds, setting, n)
 
 
 @pytest.fixture
@@ -209,7 +221,7 @@ def synthetic_trade(paper):
             "copy": {"overrides": {"friction": 0.0}, "kind": "reduction"},
         },
     )
-    design = tradeoff.expand_grid(config, paper)
+    design = expand_grid(config, paper)
     sem = 0.01 * math.sqrt(2.5) / math.sqrt(5)  # of spread 1: std of (s - 2) * 0.01, ddof 1
     points = [
         synthetic_point("paper", 64, cpu=10.0),
@@ -220,7 +232,7 @@ def synthetic_trade(paper):
         synthetic_point("far", 64, shift=3.0 * sem, cpu=2.0),  # 2.12 σ_Δ: significant, fastest
         synthetic_point("copy", 64, cpu=9.0),  # same values as paper at every seed
     ]
-    return tradeoff.gather(points, design), sem
+    return gather(points, design), sem
 
 
 def test_deviation_significance_and_paired_difference(synthetic_trade):
@@ -243,33 +255,33 @@ def test_deviation_significance_and_paired_difference(synthetic_trade):
 
 def test_fast_is_the_fastest_combination_within_error(synthetic_trade):
     ds, _ = synthetic_trade
-    fast = tradeoff.choose_fast(ds)
+    fast = choose_fast(ds)
     assert fast["setting"] == "near"  # "far" is faster but outside seed error
     assert fast["overrides"] == {"time_step": 2.0e-4, "wall_speed": 1.0}
     assert fast["speedup"] == pytest.approx(2.0) and fast["speedup_cpu"] == pytest.approx(2.0)
-    candidates = tradeoff.knob_candidates(ds)
+    candidates = knob_candidates(ds)
     assert candidates == {
         "time_step": {"setting": "time_step-0.0002", "value": 2.0e-4, "speedup": 10 / 6}
     }
 
 
 def test_a_seed_that_did_not_jam_keeps_a_setting_out_of_error(paper):
-    design = tradeoff.expand_grid(grid(sizes=[64], seeds=5, vary={"time_step": [2e-4]}), paper)
+    design = expand_grid(grid(sizes=[64], seeds=5, vary={"time_step": [2e-4]}), paper)
     failing = synthetic_point("time_step-0.0002", 64, cpu=1.0)
     failing["jammed"][2] = 0.0
-    for name in tradeoff.HEADLINES:
+    for name in HEADLINES:
         failing[name][2] = np.nan
-    ds = tradeoff.gather([synthetic_point("paper", 64), failing], design)
+    ds = gather([synthetic_point("paper", 64), failing], design)
     assert ds["within_error"].values[1, 0] == 0
     assert ds["mean_degree_significant"].values[1, 0] == 0  # 4 seeds agree, yet not cleared
 
 
 def test_gather_refuses_points_that_do_not_match_the_design(paper):
-    design = tradeoff.expand_grid(grid(sizes=[64], seeds=5, vary={"time_step": [2e-4]}), paper)
+    design = expand_grid(grid(sizes=[64], seeds=5, vary={"time_step": [2e-4]}), paper)
     with pytest.raises(ValueError, match="missing"):
-        tradeoff.gather([synthetic_point("paper", 64)], design)
+        gather([synthetic_point("paper", 64)], design)
     with pytest.raises(ValueError, match="seeds"):
-        tradeoff.gather(
+        gather(
             [synthetic_point("paper", 64), synthetic_point("time_step-0.0002", 64, seeds=(0, 1))],
             design,
         )
@@ -277,29 +289,27 @@ def test_gather_refuses_points_that_do_not_match_the_design(paper):
 
 def test_files_table_and_figure(synthetic_trade, tmp_path):
     ds, _ = synthetic_trade
-    path = tradeoff.write_tradeoff(ds, tmp_path / "tradeoff.nc")
-    back = tradeoff.load_tradeoff(path)
+    path = write_tradeoff(ds, tmp_path / "tradeoff.nc")
+    back = load_tradeoff(path)
     xr.testing.assert_identical(back["mean_degree_deviation"], ds["mean_degree_deviation"])
     assert back["mean_degree"].attrs["units"] == "1" and "long_name" in back["steps"].attrs
     assert list(back["kind"].values) == list(ds["kind"].values)
     with pytest.raises(GranetFileError, match="expected a granet-tradeoff"):
-        tradeoff.load_tradeoff(
-            tradeoff.write_point(synthetic_point("paper", 64), tmp_path / "p.nc")
-        )
+        load_tradeoff(write_point(synthetic_point("paper", 64), tmp_path / "p.nc"))
     bad = ds.copy()
     bad["cpu_seconds_total"] = bad["cpu_seconds_total"] * np.inf
     with pytest.raises(GranetFileError, match="NaN or Inf"):
-        tradeoff.write_tradeoff(bad, tmp_path / "bad.nc")
+        write_tradeoff(bad, tmp_path / "bad.nc")
     assert not (tmp_path / "bad.nc").exists()
 
-    document = tradeoff.render_document(back)
-    table = tradeoff.markdown_table(back)
+    document = render_document(back)
+    table = markdown_table(back)
     assert len(table.splitlines()) == 2 + len(back["setting"])
     assert "`copy` (vs paper)" not in table  # copy's reference is paper
     far_row = next(line for line in table.splitlines() if line.startswith("| `far`"))
     assert far_row.count("**") == 2 * 6  # all six deviations are significant
     assert "fast:" in document and "wall_speed: 1.0" in document
-    tradeoff.plot_tradeoff(back, [tmp_path / "t.png"], dpi=60)
+    plot_tradeoff(back, [tmp_path / "t.png"], dpi=60)
     assert (tmp_path / "t.png").stat().st_size > 5_000
 
 
@@ -350,9 +360,7 @@ def test_dry_run_plans_one_job_per_setting_and_size(tmp_path, paper):
     workdir = copy_workflow(tmp_path / "w")
     code, output = snakemake(workdir, "-n", "tradeoff")
     assert code == 0, output[-3000:]
-    design = tradeoff.expand_grid(
-        yaml.safe_load((ROOT / "config" / "tradeoff.yaml").read_text()), paper
-    )
+    design = expand_grid(yaml.safe_load((ROOT / "config" / "tradeoff.yaml").read_text()), paper)
     counts = job_counts(output)
     assert counts["tradeoff_point"] == len(design.points())
     assert counts["tradeoff_gather"] == 1 and counts["tradeoff_report"] == 1
@@ -371,7 +379,7 @@ def test_tiny_real_run(tmp_path):
     workdir = copy_workflow(tmp_path / "w", tiny)
     code, output = snakemake(workdir, "--cores", "2", "tradeoff")
     assert code == 0, output[-3000:]
-    ds = tradeoff.load_tradeoff(workdir / "results" / "tradeoff.nc")
+    ds = load_tradeoff(workdir / "results" / "tradeoff.nc")
     assert ds.sizes == {"setting": 2, "N": 1, "seed": 2}
     assert np.all(ds["jammed"].values == 1)
     k = ds["mean_degree"].values
@@ -379,16 +387,14 @@ def test_tiny_real_run(tmp_path):
     phi = ds["packing_fraction"].values
     assert np.all((phi > 0.7) & (phi < 0.9)), phi
     assert np.all(ds["wall_seconds"].values > 0) and np.all(ds["steps"].values > 0)
-    doc = (workdir / "docs" / "tradeoff.md").read_text()
+    doc = (workdir / "results" / "tradeoff.md").read_text()
     assert "`neighbour_skin-0.3`" in doc
     assert (workdir / "results" / "figures" / "tradeoff.pdf").stat().st_size > 0
 
 
 def test_a_protocol_error_is_recorded_not_raised(paper):
     lines = []
-    point = tradeoff.run_point(
-        paper.replace(max_steps=20), 16, [0, 1], [0.0, 1.0], "x", lines.append
-    )
+    point = run_point(paper.replace(max_steps=20), 16, [0, 1], [0.0, 1.0], "x", lines.append)
     assert list(point["jammed"].values) == [0.0, 0.0]
     assert np.all(np.isnan(point["mean_degree"].values)) and np.all(point["cpu_seconds"] > 0)
     assert len(lines) == 2 and "max_steps" in lines[0]

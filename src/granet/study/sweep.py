@@ -1,0 +1,379 @@
+"""The shared sweep: named settings of DEM parameters, each simulated at sizes N over seeds.
+
+A *sweep* is a base parameter record (the reference's ``SimulationParameters`` as a dict) and a
+list of *settings*, each a name, the parameter overrides it applies to the base, the sizes N it
+is run at and the setting it is compared with. A *point* is one (setting, N): every seed of it
+is simulated with :func:`granet.dem.protocol.simulate_packing` and measured by a function the
+study supplies (packing -> a dict of floats), so that the mechanism knows nothing of what a
+study measures. The pieces, in the order a workflow uses them:
+
+* :func:`format_value`, :func:`setting_name`, :func:`product_settings`: name settings and expand
+  a grid of overrides (one-at-a-time grids are built by the study, e.g. the trade study);
+* :class:`Sweep`: the expanded design, its parameters per setting and its points;
+* :func:`run_point`: simulate and measure the seeds of one point, a failed protocol recorded
+  (``jammed`` = 0) rather than raised; :func:`point_dataset`, :func:`write_point`,
+  :func:`load_point`: the per-point file along ``seed``;
+* :func:`gather_points`: every point into one (setting, N, seed) dataset;
+* :func:`reference_indices` and :func:`granet.study.statistics.compare_with_reference`: each
+  setting against its reference (bias Δ of the seed mean and σ_Δ = √(SEM² + SEM_ref²)).
+
+The trade study (:mod:`granet.study.tradeoff`) is built on it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from granet.dem import SimulationError, SimulationParameters
+from granet.dem.protocol import simulate_packing
+from granet.io import open_checked, write_netcdf_atomic
+
+__all__ = [
+    "COSTS",
+    "STATUS",
+    "Sweep",
+    "SweepSetting",
+    "format_value",
+    "gather_points",
+    "load_point",
+    "point_dataset",
+    "product_settings",
+    "reference_indices",
+    "run_point",
+    "setting_name",
+    "variable",
+    "write_point",
+]
+
+#: per-packing cost quantities of a point -> (long name, units)
+COSTS: dict[str, tuple[str, str]] = {
+    "wall_seconds": ("wall-clock time of the protocol (packing attribute wall_seconds)", "s"),
+    "cpu_seconds": ("CPU time of the process during the protocol", "s"),
+    "steps": ("time steps of the protocol", "1"),
+}
+
+#: per-packing status of a point -> (long name, units)
+STATUS: dict[str, tuple[str, str]] = {
+    "jammed": (
+        "1 if the protocol gave a jammed, analysable packing; 0 if it stopped with an error",
+        "1",
+    ),
+}
+
+#: a measurement: the quantities of one packing (a granet-packing dataset) by name
+Measure = Callable[[xr.Dataset], Mapping[str, float]]
+
+
+def format_value(value: Any) -> str:
+    """A parameter value as it appears in a setting name: ``1e+06``, ``0.0002``, ``true``."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def setting_name(overrides: Mapping[str, Any]) -> str:
+    """The name of the setting that applies ``overrides``: ``<key>-<value>`` joined by ``_``
+    in the given order, e.g. ``time_step-0.0002`` or ``wall_speed-7.5_time_step-0.0002``."""
+    if not overrides:
+        raise ValueError("setting_name: a setting needs at least one override")
+    return "_".join(f"{key}-{format_value(value)}" for key, value in overrides.items())
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class SweepSetting:
+    """One setting of a sweep.
+
+    Attributes
+    ----------
+    name : unique name (letters, digits, ``_ - . +``: it is a file-name wildcard)
+    overrides : the DEM parameters that differ from the sweep's base parameters
+    sizes : the N it is run at, ascending
+    reference : name of the setting it is compared with (its own name for the reference)
+    """
+
+    name: str
+    overrides: dict[str, Any]
+    sizes: tuple[int, ...]
+    reference: str
+
+
+def product_settings(
+    axes: Mapping[str, Sequence[Any]], sizes: Sequence[int], reference: str
+) -> list[SweepSetting]:
+    """Every combination of the values of ``axes`` as a setting (the full factorial grid).
+
+    Parameters
+    ----------
+    axes : parameter -> values, e.g. ``{"target_pressure": [5.0, 10.0], "kinetic_energy_tolerance":
+        [1e-5, 1e-6]}``; the last axis varies fastest
+    sizes : the N every setting is run at
+    reference : the name of the setting each is compared with
+
+    Returns
+    -------
+    list of SweepSetting named by :func:`setting_name` of their overrides.
+    """
+    keys = list(axes)
+    settings = []
+    for values in itertools.product(*(axes[key] for key in keys)):
+        overrides = dict(zip(keys, values, strict=True))
+        settings.append(
+            SweepSetting(
+                name=setting_name(overrides),
+                overrides=overrides,
+                sizes=tuple(sorted(int(n) for n in sizes)),
+                reference=reference,
+            )
+        )
+    return settings
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Sweep:
+    """An expanded sweep: base parameters, sizes, seeds and settings.
+
+    Attributes
+    ----------
+    base_parameters : the parameter record (plain dict) every setting's overrides apply to
+    sizes : every N of the sweep, ascending
+    seeds : the seeds every point is run with, ascending
+    settings : the settings (:class:`SweepSetting` or a subclass), the reference first
+    """
+
+    base_parameters: dict[str, Any]
+    sizes: tuple[int, ...]
+    seeds: tuple[int, ...]
+    settings: tuple[SweepSetting, ...]
+
+    def setting(self, name: str) -> SweepSetting:
+        """The setting called ``name`` (KeyError naming the known ones otherwise)."""
+        for setting in self.settings:
+            if setting.name == name:
+                return setting
+        raise KeyError(f"unknown setting {name!r} (known: {', '.join(self.names)})")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Setting names in design order."""
+        return tuple(s.name for s in self.settings)
+
+    def parameter_record(self, name: str) -> dict[str, Any]:
+        """The plain parameter dict of setting ``name``: base updated by its overrides (sorted)."""
+        record = dict(self.base_parameters)
+        record.update(self.setting(name).overrides)
+        return {key: record[key] for key in sorted(record)}
+
+    def parameters(self, name: str) -> SimulationParameters:
+        """The :class:`granet.dem.SimulationParameters` of setting ``name``."""
+        return SimulationParameters(**self.parameter_record(name))
+
+    def points(self) -> list[tuple[str, int]]:
+        """Every (setting, N) that is run."""
+        return [(s.name, n) for s in self.settings for n in s.sizes]
+
+
+def reference_indices(sweep: Sweep) -> list[int]:
+    """For each setting (design order), the index of its reference setting."""
+    names = list(sweep.names)
+    return [names.index(s.reference) for s in sweep.settings]
+
+
+def _failed_record(quantities: Sequence[str], wall: float, cpu: float) -> dict[str, float]:
+    """The record of a seed without a valid packing: NaN quantities and steps, jammed = 0."""
+    record = dict.fromkeys(quantities, math.nan)
+    record.update(wall_seconds=wall, cpu_seconds=cpu, steps=math.nan, jammed=0.0)
+    return record
+
+
+def run_point(
+    params: SimulationParameters,
+    n: int,
+    seeds: Sequence[int],
+    measure: Measure,
+    quantities: Sequence[str],
+    setting: str = "",
+    log: Callable[[str], None] | None = None,
+) -> list[dict[str, float]]:
+    """Simulate and measure the packings of one (setting, N) for every seed.
+
+    For each seed: ``simulate_packing(params, n, seed)`` (CPU time measured around it with
+    ``time.process_time``), then ``measure(packing)``. A protocol that stops with
+    ``granet.dem.SimulationError`` (no jammed state within max_steps, a blow-up) or a packing the
+    measurement refuses (ValueError) is recorded, not raised: ``jammed`` = 0, NaN quantities and
+    steps, its wall and CPU time up to the error; the error goes to ``log``.
+
+    Parameters
+    ----------
+    params, n : the DEM parameters and the number of bulk grains
+    seeds : the simulation seeds
+    measure : packing -> {quantity: value} with every name of ``quantities``
+    quantities : the names ``measure`` returns (NaN for a failed seed)
+    setting : the setting's name, for the log lines
+    log : receives one line per seed
+
+    Returns
+    -------
+    one record per seed: the measured quantities, then :data:`COSTS` and :data:`STATUS`.
+    """
+    records = []
+    for seed in seeds:
+        cpu_start = time.process_time()
+        wall_start = time.perf_counter()
+        try:
+            packing = simulate_packing(params, int(n), int(seed))
+            cpu = time.process_time() - cpu_start
+            record = dict(measure(packing))
+        except (SimulationError, ValueError) as exc:
+            # no valid packing for this seed: recorded (jammed = 0) so that the other seeds and
+            # settings of an unattended run still count
+            records.append(
+                _failed_record(
+                    quantities, time.perf_counter() - wall_start, time.process_time() - cpu_start
+                )
+            )
+            if log is not None:
+                log(f"{setting} N={n} seed={seed}: no valid packing: {type(exc).__name__}: {exc}")
+            continue
+        record.update(
+            wall_seconds=float(packing.attrs["wall_seconds"]),
+            # the engine's own CPU time of the protocol where it records one
+            cpu_seconds=float(packing.attrs.get("cpu_seconds", cpu)),
+            steps=float(packing.attrs["steps"]),
+            jammed=1.0,
+        )
+        records.append(record)
+        if log is not None:
+            values = ", ".join(f"{key}={value:.6g}" for key, value in record.items())
+            log(f"{setting} N={n} seed={seed}: {values}")
+    return records
+
+
+def point_dataset(
+    records: Sequence[Mapping[str, float]],
+    seeds: Sequence[int],
+    setting: str,
+    n: int,
+    variables: Mapping[str, tuple[str, str]],
+    kind: str,
+) -> xr.Dataset:
+    """Per-seed values of one (setting, N) as a dataset along ``seed``.
+
+    Parameters
+    ----------
+    records : one per seed, each with every key of ``variables``
+    seeds : their seeds
+    setting, n : the point (stored as attributes ``setting`` and ``N``)
+    variables : name -> (long name, units), in the order of the file
+    kind : the file's ``granet_kind``
+    """
+    if len(records) != len(seeds) or not records:
+        raise ValueError("point_dataset: expected one record per seed (at least one)")
+    data = {}
+    for name, (long_name, units) in variables.items():
+        values = np.array([float(r[name]) for r in records])
+        data[name] = ("seed", values, {"long_name": long_name, "units": units, "allow_nan": 1})
+    ds = xr.Dataset(data, coords={"seed": np.asarray(seeds, dtype=np.int32)})
+    ds.attrs = {"setting": str(setting), "N": int(n), "granet_kind": kind}
+    return ds
+
+
+def write_point(ds: xr.Dataset, path: str | Path, kind: str) -> Path:
+    """Write one (setting, N) point atomically, as a file of kind ``kind``."""
+    ds = ds.copy()
+    ds.attrs["granet_kind"] = kind
+    return write_netcdf_atomic(ds, path)
+
+
+def load_point(path: str | Path, kind: str) -> xr.Dataset:
+    """Read a point file written by :func:`write_point` (granet.io checks: kind, NaN/Inf)."""
+    return open_checked(path, kind)
+
+
+def variable(dims, values, long_name: str, units: str | None, allow_nan: bool = True):
+    """A (dims, values, attrs) triple with long_name, units and allow_nan (floats only)."""
+    attrs: dict[str, Any] = {"long_name": long_name}
+    if units is not None:
+        attrs["units"] = units
+    if allow_nan and np.asarray(values).dtype.kind == "f":
+        attrs["allow_nan"] = 1
+    return (dims, values, attrs)
+
+
+def gather_points(
+    points: Sequence[xr.Dataset],
+    sweep: Sweep,
+    variables: Mapping[str, tuple[str, str]],
+    setting_coords: Mapping[str, tuple] | None = None,
+    setting_variables: Mapping[str, tuple] | None = None,
+    label: str = "sweep",
+) -> xr.Dataset:
+    """Every (setting, N) point of ``sweep`` in one dataset over (setting, N, seed).
+
+    Parameters
+    ----------
+    points : one :func:`point_dataset` per (setting, N) of ``sweep.points()``, each with the
+        sweep's seeds
+    sweep : the design
+    variables : the per-seed quantities to gather, name -> (long name, units)
+    setting_coords, setting_variables : further coordinates and variables along ``setting``
+        (``(dims, values, attrs)`` triples, see :func:`variable`), e.g. a study's kind of setting
+    label : the study's name, for error messages
+
+    Returns
+    -------
+    xr.Dataset with coordinates setting, N, seed (and ``setting_coords``), every variable along
+    (setting, N, seed) with NaN where a setting is not run at that N, ``run(setting, N)`` = 1
+    where it is, and ``setting_variables``.
+    """
+    names = list(sweep.names)
+    sizes = list(sweep.sizes)
+    seeds = list(sweep.seeds)
+    expected = set(sweep.points())
+    found = {(str(p.attrs["setting"]), int(p.attrs["N"])): p for p in points}
+    if set(found) != expected or len(found) != len(points):
+        missing = sorted(expected - set(found))
+        extra = sorted(set(found) - expected)
+        raise ValueError(
+            f"{label} gather: points do not match the design (missing {missing}, unexpected "
+            f"{extra}, or a point given twice)"
+        )
+    shape = (len(names), len(sizes), len(seeds))
+    data = {name: np.full(shape, np.nan) for name in variables}
+    run = np.zeros(shape[:2], dtype=np.int8)
+    for (setting, n), point in found.items():
+        point_seeds = [int(s) for s in point["seed"].values]
+        if point_seeds != seeds:
+            raise ValueError(
+                f"{label} gather: {setting} N={n} has seeds {point_seeds}, the design {seeds}"
+            )
+        i, j = names.index(setting), sizes.index(n)
+        run[i, j] = 1
+        for name, values in data.items():
+            values[i, j, :] = point[name].values
+    coords = {
+        "setting": variable("setting", np.array(names, dtype=str), f"{label} setting", None),
+        "N": variable("N", np.array(sizes, dtype=np.int32), "bulk grains", "1"),
+        "seed": variable("seed", np.array(seeds, dtype=np.int32), "simulation seed", "1"),
+        **(setting_coords or {}),
+    }
+    cube = ("setting", "N", "seed")
+    gathered = {
+        name: variable(cube, data[name], long_name, units)
+        for name, (long_name, units) in variables.items()
+    }
+    gathered["run"] = variable(
+        ("setting", "N"), run, "1 where the setting is run at this N, else 0", "1"
+    )
+    gathered.update(setting_variables or {})
+    return xr.Dataset(gathered, coords=coords)

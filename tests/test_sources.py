@@ -1,0 +1,119 @@
+"""One source for every value: the copies of a value kept for readers (config.yaml, the schema,
+README) equal the value the code uses."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from granet.dem import ContactLaw, SimulationParameters
+from granet.dem.parameters import _CHOICES, _FIELD_TYPES, _RANGES, SAMPLES
+from granet.study.config import WORKFLOW_DEFAULTS
+from granet.study.design import study_design
+from granet.study.tradeoff.grid import read_grid, workflow_design
+from granet.thresholds import DEFAULT_THRESHOLDS
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = SimulationParameters()
+
+
+def load(name: str):
+    return yaml.safe_load((ROOT / name).read_text())
+
+
+@pytest.fixture(scope="module")
+def schema():
+    return load("workflow/schemas/config.schema.yaml")
+
+
+@pytest.mark.parametrize("config", ["config.yaml", "config/test.yaml"])
+def test_the_dem_blocks_list_the_papers_parameters(config):
+    dem = load(config)["dem"]
+    for name, value in dem.items():
+        assert value == getattr(PAPER, name), (config, name)
+        assert type(value) is type(getattr(PAPER, name)), (config, name)
+    assert load(config)["presets"]["paper"] == {}
+
+
+def test_contact_law_defaults_are_the_papers():
+    law, paper = ContactLaw(), ContactLaw.from_parameters(PAPER)
+    for field in dataclasses.fields(ContactLaw):
+        if field.name != "tangential_stiffness":
+            assert getattr(law, field.name) == getattr(paper, field.name), field.name
+    # k_s = 2/7 k_n: (2 k_n)/7 in the default, k_n * (2/7) from the parameters; one ulp apart
+    assert law.tangential_stiffness == PAPER.normal_stiffness * 2.0 / 7.0
+    assert np.nextafter(paper.tangential_stiffness, math.inf) == law.tangential_stiffness
+
+
+def test_the_config_samples_are_the_sample_table():
+    assert load("config.yaml")["samples"] == SAMPLES
+
+
+def test_workflow_defaults_are_the_schemas(schema):
+    properties = schema["properties"]["workflow"]["properties"]
+    assert set(properties) == set(WORKFLOW_DEFAULTS)
+    for name, value in WORKFLOW_DEFAULTS.items():
+        assert properties[name].get("default") == value, name
+
+
+def _schema_range(entry: dict) -> tuple[float, float, bool, bool]:
+    """(low, high, low inclusive, high inclusive) of a JSON-schema number entry."""
+    low, low_inclusive = -math.inf, False
+    high, high_inclusive = math.inf, False
+    if "minimum" in entry:
+        low, low_inclusive = entry["minimum"], True
+    if "exclusiveMinimum" in entry:
+        low, low_inclusive = entry["exclusiveMinimum"], False
+    if "maximum" in entry:
+        high, high_inclusive = entry["maximum"], True
+    if "exclusiveMaximum" in entry:
+        high, high_inclusive = entry["exclusiveMaximum"], False
+    return low, high, low_inclusive, high_inclusive
+
+
+def test_the_schema_ranges_are_the_parameters_ranges(schema):
+    properties = schema["$defs"]["dem_parameters"]["properties"]
+    assert set(properties) == set(_FIELD_TYPES)
+    json_types = {"float": "number", "int": "integer", "bool": "boolean", "str": "string"}
+    for name, kind in _FIELD_TYPES.items():
+        entry = properties[name]
+        assert entry["type"] == json_types[kind], name
+        if kind == "str":
+            assert tuple(entry["enum"]) == _CHOICES[name], name
+        elif kind != "bool":
+            low, high, low_inclusive, high_inclusive = _RANGES[name]
+            # the schema leaves an infinite bound out (it is no JSON number)
+            assert _schema_range(entry) == (
+                low,
+                high,
+                low_inclusive and math.isfinite(low),
+                high_inclusive and math.isfinite(high),
+            ), name
+
+
+def test_readme_counts_are_the_designs():
+    readme = (ROOT / "README.md").read_text()
+    study = study_design(load("config.yaml"), check_parameters=False)
+    small = study_design(load("config/test.yaml"), check_parameters=False)
+    trade = workflow_design(read_grid(ROOT / "config" / "tradeoff.yaml"), load("config.yaml"))
+    # simulate + metrics jobs, then gather, figures and all
+    jobs = len(study.packings()) + len(study.metric_jobs()) + 3
+    expected = (
+        f"({jobs} jobs: {len(study.packings())} simulations, {len(study.metric_jobs())} metric "
+        "jobs, gather, figures)"
+    )
+    assert expected in readme
+    small_jobs = len(small.packings()) + len(small.metric_jobs()) + 3
+    assert f"`--configfile config/test.yaml` ({small_jobs} jobs)" in readme
+    assert f"({len(trade.points())} points × {len(trade.seeds)} seeds)" in readme
+    match = re.search(r"over the study's (\d+) thresholds \(`config.yaml`; `granet analyze` "
+                      r"defaults to (\d+)\)", readme)  # fmt: skip
+    assert match, "README: the metric timing row names both threshold grids"
+    assert int(match.group(1)) == len(study.thresholds_milli)
+    assert int(match.group(2)) == DEFAULT_THRESHOLDS.size
