@@ -8,10 +8,8 @@ from matplotlib.collections import LineCollection
 
 from granet import figures
 from granet.network.synthetic import lattice_packing
-from granet.study.blocks import block_from_metrics, write_block
 from granet.study.dataset import gather
-from granet.study.design import study_design
-from granet.testing.study import synthetic_metrics
+from granet.testing.study import write_blocks
 
 
 @pytest.fixture(scope="module")
@@ -26,16 +24,7 @@ def dataset(tmp_path_factory):
         "thresholds": {"ranges": [{"start": 0.0, "stop": 2.5, "step": 0.1}]},
         "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
     }
-    design = study_design(config, check_parameters=False)
-    folder = tmp_path_factory.mktemp("blocks")
-    paths = []
-    for sample, n, block, batch in design.metric_jobs():
-        seeds = design.seed_blocks()[block]
-        thresholds = np.array(design.batches()[batch]) / 1000
-        metrics = [synthetic_metrics(n, seed, thresholds) for seed in seeds]
-        path = folder / f"{sample}-{n}-{block}.nc"
-        write_block(block_from_metrics(metrics, seeds, sample, n), path)
-        paths.append(path)
+    paths = write_blocks(config, tmp_path_factory.mktemp("blocks"))
     return gather(paths, config)
 
 

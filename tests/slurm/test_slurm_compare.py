@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import xarray as xr
-from slurm_compare import compare_datasets, compare_runs, is_wall_clock_name, main
+
+from .slurm_compare import compare_datasets, compare_runs, is_wall_clock_name, main
 
 
 def make_dataset() -> xr.Dataset:

@@ -3,25 +3,10 @@
 The reference is the paper's setting of one sample (A by default). Each *setting* changes some
 DEM parameters of it; every setting is simulated at the same sizes N and seeds, the packings are
 analysed with :func:`granet.network.analyze_packing`, and a few *headline* results are compared
-with the reference:
-
-=======================  =====================================================================
-``mean_degree``          <k> at f/<F> = 0
-``p3``                   P(3), the fraction of nodes with degree 3, at f/<F> = 0
-``f_half``               the f/<F> at which the largest cluster first falls below N/2
-                         (linear interpolation between the two grid thresholds around it)
-``triangles_per_grain``  third-order loops at f/<F> = 0 divided by N
-``box_dimension``        d_B (greedy box covering) at f/<F> = 0
-``packing_fraction``     final packing fraction of the bulk
-=======================  =====================================================================
-
-Significance (per headline quantity q, setting s, size N): with x̄ the seed mean and
-SEM = std(ddof = 1)/√n over the n seeds,
-
-    Δ = x̄_s − x̄_ref,   σ_Δ = √(SEM_s² + SEM_ref²),   significant  ⇔  |Δ| > 2 σ_Δ.
-
-The cost of a setting is the wall-clock time of its protocol (the packings' ``wall_seconds``),
-the CPU time of the simulating process (robust on a shared machine) and the number of time steps.
+with the reference (the six headline results of :mod:`granet.study.tradeoff.measure`: <k>,
+P(3), f½, triangles per grain, d_B, φ) by the bias of the seed mean and its combined standard
+error (:mod:`granet.study.tradeoff.dataset`). The cost of a setting is the wall-clock time, the
+CPU time and the number of steps of its protocol.
 
 Settings (config/tradeoff.yaml, :func:`granet.study.tradeoff.grid.expand_grid`):
 
