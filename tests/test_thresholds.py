@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -103,3 +105,12 @@ def test_bad_thresholds_of_every_form_are_refused(spec, words):
 def test_milli_refuses_values_off_the_grid():
     with pytest.raises(ThresholdError, match="0.001"):
         threshold_milli([0.5, 0.0005])
+
+
+def test_the_network_layer_does_not_import_the_study_layer():
+    code = (
+        "import sys, granet.network, granet.thresholds; "
+        "print(sorted(m for m in sys.modules if m.startswith('granet.study')))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"

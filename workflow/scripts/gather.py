@@ -1,4 +1,4 @@
-"""Rule gather: every metric block into results/dataset.nc (granet.study.dataset.gather)."""
+"""Rule gather: every metric block into results/dataset.nc (granet.study.gather)."""
 
 import sys
 

@@ -1,4 +1,4 @@
-"""Rule metrics: network metrics of a seed block over a threshold batch (granet.study.blocks)."""
+"""Rule metrics: network metrics of a seed block over a threshold batch (granet.study)."""
 
 import os
 import sys

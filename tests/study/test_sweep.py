@@ -1,0 +1,120 @@
+"""granet.study.sweep: naming and expanding settings, running a point, gathering points."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granet.dem import sample_parameters
+from granet.io import GranetFileError
+from granet.study.config import parameter_record
+from granet.study.sweep import (
+    COSTS,
+    STATUS,
+    Sweep,
+    SweepSetting,
+    format_value,
+    gather_points,
+    load_point,
+    point_dataset,
+    product_settings,
+    reference_indices,
+    run_point,
+    setting_name,
+    write_point,
+)
+
+KIND = "granet-test-point"
+VARIABLES = {"x": ("a measured quantity", "1"), **COSTS, **STATUS}
+
+
+def test_names_say_the_overrides():
+    assert format_value(1.0e6) == "1e+06" and format_value(2.0e-4) == "0.0002"
+    assert format_value(True) == "true" and format_value(7) == "7"
+    assert setting_name({"time_step": 2.0e-4}) == "time_step-0.0002"
+    assert setting_name({"wall_speed": 7.5, "cell": "circle"}) == "wall_speed-7.5_cell-circle"
+    with pytest.raises(ValueError, match="at least one override"):
+        setting_name({})
+
+
+def test_product_settings_is_the_full_factorial_grid():
+    settings = product_settings(
+        {"target_pressure": [50.0, 100.0], "kinetic_energy_tolerance": [1e-5, 1e-6, 1e-7]},
+        sizes=[256, 128],
+        reference="paper",
+    )
+    assert len(settings) == 2 * 3
+    assert [s.overrides for s in settings[:3]] == [
+        {"target_pressure": 50.0, "kinetic_energy_tolerance": v} for v in (1e-5, 1e-6, 1e-7)
+    ]
+    assert len({s.name for s in settings}) == 6
+    assert all(s.sizes == (128, 256) and s.reference == "paper" for s in settings)
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    base = parameter_record(sample_parameters("A"))
+    reference = SweepSetting(name="paper", overrides={}, sizes=(16, 32), reference="paper")
+    fast = SweepSetting(
+        name="fast", overrides={"time_step": 2.0e-4}, sizes=(16,), reference="paper"
+    )
+    return Sweep(base_parameters=base, sizes=(16, 32), seeds=(0, 1), settings=(reference, fast))
+
+
+def test_a_sweep_resolves_each_settings_parameters(sweep):
+    assert sweep.names == ("paper", "fast")
+    assert sweep.points() == [("paper", 16), ("paper", 32), ("fast", 16)]
+    assert reference_indices(sweep) == [0, 0]
+    assert sweep.parameters("fast").time_step == 2.0e-4
+    assert sweep.parameters("fast").friction == sweep.parameters("paper").friction
+    assert sweep.parameter_record("paper") == sweep.base_parameters
+    with pytest.raises(KeyError, match="fast"):
+        sweep.setting("slow")
+
+
+def point(setting, n, seeds=(0, 1), x=(1.0, 2.0)):
+    records = [
+        {"x": value, "wall_seconds": 1.0, "cpu_seconds": 1.0, "steps": 10.0, "jammed": 1.0}
+        for value in x
+    ]
+    return point_dataset(records, list(seeds), setting, n, VARIABLES, KIND)
+
+
+def test_gather_points_fills_the_cube_and_marks_what_is_run(sweep, tmp_path):
+    points = [point("paper", 16), point("paper", 32, x=(3.0, 4.0)), point("fast", 16, x=(5, 6))]
+    path = write_point(points[2], tmp_path / "p.nc", KIND)
+    points[2] = load_point(path, KIND)
+    ds = gather_points(points, sweep, VARIABLES, label="test")
+    assert ds["x"].dims == ("setting", "N", "seed")
+    assert ds["x"].values.tolist()[0] == [[1.0, 2.0], [3.0, 4.0]]
+    assert ds["x"].values[1, 0].tolist() == [5.0, 6.0] and np.isnan(ds["x"].values[1, 1]).all()
+    assert ds["run"].values.tolist() == [[1, 1], [1, 0]]
+    with pytest.raises(GranetFileError, match=KIND):
+        load_point(path, "granet-other-point")
+    with pytest.raises(ValueError, match="missing"):
+        gather_points(points[:2], sweep, VARIABLES)
+    with pytest.raises(ValueError, match="seeds"):
+        gather_points([*points[:2], point("fast", 16, seeds=(0, 2))], sweep, VARIABLES)
+
+
+def test_run_point_measures_each_seed_and_records_a_failed_protocol():
+    params = sample_parameters("A", {"kinetic_energy_tolerance": 1e-3, "time_step": 2e-4})
+    seen = []
+
+    def measure(packing):
+        seen.append(int(packing.attrs["seed"]))
+        return {"x": float(packing.attrs["n_bulk"])}
+
+    records = run_point(params, 16, [3, 4], measure, ["x"])
+    assert seen == [3, 4]
+    assert [r["x"] for r in records] == [16.0, 16.0]
+    assert all(r["jammed"] == 1.0 and r["steps"] > 0 and r["wall_seconds"] > 0 for r in records)
+    assert list(records[0]) == ["x", *COSTS, *STATUS]
+
+    lines = []
+    failed = run_point(params.replace(max_steps=20), 16, [0], measure, ["x"], "s", lines.append)
+    assert failed[0]["jammed"] == 0.0 and math.isnan(failed[0]["x"])
+    assert math.isnan(failed[0]["steps"]) and failed[0]["cpu_seconds"] > 0
+    assert len(lines) == 1 and lines[0].startswith("s N=16 seed=0: no valid packing")
