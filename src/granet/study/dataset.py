@@ -115,14 +115,62 @@ def gather(
     """
     if not block_paths:
         raise ValueError("gather: no metric block files given")
+    groups = _load_groups(block_paths)
+    samples, sizes, seeds, f_milli = _study_axes(groups, config)
+    s_max = _largest_nonzero_size(groups.values())
+    f_values = f_milli / THRESHOLD_RESOLUTION
+    cube_parts = _cube_parts(groups, samples, f_values, s_max)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        cube = xr.merge(cube_parts, join="outer", compat="no_conflicts", combine_attrs="override")
+    cube = cube.reindex(sample=samples, N=sizes)
+    # keep the metric variables' attributes (units, long_name) from the first block
+    ordered = _with_seed_statistics(cube, cube_parts[0])
+    run = np.zeros((len(samples), len(sizes)), dtype=np.int8)
+    for sample, n in groups:
+        run[samples.index(sample), sizes.index(n)] = 1
+    ordered["run"] = xr.DataArray(
+        run,
+        dims=("sample", "N"),
+        attrs={"long_name": "1 where the study runs this sample at this N, else 0", "units": "1"},
+    )
+    ordered = ordered.assign_coords(
+        sample=np.array(samples, dtype=str),
+        N=np.array(sizes, dtype=np.int32),
+        seed=np.array(seeds, dtype=np.int32),
+        f=f_values.astype(np.float64),
+        f_milli=("f", f_milli.astype(np.int32)),
+    )
+    for dim in DISTRIBUTION_DIMS:
+        if dim in cube.coords:
+            values = cube[dim].values
+            dtype = np.int32 if dim in ("k", "s") else values.dtype
+            ordered = ordered.assign_coords({dim: values.astype(dtype)})
+    _coordinate_attrs(ordered)
+    missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
+    ordered.attrs = _dataset_attrs(missing, s_max)
+    common = _common_attrs(cube_parts)
+    ordered.attrs.update({f"metrics_{k}": v for k, v in common.items()})
+    if config is not None:
+        ordered.attrs["config"] = config_record(config)
+        ordered.attrs["preset"] = str(config.get("preset", "paper"))
+    return ordered
+
+
+def _load_groups(block_paths: Sequence[str | os.PathLike]) -> dict[tuple[str, int], xr.Dataset]:
+    """The block files combined per (sample, N)."""
     groups_in: dict[tuple[str, int], list[xr.Dataset]] = {}
     for path in block_paths:
         block = load_block(path)
         groups_in.setdefault((str(block.attrs["sample"]), int(block.attrs["N"])), []).append(block)
-    groups = {
-        key: _combine_group(parts, f"{key[0]} N={key[1]}") for key, parts in groups_in.items()
-    }
+    return {key: _combine_group(parts, f"{key[0]} N={key[1]}") for key, parts in groups_in.items()}
 
+
+def _study_axes(
+    groups: Mapping[tuple[str, int], xr.Dataset], config: Mapping[str, Any] | None
+) -> tuple[list[str], list[int], list[int], np.ndarray]:
+    """(samples, sizes, seeds, thresholds in thousandths) of the dataset: the config's design,
+    checked against the blocks, or (without a config) what the blocks hold."""
     design = study_design(config, check_parameters=False) if config is not None else None
     if design is not None:
         expected = {(s, n) for s in design.samples for n in design.sizes[s]}
@@ -161,9 +209,16 @@ def gather(
             raise ValueError(
                 f"gather: {sample} N={n} was analysed at other thresholds than the study's grid"
             )
+    return samples, sizes, seeds, f_milli
 
-    s_max = _largest_nonzero_size(groups.values())
-    f_values = f_milli / THRESHOLD_RESOLUTION
+
+def _cube_parts(
+    groups: Mapping[tuple[str, int], xr.Dataset],
+    samples: list[str],
+    f_values: np.ndarray,
+    s_max: int,
+) -> list[xr.Dataset]:
+    """Each group on the common f grid and s axis, as float64, with sample and N dims."""
     cube_parts = []
     for (sample, n), group in sorted(
         groups.items(), key=lambda kv: (samples.index(kv[0][0]), kv[0][1])
@@ -176,52 +231,32 @@ def gather(
             lambda v: v.astype(np.float64) if v.dtype.kind in "iufb" else v, keep_attrs=True
         )
         cube_parts.append(group.expand_dims(sample=[sample], N=[n]))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)
-        cube = xr.merge(cube_parts, join="outer", compat="no_conflicts", combine_attrs="override")
-    cube = cube.reindex(sample=samples, N=sizes)
-    # keep the metric variables' attributes (units, long_name) from the first block
-    reference = cube_parts[0]
+    return cube_parts
+
+
+def _with_seed_statistics(cube: xr.Dataset, reference: xr.Dataset) -> xr.Dataset:
+    """Every variable per seed, with ``<name>_mean`` and ``<name>_sem`` over seeds beside it
+    (:func:`granet.study.statistics.seed_mean_sem`); attributes from ``reference``."""
     ordered = xr.Dataset()
     for name in reference.data_vars:
         per_seed = cube[name].transpose("sample", "N", "seed", ...).astype(np.float64)
         per_seed.attrs = {k: v for k, v in reference[name].attrs.items() if k != "allow_nan"}
         per_seed.attrs["allow_nan"] = 1
         mean, sem = seed_mean_sem(per_seed)
+        long_name = per_seed.attrs.get("long_name", name)
         ordered[name] = per_seed
         ordered[f"{name}_mean"] = mean.assign_attrs(
-            {**per_seed.attrs, "long_name": f"{per_seed.attrs.get('long_name', name)}, seed mean"}
+            {**per_seed.attrs, "long_name": f"{long_name}, seed mean"}
         )
         ordered[f"{name}_sem"] = sem.assign_attrs(
-            {
-                **per_seed.attrs,
-                "long_name": f"{per_seed.attrs.get('long_name', name)}, standard error of the "
-                "seed mean",
-            }
+            {**per_seed.attrs, "long_name": f"{long_name}, standard error of the seed mean"}
         )
-    run = np.zeros((len(samples), len(sizes)), dtype=np.int8)
-    for sample, n in groups:
-        run[samples.index(sample), sizes.index(n)] = 1
-    ordered["run"] = xr.DataArray(
-        run,
-        dims=("sample", "N"),
-        attrs={"long_name": "1 where the study runs this sample at this N, else 0", "units": "1"},
-    )
-    ordered = ordered.assign_coords(
-        sample=np.array(samples, dtype=str),
-        N=np.array(sizes, dtype=np.int32),
-        seed=np.array(seeds, dtype=np.int32),
-        f=f_values.astype(np.float64),
-        f_milli=("f", f_milli.astype(np.int32)),
-    )
-    for dim in DISTRIBUTION_DIMS:
-        if dim in cube.coords:
-            values = cube[dim].values
-            dtype = np.int32 if dim in ("k", "s") else values.dtype
-            ordered = ordered.assign_coords({dim: values.astype(dtype)})
-    _coordinate_attrs(ordered)
-    missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
-    ordered.attrs = {
+    return ordered
+
+
+def _dataset_attrs(missing: list[tuple[str, int]], s_max: int) -> dict[str, Any]:
+    """The dataset's global attributes: title, reference, conventions, provenance."""
+    return {
         "title": "Contact networks of 2D granular packings: study dataset",
         "reference": "R. Arévalo, I. Zuriguel, D. Maza, Topological properties of the contact "
         "network of granular packings (2007)",
@@ -233,12 +268,6 @@ def gather(
         "package_versions": package_versions(),
         "max_cluster_size_stored": int(s_max),
     }
-    common = _common_attrs(cube_parts)
-    ordered.attrs.update({f"metrics_{k}": v for k, v in common.items()})
-    if config is not None:
-        ordered.attrs["config"] = config_record(config)
-        ordered.attrs["preset"] = str(config.get("preset", "paper"))
-    return ordered
 
 
 def _common_attrs(parts: Sequence[xr.Dataset]) -> dict[str, Any]:
