@@ -3,7 +3,7 @@
 import yaml
 
 from granet.joblog import job_log
-from granet.study import gather, write_dataset
+from granet.study.dataset import gather, write_dataset
 
 with job_log(snakemake.log[0]) as log:  # noqa: F821
     config = yaml.safe_load(snakemake.params.config)  # noqa: F821

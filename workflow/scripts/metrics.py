@@ -5,7 +5,7 @@ import os
 os.environ.setdefault("NUMBA_NUM_THREADS", str(snakemake.threads))  # noqa: F821
 
 from granet.joblog import job_log  # noqa: E402
-from granet.study import analyze_block, write_block  # noqa: E402
+from granet.study.blocks import analyze_block, write_block  # noqa: E402
 
 with job_log(snakemake.log[0]) as log:  # noqa: F821
     block = analyze_block(

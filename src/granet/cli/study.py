@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "gather":
         from granet.cli import read_yaml, refuse_overwriting_input
         from granet.io import check_output_path
-        from granet.study import gather, write_dataset
+        from granet.study.dataset import gather, write_dataset
 
         for path in args.metrics:
             refuse_overwriting_input(path, args.output)
