@@ -33,6 +33,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyze.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/tradeoff.smk"
 
 
@@ -40,4 +41,5 @@ rule all:
     input:
         "results/dataset.nc",
         FIGURES,
+        "results/fidelity.md",
     default_target: True

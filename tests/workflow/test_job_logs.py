@@ -12,9 +12,10 @@ import sys
 
 import pytest
 import yaml
-from test_workflow import copy_workflow, snakemake
 
 from granet.joblog import job_log, simulation_progress
+
+from .test_workflow import copy_workflow, snakemake
 
 
 def test_job_log_holds_the_error_and_the_traceback(tmp_path):

@@ -117,6 +117,9 @@ def test_end_to_end_dataset_and_figures(study_run):
     for name in expected:
         for suffix in ("", "_mean", "_sem"):
             assert name + suffix in ds, name + suffix
+    # the fidelity report is written from that dataset (the test sizes hold few of its cases)
+    report = (study_run / "results" / "fidelity.md").read_text(encoding="utf-8")
+    assert report.startswith("# Fidelity report") and "| 3.3 |" in report
     # E is not run at N = 64: NaN, and the attributes say so
     assert ds["run"].sel(sample="E", N=64).item() == 0
     assert np.isnan(ds["mean_degree"].sel(sample="E", N=64)).all()
@@ -153,7 +156,7 @@ def test_adding_a_threshold_reruns_only_its_batch(study_run):
     metric_batches = {w["batch"] for rule, w in jobs if rule == "metrics"}
     assert metric_batches == {"1.000-2.000"}
     assert rules.count("metrics") == 3  # A at 64 and 128, E at 128; one seed block
-    assert {"gather", "figures"} <= set(rules)
+    assert {"gather", "figures", "fidelity"} <= set(rules)
 
 
 def test_adding_seeds_runs_only_their_simulations(study_run):
@@ -163,7 +166,14 @@ def test_adding_seeds_runs_only_their_simulations(study_run):
     assert simulated == {("A", "64", "2"), ("A", "128", "2"), ("E", "128", "2")}
     blocks = {w["block"] for rule, w in jobs if rule == "metrics"}
     assert blocks == {"1"}  # the new seed's block only; block 0 is not recomputed
-    assert {rule for rule, _ in jobs} == {"simulate", "metrics", "gather", "figures", "all"}
+    assert {rule for rule, _ in jobs} == {
+        "simulate",
+        "metrics",
+        "gather",
+        "figures",
+        "fidelity",
+        "all",
+    }
 
 
 def test_changing_a_sample_parameter_reruns_only_that_sample(study_run):

@@ -13,6 +13,7 @@ imports none of them, so that each caller pays only for its own imports):
 ``granet.study.statistics``        seed mean and SEM, deviation from a reference
 ``granet.study.sweep``             the shared sweep: named DEM settings × N × seeds, run, gather
 ``granet.study.tradeoff``          the speed/accuracy trade study, built on the sweep
+``granet.study.fidelity``          the paper's statements against the dataset (results/fidelity.md)
 =================================  ============================================================
 
 The threshold grid of every form is read by :func:`granet.thresholds.parse_thresholds`.

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granet import fidelity
-from granet.fidelity import Estimate, crossing, semilog_slope, verdict
+from granet.study import fidelity
+from granet.study.fidelity import Estimate, crossing, semilog_slope, verdict
 
 F = np.round(np.arange(61) * 0.05, 6)
 K = np.arange(17)

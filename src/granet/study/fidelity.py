@@ -671,8 +671,9 @@ def render_report(rows: Sequence[Row], ds: xr.Dataset) -> str:
         "",
         "Written by the workflow (`snakemake --cores 2 results/fidelity.md`) from "
         f"`results/dataset.nc` (granet {ds.attrs.get('granet_version', '?')}, commit "
-        f"{ds.attrs.get('git_commit', '?')}). Every number below is computed from the dataset by "
-        "`granet.fidelity`; only the paper's words and our reading of them are written by hand.",
+        f"{ds.attrs.get('git_commit', '?')}). Every number below is computed from the dataset "
+        "by `granet.study.fidelity`; only the paper's words and our reading of them are written "
+        "by hand.",
         "",
         "Verdict rule: **reproduced** when our value ± 2σ meets the paper's range; **partly** when "
         "it misses by at most the range's width, or holds for some cases and not others; "

@@ -1,0 +1,8 @@
+"""Rule fidelity: the paper's statements against results/dataset.nc (granet.study.fidelity)."""
+
+from granet.joblog import job_log
+from granet.study.fidelity import write_report
+
+with job_log(snakemake.log[0]) as log:  # noqa: F821
+    write_report(snakemake.input.dataset, snakemake.output[0])  # noqa: F821
+    log.info("wrote %s", snakemake.output[0])  # noqa: F821
