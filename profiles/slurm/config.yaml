@@ -33,6 +33,7 @@ set-threads:
   metrics: 1
   gather: 1
   figures: 1
+  fidelity: 1
 
 set-resources:
   # One packing. CPU time measured here (docs/cluster.md): 3.2 s at N = 512, 11.8 s (A) to
@@ -56,13 +57,19 @@ set-resources:
   figures:
     mem_mb: "2000 * attempt"
     runtime: "15 * attempt"
+  # the fidelity report reads the dataset and bootstraps seeds: seconds, the dataset in memory
+  fidelity:
+    mem_mb: "2000 * attempt"
+    runtime: "10 * attempt"
 
 # Short jobs share a Slurm job: three metric jobs per group job (they run side by side, one core
 # each, so the group asks for 3 cores unless --cores caps it: then they run in turn), and gather
-# with figures (one after the other). Fewer, longer jobs: less queueing and start-up.
+# with figures and the fidelity report (one after the other). Fewer, longer jobs: less queueing
+# and start-up.
 groups:
   metrics: metrics
   gather: finish
   figures: finish
+  fidelity: finish
 group-components:
   metrics: 3
