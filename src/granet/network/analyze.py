@@ -22,19 +22,26 @@ from granet.network.clusters import (
     connected_components,
     mean_cluster_size,
 )
-from granet.network.degree import degree_distribution, mean_degree
+from granet.network.degree import degree_distribution, interior_degree, mean_degree
 from granet.network.distance import FAR, distances_and_table
 from granet.network.fractal import (
     DEFAULT_BOX_SIZES,
     DEFAULT_CHEMICAL_DISTANCES,
+    DEFAULT_GRID_OFFSETS,
+    DEFAULT_GRID_SIDES,
+    DEFAULT_MIN_BOXES,
     DEFAULT_RADII,
+    DEFAULT_SLOPE_BAND,
     CellList,
     boundary_distance,
-    box_counts_cbb,
-    box_counts_greedy,
+    box_counts_cbb_trials,
+    box_counts_greedy_orders,
     box_dimension,
+    box_dimension_plateau,
     chemical_mass_profile,
     euclidean_mass_profile,
+    grid_box_counts,
+    grid_box_dimension,
     mass_dimension,
 )
 from granet.network.graph import BulkContacts, bulk_contacts, check_threshold
@@ -60,6 +67,16 @@ class AnalysisOptions:
     cbb_trials : CBB realisations per l_B (the minimum N_B is kept)
     k_max : length of the degree axis minus one
     threads : worker threads (the per-threshold kernels run concurrently; same results)
+    greedy_orders : greedy colouring orders (seeds seed, seed + 1, ...) entering the minimal
+        coverings ``box_count_min`` and ``box_count_largest`` (the first: that of ``box_count``)
+    cbb_min_trials : CBB coverings (seeds seed, seed + 1, ...) entering the same minimum (the
+        first: that of ``box_count_cbb`` when cbb_trials = 1); the minimum runs over
+        greedy_orders + cbb_min_trials coverings (default 1 + 9 = 10)
+    slope_band : largest spread of the local slope over the plateau fit range of d_B
+    min_boxes : fewest boxes N_B for a point to enter the plateau fit range
+    grid_sides : box sides eps [d] of the Euclidean box counting
+    grid_offsets : grid offsets per axis (the minimum count over offsets^2 grids is kept)
+    interior_distance : the interior grains lie farther than this [d] from every wall grain
     """
 
     box_sizes: tuple = tuple(int(v) for v in DEFAULT_BOX_SIZES)
@@ -74,6 +91,13 @@ class AnalysisOptions:
     cbb_trials: int = 1
     k_max: int = K_MAX
     threads: int = 1
+    greedy_orders: int = 1
+    cbb_min_trials: int = 9
+    slope_band: float = DEFAULT_SLOPE_BAND
+    min_boxes: int = DEFAULT_MIN_BOXES
+    grid_sides: tuple = tuple(float(v) for v in DEFAULT_GRID_SIDES)
+    grid_offsets: int = DEFAULT_GRID_OFFSETS
+    interior_distance: float = 2.0
 
 
 # name -> (dims, long_name, units); every float variable may hold NaN where undefined
@@ -160,6 +184,46 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "strong_degree_distribution": (("k",), "P(k) of the strong subnetwork (F > <F>)", "1"),
     "weak_fraction": ((), "grains with at least one weak contact / N", "1"),
     "strong_fraction": ((), "grains with at least one strong contact / N", "1"),
+    "weak_contact_fraction": ((), "bulk-bulk contacts with F <= <F> / all bulk-bulk contacts", "1"),
+    "degree_distribution_interior": (
+        ("f", "k"),
+        "P(k) over the nodes farther than interior_distance from every wall grain",
+        "1",
+    ),
+    "mean_degree_interior": (("f",), "<k> over the interior nodes", "1"),
+    "node_count_interior": (("f",), "number of interior nodes", "1"),
+    "mass_profile_all_centres": (
+        ("f", "R"),
+        "mean number of same-cluster nodes within R of a node, every node a centre (walls cut)",
+        "nodes",
+    ),
+    "mass_dimension_all_centres": (("f",), "d_M with every node a centre (walls cut)", "1"),
+    "mass_dimension_all_centres_err": (("f",), "standard error of mass_dimension_all_centres", "1"),
+    "box_count_min": (
+        ("f", "l_B"),
+        "fewest boxes N_B over the greedy orders and the compact-box-burning covering",
+        "1",
+    ),
+    "box_dimension_min": (("f",), "d_B of box_count_min over the local-slope plateau", "1"),
+    "box_dimension_min_err": (("f",), "standard error of box_dimension_min", "1"),
+    "box_dimension_min_fit_low": (("f",), "smallest l_B of the box_dimension_min fit", "edges"),
+    "box_dimension_min_fit_high": (("f",), "largest l_B of the box_dimension_min fit", "edges"),
+    "box_count_largest": (
+        ("f", "l_B"),
+        "fewest boxes covering the largest cluster over the greedy orders",
+        "1",
+    ),
+    "box_dimension_largest": (("f",), "d_B of the largest cluster (local-slope plateau)", "1"),
+    "box_dimension_largest_err": (("f",), "standard error of box_dimension_largest", "1"),
+    "box_dimension_largest_fit_low": (("f",), "smallest l_B of the largest-cluster fit", "edges"),
+    "box_dimension_largest_fit_high": (("f",), "largest l_B of the largest-cluster fit", "edges"),
+    "box_count_euclidean": (
+        ("f", "eps"),
+        "fewest grid boxes of side eps holding all node centres (minimum over grid offsets)",
+        "1",
+    ),
+    "box_dimension_euclidean": (("f",), "Euclidean box dimension of the node centres", "1"),
+    "box_dimension_euclidean_err": (("f",), "standard error of box_dimension_euclidean", "1"),
 }
 
 INTEGER_VARIABLES = {
@@ -171,6 +235,10 @@ INTEGER_VARIABLES = {
     "box_count_cbb",
     "mass_profile_centres",
     "mass_profile_chemical_centres",
+    "node_count_interior",
+    "box_count_min",
+    "box_count_largest",
+    "box_count_euclidean",
 }
 
 
@@ -199,6 +267,10 @@ def _options(options: dict) -> AnalysisOptions:
     result = AnalysisOptions(**converted)
     if min(result.cbb_trials, result.min_centres, result.k_max, result.threads) < 1:
         raise ValueError("cbb_trials, min_centres, k_max and threads must be >= 1")
+    if min(result.greedy_orders, result.cbb_min_trials, result.min_boxes, result.grid_offsets) < 1:
+        raise ValueError("greedy_orders, cbb_min_trials, min_boxes and grid_offsets must be >= 1")
+    if not result.slope_band > 0 or not result.interior_distance >= 0:
+        raise ValueError("slope_band must be > 0 and interior_distance >= 0")
     if result.cluster_bin_factor <= 1:
         raise ValueError("cluster_bin_factor must be > 1")
     for name in ("box_fit_range", "mass_fit_range", "chemical_fit_range"):
@@ -218,6 +290,10 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     out: dict = {}
     out["degree_distribution"] = degree_distribution(graph, opt.k_max)
     out["mean_degree"] = mean_degree(graph)
+    interior = interior_degree(graph, context["interior"], opt.k_max)
+    out["degree_distribution_interior"] = interior.degree_distribution
+    out["mean_degree_interior"] = interior.mean_degree
+    out["node_count_interior"] = interior.n_nodes
     out["node_count"] = graph.n_nodes
     out["edge_count"] = graph.n_edges
     out["node_fraction"] = graph.n_nodes / n_bulk
@@ -265,6 +341,22 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
         fit = mass_dimension(radii, profile, centres, opt.mass_fit_range, opt.min_centres)
         out[name] = fit.exponent
         out[name + "_err"] = fit.stderr
+    # every node a centre: the discs are cut by the walls (no boundary exclusion)
+    every_centre, _, centres_all = euclidean_mass_profile(
+        context["cells"], clusters.label, context["no_boundary"], radii
+    )
+    out["mass_profile_all_centres"] = every_centre
+    fit = mass_dimension(radii, every_centre, centres_all, opt.mass_fit_range, opt.min_centres)
+    out["mass_dimension_all_centres"] = fit.exponent
+    out["mass_dimension_all_centres_err"] = fit.stderr
+
+    sides = np.asarray(opt.grid_sides, dtype=np.float64)
+    grid_counts = grid_box_counts(contacts.position[graph.node_mask], sides, opt.grid_offsets)
+    out["box_count_euclidean"] = grid_counts
+    fit = grid_box_dimension(sides, grid_counts)
+    out["box_dimension_euclidean"] = fit.exponent
+    out["box_dimension_euclidean_err"] = fit.stderr
+    out["in_largest"] = in_largest
 
     chemical = np.asarray(opt.chemical_distances, dtype=np.int64)
     mass_l, centres_l = chemical_mass_profile(graph, chemical, context["boundary"], context["step"])
@@ -276,24 +368,44 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     return out, table
 
 
-def _box_metrics(graph, opt, method: str, table=None) -> dict:
-    """N_B(l_B) and d_B by one covering method ("greedy" or "cbb")."""
+def _box_metrics(graph, opt, in_largest, table=None) -> dict:
+    """N_B(l_B) and d_B: one greedy order and CBB at the fixed range (``box_count``,
+    ``box_count_cbb``); the fewest boxes over the greedy orders and CBB trials for the network
+    (``box_count_min``) and for the largest cluster (``box_count_largest``), each fitted over
+    the plateau of the local slope."""
     box_sizes = np.asarray(opt.box_sizes, dtype=np.int64)
-    if method == "greedy":
-        counts = box_counts_greedy(graph, box_sizes, seed=opt.seed, table=table)
-        count_name, dimension_name = "box_count", "box_dimension"
-    else:
-        counts = box_counts_cbb(graph, box_sizes, seed=opt.seed, trials=opt.cbb_trials, table=table)
-        count_name, dimension_name = "box_count_cbb", "box_dimension_cbb"
-    fit = box_dimension(box_sizes, counts, opt.box_fit_range)
-    return {count_name: counts, dimension_name: fit.exponent, dimension_name + "_err": fit.stderr}
+    seeds = range(opt.seed, opt.seed + opt.greedy_orders)
+    greedy, largest = box_counts_greedy_orders(graph, box_sizes, seeds, table, in_largest)
+    seeds = range(opt.seed, opt.seed + max(opt.cbb_trials, opt.cbb_min_trials))
+    cbb_all, cbb_largest = box_counts_cbb_trials(graph, box_sizes, seeds, table, in_largest)
+    cbb = cbb_all[: opt.cbb_trials].min(axis=0)
+    out = {"box_count": greedy[0], "box_count_cbb": cbb}
+    for count_name, dimension_name in (
+        ("box_count", "box_dimension"),
+        ("box_count_cbb", "box_dimension_cbb"),
+    ):
+        fit = box_dimension(box_sizes, out[count_name], opt.box_fit_range)
+        out[dimension_name] = fit.exponent
+        out[dimension_name + "_err"] = fit.stderr
+    covering = slice(0, opt.cbb_min_trials)
+    out["box_count_min"] = np.minimum(greedy.min(axis=0), cbb_all[covering].min(axis=0))
+    out["box_count_largest"] = np.minimum(largest.min(axis=0), cbb_largest[covering].min(axis=0))
+    for count_name, dimension_name in (
+        ("box_count_min", "box_dimension_min"),
+        ("box_count_largest", "box_dimension_largest"),
+    ):
+        fit = box_dimension_plateau(box_sizes, out[count_name], opt.slope_band, opt.min_boxes)
+        out[dimension_name] = fit.exponent
+        out[dimension_name + "_err"] = fit.stderr
+        out[dimension_name + "_fit_low"] = fit.x_min
+        out[dimension_name + "_fit_high"] = fit.x_max
+    return out
 
 
 def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
     """All per-threshold metrics of one network."""
     out, table = _base_metrics(contacts, graph, context, opt)
-    out.update(_box_metrics(graph, opt, "greedy", table))
-    out.update(_box_metrics(graph, opt, "cbb", table))
+    out.update(_box_metrics(graph, opt, out.pop("in_largest"), table))
     return out
 
 
@@ -342,9 +454,12 @@ def analyze_packing(
     subnet_weak, subnet_strong = weak_strong_subnetworks(contacts, opt.k_max)
 
     branch = contacts.position[contacts.first] - contacts.position[contacts.second]
+    boundary = boundary_distance(contacts.position, contacts.wall_position)
     context = {
         "cells": CellList(contacts.position, cell_size=2.0),
-        "boundary": boundary_distance(contacts.position, contacts.wall_position),
+        "boundary": boundary,
+        "no_boundary": np.full(contacts.n_bulk, np.inf),
+        "interior": boundary > opt.interior_distance,
         # the longest contact bounds the Euclidean reach of one edge (chemical mass profile);
         # bulk_contacts refuses a packing without bulk-bulk contacts, so there is one
         "step": float(np.hypot(branch[:, 0], branch[:, 1]).max()),
@@ -389,12 +504,18 @@ def analyze_packing(
             np.asarray(opt.box_sizes, dtype=np.int64),
             {"long_name": "box size (box diameter < l_B)", "units": "edges"},
         ),
+        "eps": (
+            "eps",
+            np.asarray(opt.grid_sides, dtype=np.float64),
+            {"long_name": "side of the Euclidean grid boxes", "units": "d"},
+        ),
     }
     scalars = {
         "weak_degree_distribution": subnet_weak.degree_distribution,
         "strong_degree_distribution": subnet_strong.degree_distribution,
         "weak_fraction": subnet_weak.fraction,
         "strong_fraction": subnet_strong.fraction,
+        "weak_contact_fraction": subnet_weak.n_contacts / contacts.normal_force.size,
     }
     data_vars = {}
     for name, (dims, long_name, units) in VARIABLES.items():
@@ -415,6 +536,14 @@ def analyze_packing(
     ds["box_dimension_cbb"].attrs["fit_range"] = np.asarray(opt.box_fit_range, dtype=np.float64)
     for name in ("mass_dimension", "mass_dimension_all"):
         ds[name].attrs["fit_range"] = np.asarray(opt.mass_fit_range, dtype=np.float64)
+    ds["mass_dimension_all_centres"].attrs["fit_range"] = np.asarray(
+        opt.mass_fit_range, dtype=np.float64
+    )
+    for name in ("box_dimension_min", "box_dimension_largest"):
+        ds[name].attrs["fit"] = (
+            f"widest run of l_B >= 2 with N_B >= {opt.min_boxes} whose local slopes spread "
+            f"<= {opt.slope_band} (fit range in {name}_fit_low/_high)"
+        )
     ds["mass_dimension_chemical"].attrs["fit_range"] = np.asarray(
         opt.chemical_fit_range, dtype=np.float64
     )

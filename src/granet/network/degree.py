@@ -7,6 +7,8 @@ P(0) = 0 always and grains without an edge do not enter.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from granet.network.graph import CSRGraph
@@ -48,3 +50,35 @@ def mean_degree(graph: CSRGraph) -> float:
     if n_nodes == 0:
         return float("nan")
     return 2.0 * graph.n_edges / n_nodes
+
+
+@dataclass(frozen=True)
+class InteriorDegree:
+    """Degree statistics over the interior nodes: P(k) (k = 0..k_max), <k> and their number."""
+
+    degree_distribution: np.ndarray
+    mean_degree: float
+    n_nodes: int
+
+
+def interior_degree(graph: CSRGraph, interior: np.ndarray, k_max: int) -> InteriorDegree:
+    """P(k) and <k> over the nodes (k_v >= 1) of ``graph`` inside the ``interior`` mask.
+
+    Formula: ``P_int(k) = #{v interior : k_v = k} / n_int`` with n_int the interior nodes, and
+    ``<k>_int = sum_{v interior} k_v / n_int``. The interior (grains farther than 2 d from every
+    wall grain in :func:`granet.network.analyze_packing`) keeps out the boundary grains, which
+    lose their wall contacts in the bulk network. NaN when there is no interior node.
+    """
+    interior = np.asarray(interior, dtype=bool)
+    if interior.shape != (graph.n_vertices,):
+        raise ValueError("interior must be a boolean mask over the vertices of the graph")
+    degree = graph.degree[interior]
+    node_degree = degree[degree > 0]
+    if node_degree.size and int(node_degree.max()) > k_max:
+        raise ValueError(f"a node has degree {int(node_degree.max())} > k_max = {k_max}")
+    if node_degree.size == 0:
+        return InteriorDegree(np.full(k_max + 1, np.nan), float("nan"), 0)
+    counts = np.bincount(node_degree, minlength=k_max + 1).astype(np.float64)
+    return InteriorDegree(
+        counts / node_degree.size, float(node_degree.mean()), int(node_degree.size)
+    )

@@ -233,7 +233,7 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, position,
             members[ku, U(chosen)] += 1
         for a in range(size):
             distance[U(ball[U(a)])] = -1
-    return n_colours
+    return n_colours, colour
 
 
 def _check_box_sizes(box_sizes) -> np.ndarray:
@@ -289,6 +289,11 @@ def box_counts_greedy(
         order = greedy_node_order(graph, seed)
     order = np.ascontiguousarray(order, dtype=np.int64)
     _check_order(graph, order)
+    return _greedy_colouring(graph, box_sizes, order, table)[0]
+
+
+def _greedy_colouring(graph, box_sizes, order, table):
+    """(N_B per l_B, colour (n_vertices, len(box_sizes))) of the greedy colouring in ``order``."""
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         return _greedy_box_counts_table(
@@ -300,8 +305,67 @@ def box_counts_greedy(
             table.position,
             SMALL_BALL_DEPTH,
         )
-    n_colours, _ = _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
-    return n_colours
+    return _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
+
+
+@njit(cache=True, nogil=True)
+def _colours_in(colour, vertices, n_colours):
+    """Number of distinct colours among ``vertices``, per box size (column of ``colour``)."""
+    n_sizes = colour.shape[1]
+    out = np.zeros(n_sizes, dtype=np.int64)
+    seen = np.zeros(max(n_colours.max(), 1), dtype=np.bool_)
+    for k in range(n_sizes):
+        seen[:] = False
+        for v in vertices:
+            c = colour[v, k]
+            if not seen[c]:
+                seen[c] = True
+                out[k] += 1
+    return out
+
+
+def box_counts_greedy_orders(
+    graph: CSRGraph,
+    box_sizes=DEFAULT_BOX_SIZES,
+    seeds=range(10),
+    table: DistanceTable | None = None,
+    subset: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """N_B(l_B) of greedy colourings in several orders, for the network and for a subset.
+
+    One greedy colouring (:func:`box_counts_greedy`) per seed in ``seeds`` (order
+    :func:`greedy_node_order` of that seed). A box never spans two clusters and the colouring of
+    a cluster depends only on the relative order of its own nodes, so the boxes of a cluster are
+    a greedy covering of that cluster alone: with ``subset`` (boolean mask over the vertices
+    holding whole clusters, e.g. the largest cluster) the number of distinct colours among its
+    nodes is its N_B in the same order. The smallest N_B over the orders (``.min(axis=0)``) is
+    the estimate of the minimal covering (Song et al. 2007, section 3.1, use the minimum over
+    random orders).
+
+    Returns
+    -------
+    (N_B of the network, N_B of the subset): int64 arrays (len(seeds), len(box_sizes)); row 0
+    equals ``box_counts_greedy(graph, box_sizes, seed=seeds[0])``; the second is all zero
+    without a subset.
+    """
+    box_sizes = _check_box_sizes(box_sizes)
+    seeds = [int(seed) for seed in seeds]
+    if not seeds:
+        raise ValueError("seeds must hold at least one greedy-order seed")
+    vertices = None
+    if subset is not None:
+        subset = np.asarray(subset, dtype=bool)
+        if subset.shape != (graph.n_vertices,):
+            raise ValueError("subset must be a boolean mask over the vertices of the graph")
+        vertices = np.flatnonzero(subset & graph.node_mask)
+    counts = np.zeros((len(seeds), box_sizes.size), dtype=np.int64)
+    subset_counts = np.zeros_like(counts)
+    for row, seed in enumerate(seeds):
+        order = greedy_node_order(graph, seed)
+        counts[row], colour = _greedy_colouring(graph, box_sizes, order, table)
+        if vertices is not None and vertices.size:
+            subset_counts[row] = _colours_in(colour, vertices, counts[row])
+    return counts, subset_counts
 
 
 @njit(cache=True, nogil=True)
@@ -319,13 +383,17 @@ CBB_CENTRES = 8
 
 
 @njit(cache=True, nogil=True)
-def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position):
+def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position, subset):
     """N_B for each l_B by compact-box-burning (the kernel of :func:`box_counts_cbb`).
 
     With a non-empty distance ``table`` (rows by ``position``) the candidates left by a new member
     q are read from q's row, else found by the certificate-aided BFS below. Same random stream and
-    candidate order either way, so the same boxes.
+    candidate order either way, so the same boxes. With a non-empty boolean ``subset`` (over the
+    vertices, whole clusters) the boxes opened by its nodes are counted too: a box lies in the
+    cluster of its opener.
     """
+    with_subset = subset.size > 0
+    subset_counts = np.zeros(box_sizes.size, dtype=np.int64)
     with_table = table.shape[0] > 0
     n_centres = CBB_CENTRES
     n = indptr.size - 1
@@ -360,6 +428,8 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position):
             where[U(p)] = -1
             n_uncovered -= 1
             n_boxes += 1
+            if with_subset and subset[U(p)]:
+                subset_counts[k] += 1
             if depth == 0:
                 continue
             # ... the candidates are the uncovered nodes within l_B - 1 of p ...
@@ -463,7 +533,7 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position):
                 for a in range(centre_size[m]):
                     centre_dist[U(m), U(centre_ball[U(m), U(a)])] = -1
         counts[k] = n_boxes
-    return counts
+    return counts, subset_counts
 
 
 def box_counts_cbb(
@@ -492,22 +562,54 @@ def box_counts_cbb(
     -------
     int64 array (len(box_sizes),): N_B for each l_B.
     """
-    box_sizes = _check_box_sizes(box_sizes)
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
+    counts, _ = box_counts_cbb_trials(graph, box_sizes, range(seed, seed + trials), table)
+    return counts.min(axis=0)
+
+
+def box_counts_cbb_trials(
+    graph: CSRGraph,
+    box_sizes=DEFAULT_BOX_SIZES,
+    seeds=range(10),
+    table: DistanceTable | None = None,
+    subset: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """N_B(l_B) of compact-box-burning coverings with several seeds, for the network and a subset.
+
+    One covering of :func:`box_counts_cbb` (``trials=1``) per seed in ``seeds``. A box lies in
+    one cluster (that of the node that opens it), so with ``subset`` (boolean mask over the
+    vertices holding whole clusters, e.g. the largest cluster) the boxes opened by its nodes are
+    a covering of the subset; their number is its N_B in the same covering.
+
+    Returns
+    -------
+    (N_B of the network, N_B of the subset): int64 arrays (len(seeds), len(box_sizes)); the
+    second is all zero without a subset.
+    """
+    box_sizes = _check_box_sizes(box_sizes)
+    seeds = [int(seed) for seed in seeds]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
     nodes = np.flatnonzero(graph.node_mask).astype(np.int64)
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         values, position = table.values, table.position
     else:
         values, position = np.empty((0, 0), dtype=np.uint8), np.empty(0, dtype=np.int64)
-    best = None
-    for trial in range(trials):
-        counts = _cbb_box_counts(
-            graph.indptr, graph.indices, nodes, box_sizes, seed + trial, values, position
+    if subset is None:
+        mask = np.zeros(0, dtype=np.bool_)
+    else:
+        mask = np.ascontiguousarray(subset, dtype=np.bool_)
+        if mask.shape != (graph.n_vertices,):
+            raise ValueError("subset must be a boolean mask over the vertices of the graph")
+    counts = np.zeros((len(seeds), box_sizes.size), dtype=np.int64)
+    subset_counts = np.zeros_like(counts)
+    for row, seed in enumerate(seeds):
+        counts[row], subset_counts[row] = _cbb_box_counts(
+            graph.indptr, graph.indices, nodes, box_sizes, seed, values, position, mask
         )
-        best = counts if best is None else np.minimum(best, counts)
-    return best
+    return counts, subset_counts
 
 
 def box_dimension(box_sizes, box_counts, fit_range=(2, 10)) -> PowerLawFit:
@@ -524,6 +626,161 @@ def box_dimension(box_sizes, box_counts, fit_range=(2, 10)) -> PowerLawFit:
     box_counts = np.asarray(box_counts, dtype=np.float64)
     use = (box_sizes >= fit_range[0]) & (box_sizes <= fit_range[1]) & (box_counts >= 2)
     fit = fit_power_law(box_sizes[use], box_counts[use])
+    if fit.n_points == 0:
+        return NO_FIT
+    return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
+
+
+#: fewest boxes for a point of N_B(l_B) to enter the local-slope fit range (integer effects)
+DEFAULT_MIN_BOXES = 10
+#: largest spread (max - min) of the local slopes inside the fit range
+DEFAULT_SLOPE_BAND = 0.3
+
+
+def local_slopes(x, y) -> np.ndarray:
+    """Local slope of ln y against ln x at each point: the least-squares slope of the point and
+    its two neighbours (NaN at both ends)."""
+    lx = np.log(np.asarray(x, dtype=np.float64))
+    ly = np.log(np.asarray(y, dtype=np.float64))
+    out = np.full(lx.size, np.nan)
+    for i in range(1, lx.size - 1):
+        dx = lx[i - 1 : i + 2] - lx[i - 1 : i + 2].mean()
+        out[i] = np.dot(dx, ly[i - 1 : i + 2]) / np.dot(dx, dx)
+    return out
+
+
+def plateau_range(x, y, band: float = DEFAULT_SLOPE_BAND, min_points: int = 4):
+    """The fit range chosen from the local slope: the widest plateau.
+
+    Rule: among runs of consecutive points (y > 0) whose inner local slopes (:func:`local_slopes`
+    at every point of the run but its two ends, so only points of the run enter) have
+    ``max - min <= band``, the run with the most points (at least ``min_points``); ties go to
+    the smaller spread, then to the smaller x. Returns (i, j) with the run x[i..j] (inclusive
+    indices), or None when no run qualifies.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    slopes = local_slopes(x, y)
+    n = x.size
+    best = None
+    for i in range(n):
+        for j in range(i + min_points - 1, n):
+            # inner local slopes use only points of the run
+            inner = slopes[i + 1 : j]
+            if inner.size == 0 or not np.all(np.isfinite(inner)):
+                break
+            spread = float(inner.max() - inner.min())
+            if spread > band:
+                break  # a longer run only widens the spread
+            key = (-(j - i), spread, i)
+            if best is None or key < best[0]:
+                best = (key, (i, j))
+    return None if best is None else best[1]
+
+
+def box_dimension_plateau(
+    box_sizes,
+    box_counts,
+    band: float = DEFAULT_SLOPE_BAND,
+    min_boxes: int = DEFAULT_MIN_BOXES,
+    min_l_b: int = 2,
+) -> PowerLawFit:
+    """d_B fitted over the plateau of the local slope of N_B(l_B).
+
+    The candidate points are l_B >= ``min_l_b`` with N_B >= ``min_boxes`` (below, the integer
+    count of few boxes makes the slope jump); the range is :func:`plateau_range` of ``-ln N_B``
+    against ``ln l_B`` over them, and d_B the least-squares slope over that range (its x_min and
+    x_max are the range). NaN when fewer than 4 points qualify or no plateau exists.
+    """
+    box_sizes = np.asarray(box_sizes, dtype=np.float64)
+    box_counts = np.asarray(box_counts, dtype=np.float64)
+    use = (box_sizes >= min_l_b) & (box_counts >= min_boxes)
+    x, y = box_sizes[use], box_counts[use]
+    chosen = plateau_range(x, y, band)
+    if chosen is None:
+        return NO_FIT
+    i, j = chosen
+    fit = fit_power_law(x[i : j + 1], y[i : j + 1])
+    if fit.n_points == 0:
+        return NO_FIT
+    return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
+
+
+#: default sides of the Euclidean box grid, in units of the large diameter d: 2 .. 16
+DEFAULT_GRID_SIDES = 2.0 ** (np.arange(2, 9) / 2.0)
+#: grid offsets per axis (fractions 0, 1/n, ..., (n-1)/n of a side)
+DEFAULT_GRID_OFFSETS = 4
+
+
+@njit(cache=True, nogil=True)
+def _grid_box_counts(position, sides, n_offsets):
+    n = position.shape[0]
+    out = np.zeros(sides.size, dtype=np.int64)
+    if n == 0:
+        return out
+    x0 = position[:, 0].min()
+    y0 = position[:, 1].min()
+    width = position[:, 0].max() - x0
+    height = position[:, 1].max() - y0
+    for k in range(sides.size):
+        side = sides[k]
+        n_x = int(width / side) + 2
+        n_y = int(height / side) + 2
+        occupied = np.zeros(n_x * n_y, dtype=np.bool_)
+        best = n + 1
+        for ox in range(n_offsets):
+            for oy in range(n_offsets):
+                # the grid is shifted by (ox, oy) / n_offsets of a side, towards negative x, y
+                shift_x = side * ox / n_offsets
+                shift_y = side * oy / n_offsets
+                occupied[:] = False
+                count = 0
+                for i in range(n):
+                    ix = int((position[i, 0] - x0 + shift_x) / side)
+                    iy = int((position[i, 1] - y0 + shift_y) / side)
+                    c = ix * n_y + iy
+                    if not occupied[c]:
+                        occupied[c] = True
+                        count += 1
+                if count < best:
+                    best = count
+        out[k] = best
+    return out
+
+
+def grid_box_counts(
+    position: np.ndarray, sides=DEFAULT_GRID_SIDES, offsets: int = DEFAULT_GRID_OFFSETS
+) -> np.ndarray:
+    """Euclidean box counting: fewest square grid boxes of side eps holding all the points.
+
+    For each side eps the points (node centres, in d) are binned in a square grid of boxes of
+    side eps whose origin is shifted by (a, b) eps / ``offsets`` (a, b = 0 .. offsets - 1) from
+    the lower left point; N(eps) is the smallest number of occupied boxes over the offsets.
+
+    Returns
+    -------
+    int64 array (len(sides),): N(eps) (0 without points).
+
+    Reference: the box-counting dimension of a point set, e.g. T. Vicsek, *Fractal Growth
+    Phenomena* (World Scientific, 1992), section 2.1; the minimum over grid offsets reduces the
+    overcount of a grid placed at random.
+    """
+    sides = np.ascontiguousarray(sides, dtype=np.float64)
+    if sides.ndim != 1 or sides.size == 0 or sides[0] <= 0 or np.any(np.diff(sides) <= 0):
+        raise ValueError("grid sides must be positive and increasing")
+    if offsets < 1:
+        raise ValueError(f"offsets must be >= 1, got {offsets}")
+    position = np.ascontiguousarray(position, dtype=np.float64).reshape(-1, 2)
+    return _grid_box_counts(position, sides, int(offsets))
+
+
+def grid_box_dimension(sides, counts) -> PowerLawFit:
+    """Euclidean box dimension from ``N(eps) ∝ eps^{-D}``: least squares of log N on log eps
+    over all sides with N >= 2 (needs 3 points, else NaN); exponent = D > 0."""
+    sides = np.asarray(sides, dtype=np.float64)
+    counts = np.asarray(counts, dtype=np.float64)
+    use = counts >= 2
+    fit = fit_power_law(sides[use], counts[use])
     if fit.n_points == 0:
         return NO_FIT
     return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
