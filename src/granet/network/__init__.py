@@ -4,11 +4,12 @@ One topic per module (networkx style):
 
 =================  ==============================================================================
 ``graph``          bulk contacts of a packing, the threshold network (CSR arrays), networkx export
-``degree``         degree distribution P(k), mean degree
+``degree``         degree distribution P(k), mean degree (all nodes, interior nodes)
 ``distance``       all-pairs geodesic distances (bit-parallel BFS): mean distance, diameter
 ``clusters``       connected components, finite-cluster size distribution, exponent alpha
+``powerlaw``       discrete power-law MLE of alpha (Hurwitz zeta, KS s_min, bootstrap over seeds)
 ``loops``          triangles (trace(A^3)/6), clustering, transitivity
-``fractal``        mass dimensions (Euclidean, chemical), box counting (greedy, CBB)
+``fractal``        mass dimensions (Euclidean, chemical), box counting (greedy, CBB, grid boxes)
 ``subnetworks``    weak (F <= <F>) and strong (F > <F>) subnetworks
 ``analyze``        :func:`analyze_packing`: everything over a threshold grid, as an xarray Dataset
 ``synthetic``      packing-like lattice inputs for tests and benchmarks

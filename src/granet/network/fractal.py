@@ -22,9 +22,14 @@ Nature 433, 392 (2005); C. Song, L. K. Gallos, S. Havlin & H. A. Makse, J. Stat.
   :func:`~granet.network.analyze_packing` builds it for networks of up to
   :data:`~granet.network.distance.TABLE_MAX_VERTICES` vertices). Both ways give the same boxes.
   Nodes of different clusters are at infinite distance, so a box never spans two clusters.
+* Variants: the minimum N_B over several greedy orders and CBB trials, for the network and for
+  the largest cluster, fitted over the plateau of the local slope (:func:`plateau_range`); the
+  Euclidean box dimension of the node centres (:func:`grid_box_counts`). Definitions and rules
+  in ``docs/network.md``, "Estimator variants".
 
-Every dimension comes from an ordinary least-squares fit in log–log over a fixed range of R, l or
-l_B (see :func:`granet.network.clusters.fit_power_law`); too few usable points give NaN.
+Every dimension comes from an ordinary least-squares fit in log–log over a fixed (or, for the
+plateau variants, chosen) range of R, l or l_B (see
+:func:`granet.network.clusters.fit_power_law`); too few usable points give NaN.
 """
 
 from __future__ import annotations
