@@ -636,8 +636,10 @@ def box_dimension(box_sizes, box_counts, fit_range=(2, 10)) -> PowerLawFit:
     return PowerLawFit(-fit.exponent, fit.stderr, fit.x_min, fit.x_max, fit.n_points)
 
 
-#: fewest boxes for a point of N_B(l_B) to enter the local-slope fit range (integer effects)
-DEFAULT_MIN_BOXES = 10
+#: fewest boxes for a point of N_B(l_B) to enter the local-slope fit range: with few boxes the
+#: integer counts make the local slope jump (40 halves the seed-to-seed spread of d_B at f = 0
+#: against 10, docs/network.md)
+DEFAULT_MIN_BOXES = 40
 #: largest spread (max - min) of the local slopes inside the fit range
 DEFAULT_SLOPE_BAND = 0.3
 
