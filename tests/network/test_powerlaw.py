@@ -88,8 +88,8 @@ def test_s_min_found_above_a_distorted_head():
 def test_bootstrap_interval_covers_true_exponent():
     """300 repeats of 20 seeds x 300 clusters: the 95% interval covers alpha in 90-99% of them.
 
-    A percentile bootstrap over 20 seeds is about sqrt(19/20) narrower than the sampling spread,
-    so its coverage is about 0.93 (0.92-0.95 over 900 repeats with other streams).
+    Even with the sqrt(n / (n - 1)) widening a percentile interval over 20 seeds covers about
+    0.93 (0.91-0.95 for four streams of 300 repeats each; 0.90-0.95 without the widening).
     """
     alpha = 2.5
     rng = np.random.default_rng(0)
@@ -143,4 +143,8 @@ def test_bad_input():
         pl.fit_discrete_power_law([1, 2], [3, -4], 1)
     with pytest.raises(ValueError, match="seeds"):
         pl.pooled_power_law(np.zeros(5))
+    # a single seed: nothing to resample, no interval
+    rng = np.random.default_rng(1)
+    single = pl.pooled_power_law(discrete_power_law_counts(2.0, 1, 500, rng)[0][None, :])
+    assert np.isfinite(single.fit.exponent) and np.isnan(single.low) and np.isnan(single.high)
     assert np.isnan(pl.fit_discrete_power_law([1, 2], [1, 0], 1).exponent)

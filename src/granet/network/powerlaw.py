@@ -25,9 +25,13 @@ is computed; the candidate with the smallest D is chosen (the smallest s_min on 
 
 **Pooling over seeds.** The clusters of all seeds are pooled (counts summed), s_min chosen and
 alpha fitted on the pool; the 95% interval is the percentile bootstrap over seeds: seeds are
-drawn with replacement (as many as there are), their counts summed and alpha refitted with the
+drawn with replacement (as many as there are, n), their counts summed and alpha refitted with the
 pooled s_min (the interval is conditional on s_min), ``n_boot`` times from a
-``numpy.random.default_rng(seed)`` stream (deterministic).
+``numpy.random.default_rng(seed)`` stream (deterministic). The distances of the 2.5% and 97.5%
+percentiles from the pooled estimate are scaled by sqrt(n / (n - 1)): resampling n seeds
+underestimates the variance of a sum over seeds by the factor (n - 1) / n (B. Efron &
+R. J. Tibshirani, *An Introduction to the Bootstrap*, 1993). Even so a percentile
+interval over 20 seeds covers a little less than 95% (about 93% in the tests).
 """
 
 from __future__ import annotations
@@ -262,7 +266,8 @@ def pooled_power_law(
     -------
     :class:`PooledPowerLaw`: the pooled fit (s_min by the KS rule) and the 2.5% and 97.5%
     percentiles of alpha refitted on ``n_boot`` resamples of the seeds (with replacement, s_min
-    fixed at the pooled value); NaN where no fit exists.
+    fixed at the pooled value), their distances from the pooled estimate scaled by
+    sqrt(n_seeds / (n_seeds - 1)); NaN where no fit exists or with a single seed.
     """
     counts = np.asarray(counts_per_seed, dtype=np.float64)
     if counts.ndim != 2 or counts.shape[0] == 0:
@@ -276,7 +281,7 @@ def pooled_power_law(
         raise ValueError(f"n_boot must be >= 1, got {n_boot}")
     fit = choose_s_min(sizes, counts.sum(axis=0), min_tail)
     n_seeds = counts.shape[0]
-    if not np.isfinite(fit.exponent):
+    if not np.isfinite(fit.exponent) or n_seeds < 2:
         return PooledPowerLaw(fit, float("nan"), float("nan"), n_seeds)
     tail = np.asarray(sizes) >= fit.s_min
     # per-seed sufficient statistics of the tail: number of clusters and sum of ln s
@@ -295,6 +300,9 @@ def pooled_power_law(
     if alphas.size == 0:
         return PooledPowerLaw(fit, float("nan"), float("nan"), n_seeds)
     low, high = np.percentile(alphas, [2.5, 97.5])
+    widen = np.sqrt(n_seeds / (n_seeds - 1))
+    low = fit.exponent - widen * (fit.exponent - low)
+    high = fit.exponent + widen * (high - fit.exponent)
     return PooledPowerLaw(fit, float(low), float(high), n_seeds)
 
 
