@@ -433,15 +433,17 @@ def analyze_packing(
     thresholds : f/<F> values (finite, >= 0, distinct); the ``f`` coordinate holds exactly them
     **options : fields of :class:`AnalysisOptions` (box_sizes, box_fit_range, radii,
         mass_fit_range, chemical_distances, chemical_fit_range, min_centres,
-        cluster_bin_factor, seed, cbb_trials, k_max, threads)
+        cluster_bin_factor, seed, cbb_trials, k_max, threads, greedy_orders, cbb_min_trials,
+        slope_band, min_boxes, grid_sides, grid_offsets, interior_distance)
 
     Returns
     -------
-    xr.Dataset with dims ``f``, ``k`` (0..k_max), ``s`` (1..N), ``R``, ``l``, ``l_B`` and the
-    variables of :data:`VARIABLES`, each with ``long_name`` and ``units``; float variables carry
-    ``allow_nan = 1`` and hold NaN where a quantity is undefined (no node, no pair, too few points
-    to fit). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N), ``n_contacts`` (bulk–bulk),
-    ``source``, the packing's attributes prefixed ``packing_``, and every option.
+    xr.Dataset with dims ``f``, ``k`` (0..k_max), ``s`` (1..N), ``R``, ``l``, ``l_B``, ``eps``
+    and the variables of :data:`VARIABLES`, each with ``long_name`` and ``units``; float
+    variables carry ``allow_nan = 1`` and hold NaN where a quantity is undefined (no node, no
+    pair, too few points to fit). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N),
+    ``n_contacts`` (bulk–bulk), ``source``, the packing's attributes prefixed ``packing_``, and
+    every option.
 
     Raises
     ------
