@@ -7,7 +7,11 @@ import math
 import numpy as np
 import xarray as xr
 
-from granet.study.statistics import compare_with_reference, seed_mean_sem
+from granet.study.statistics import (
+    compare_with_reference,
+    pooled_cluster_exponent,
+    seed_mean_sem,
+)
 
 
 def test_seed_mean_and_sem_skip_missing_seeds():
@@ -42,3 +46,45 @@ def test_nan_seeds_equal_in_both_count_as_reproduced():
     result = compare_with_reference(values, [0, 0])
     assert result.exact.tolist() == [True, True]
     assert result.paired_max.tolist() == [0.0, 0.0]
+
+
+def _power_law_dataset(alpha: float, n_bulk: int = 2048, seeds: int = 10) -> xr.Dataset:
+    """n(s) per grain of ``seeds`` seeds, each 120 clusters drawn from p(s) ∝ s^-alpha, s >= 2,
+    at two thresholds; sample B is not run (NaN)."""
+    rng = np.random.default_rng(7)
+    sizes = np.arange(1, 1001)
+    weights = np.where(sizes >= 2, sizes.astype(float) ** -alpha, 0.0)
+    distribution = np.full((2, 1, seeds, 2, sizes.size), np.nan)
+    for seed in range(seeds):
+        for k in range(2):
+            drawn = rng.choice(sizes, size=120, p=weights / weights.sum())
+            distribution[0, 0, seed, k] = np.bincount(drawn, minlength=1001)[1:] / n_bulk
+    return xr.Dataset(
+        {
+            "cluster_size_distribution": (("sample", "N", "seed", "f", "s"), distribution),
+            "run": (("sample", "N"), np.array([[1], [0]], dtype=np.int8)),
+        },
+        coords={
+            "sample": ["A", "B"],
+            "N": [n_bulk],
+            "seed": np.arange(seeds),
+            "f": [1.0, 1.2],
+            "s": sizes,
+        },  # fmt: skip
+    )
+
+
+def test_pooled_cluster_exponent_recovers_a_known_exponent():
+    pooled = pooled_cluster_exponent(_power_law_dataset(2.5))
+    alpha = pooled["cluster_exponent_mle"].sel(sample="A", N=2048).values
+    err = pooled["cluster_exponent_mle_err"].sel(sample="A", N=2048).values
+    # the dataset's sign: n(s) ∝ s^alpha with alpha < 0; 1200 pooled clusters
+    assert np.all(np.abs(alpha + 2.5) < 3 * err)
+    low = pooled["cluster_exponent_mle_low"].sel(sample="A", N=2048).values
+    high = pooled["cluster_exponent_mle_high"].sel(sample="A", N=2048).values
+    assert np.all(low < alpha) and np.all(alpha < high)
+    # a combination that is not run has no estimate
+    assert np.isnan(pooled["cluster_exponent_mle"].sel(sample="B")).all()
+    # reproducible: the bootstrap seed is fixed
+    again = pooled_cluster_exponent(_power_law_dataset(2.5))
+    assert again.equals(pooled)

@@ -24,7 +24,7 @@ from granet.io import git_commit, write_netcdf_atomic
 from granet.study.blocks import attr_equal, load_block
 from granet.study.config import config_record
 from granet.study.design import study_design
-from granet.study.statistics import seed_mean_sem
+from granet.study.statistics import pooled_cluster_exponent, seed_mean_sem
 from granet.thresholds import THRESHOLD_RESOLUTION
 
 __all__ = [
@@ -41,7 +41,7 @@ DATASET_KIND = "granet-study"
 
 
 #: metric dims that are distributions (besides the threshold f)
-DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R")
+DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R", "eps")
 
 
 def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
@@ -107,10 +107,12 @@ def gather(
 
     Returns
     -------
-    xr.Dataset with coordinates sample, N, seed, f (f/<F>), f_milli (f in exact thousandths) and the
-    distribution coordinates k, s, l_B, R; every per-seed variable ``x(sample, N, seed, ...)`` with
-    ``x_mean`` and ``x_sem`` over seeds beside it; ``run(sample, N)`` = 1 where the study runs that
-    combination (NaN elsewhere, listed in the attribute ``missing_combinations``). ``s`` is cut at
+    xr.Dataset with coordinates sample, N, seed, f (f/<F>), f_milli (f in exact thousandths)
+    and the distribution coordinates k, s, l, l_B, R, eps; every per-seed variable
+    ``x(sample, N, seed, ...)`` with ``x_mean`` and ``x_sem`` over seeds beside it;
+    ``run(sample, N)`` = 1 where the study runs that combination (NaN elsewhere, listed in the
+    attribute ``missing_combinations``); the pooled MLE of the cluster exponent over
+    (sample, N, f) (:func:`granet.study.statistics.pooled_cluster_exponent`). ``s`` is cut at
     the largest cluster size with a nonzero count anywhere (n(s) = 0 beyond).
     """
     if not block_paths:
@@ -146,6 +148,9 @@ def gather(
             values = cube[dim].values
             dtype = np.int32 if dim in ("k", "s") else values.dtype
             ordered = ordered.assign_coords({dim: values.astype(dtype)})
+    if "cluster_size_distribution" in ordered:
+        # the pooled estimate needs every seed at once: it is made here, not per block
+        ordered = ordered.merge(pooled_cluster_exponent(ordered))
     _coordinate_attrs(ordered)
     missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
     ordered.attrs = _dataset_attrs(missing, s_max)
@@ -292,6 +297,7 @@ def _coordinate_attrs(ds: xr.Dataset) -> None:
         "l": ("geodesic (chemical) distance of the cluster-growing mass profile", "edges"),
         "l_B": ("box size of the box covering (chemical distance)", "edges"),
         "R": ("radius of the mass-dimension circles", "d"),
+        "eps": ("side of the Euclidean grid boxes", "d"),
     }
     for name, (long_name, unit) in units.items():
         if name in ds.coords:

@@ -14,7 +14,15 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-__all__ = ["ReferenceComparison", "compare_with_reference", "seed_mean_sem"]
+from granet.network.powerlaw import cluster_exponent_mle
+
+__all__ = [
+    "POOLED_EXPONENT_VARIABLES",
+    "ReferenceComparison",
+    "compare_with_reference",
+    "pooled_cluster_exponent",
+    "seed_mean_sem",
+]
 
 
 def seed_mean_sem(values: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray]:
@@ -96,4 +104,61 @@ def compare_with_reference(values: xr.DataArray, reference: Sequence[int]) -> Re
         sigma=sigma,
         exact=exact,
         paired_max=np.where(exact, 0.0, paired),
+    )
+
+
+#: the pooled cluster-exponent variables of :func:`pooled_cluster_exponent`, with their meaning
+POOLED_EXPONENT_VARIABLES = {
+    "cluster_exponent_mle": (
+        "exponent alpha of n(s) ~ s^alpha, discrete MLE on the clusters of all seeds pooled",
+        "1",
+    ),
+    "cluster_exponent_mle_low": ("lower end of the 95 % bootstrap interval (over seeds)", "1"),
+    "cluster_exponent_mle_high": ("upper end of the 95 % bootstrap interval (over seeds)", "1"),
+    "cluster_exponent_mle_err": ("analytic standard error of the pooled MLE", "1"),
+    "cluster_exponent_mle_smin": ("smallest cluster size of the MLE (KS rule)", "nodes"),
+    "cluster_exponent_mle_ntail": ("pooled clusters of size >= s_min", "1"),
+}
+
+
+def pooled_cluster_exponent(ds: xr.Dataset, seed: int = 0) -> xr.Dataset:
+    """The pooled discrete power-law MLE of n(s) at every (sample, N, f) of a study dataset.
+
+    The clusters of all seeds (largest removed) are pooled and fitted by
+    :func:`granet.network.powerlaw.cluster_exponent_mle` (Clauset, Shalizi & Newman, SIAM Rev.
+    51, 661, 2009: s_min by the KS rule, the interval by resampling seeds). Combinations the
+    study does not run, or with too few clusters for a fit, are NaN.
+
+    Parameters
+    ----------
+    ds : dataset with ``cluster_size_distribution(sample, N, seed, f, s)`` and ``run(sample, N)``
+    seed : seed of the bootstrap (fixed, so that the dataset is reproducible)
+
+    Returns
+    -------
+    xr.Dataset of the variables of :data:`POOLED_EXPONENT_VARIABLES` over (sample, N, f).
+    """
+    distribution = ds["cluster_size_distribution"].transpose("sample", "N", "seed", "f", "s")
+    shape = (ds.sizes["sample"], ds.sizes["N"], ds.sizes["f"])
+    out = {name: np.full(shape, np.nan) for name in POOLED_EXPONENT_VARIABLES}
+    for i, sample in enumerate(ds["sample"].values):
+        for j, n in enumerate(ds["N"].values):
+            if int(ds["run"].sel(sample=sample, N=n)) != 1:
+                continue
+            values = distribution.sel(sample=sample, N=n).values  # (seed, f, s)
+            for k in range(shape[2]):
+                counts = values[:, k, :]
+                try:
+                    fit = cluster_exponent_mle(counts, int(n), seed=seed)
+                except ValueError:
+                    continue  # too few clusters for a fit: NaN
+                for name in POOLED_EXPONENT_VARIABLES:
+                    out[name][i, j, k] = fit[name]
+    dims = ("sample", "N", "f")
+    return xr.Dataset(
+        {
+            name: (dims, out[name], {"long_name": long_name, "units": units, "allow_nan": 1})
+            for name, (long_name, units) in POOLED_EXPONENT_VARIABLES.items()
+        },
+        coords={"sample": ds["sample"], "N": ds["N"], "f": ds["f"]},
     )
