@@ -430,8 +430,8 @@ DIMENSION_VARIANTS = {
         ("mass_dimension", "--", "centres ≥ R from the walls"),
     ),
     "box": (
-        ("box_dimension", "-", "greedy colouring"),
-        ("box_dimension_cbb", "--", "compact-box-burning"),
+        ("box_dimension_min", "-", "minimum of 10 coverings, plateau fit"),
+        ("box_dimension", "--", "one greedy colouring, l_B 2-10"),
         ("box_dimension_largest", "-.", "largest cluster"),
         ("box_dimension_euclidean", ":", "Euclidean grid boxes"),
     ),

@@ -420,6 +420,33 @@ def _alpha_minimum(ds: xr.Dataset) -> list[Estimate]:
     return out
 
 
+#: estimators of each dimension, the paper's method as we read it first (section 3.5: "tracing
+#: circumferences ... around [a node] ... repeated changing the initial node"; "the minimum
+#: N_B number of boxes", Song et al. 2007)
+MASS_VARIANTS = ["mass_dimension_all_centres", "mass_dimension"]
+BOX_VARIANTS = [
+    "box_dimension_min",
+    "box_dimension",
+    "box_dimension_cbb",
+    "box_dimension_largest",
+    "box_dimension_euclidean",
+]
+
+
+def _drop_difference(ds: xr.Dataset) -> list[Estimate]:
+    """Per case: the drop of d_M from f = 1 to 1.5 minus that of d_B (first variants)."""
+    out = []
+    mass, box = MASS_VARIANTS[0], BOX_VARIANTS[0]
+    for sample, n in _cases(ds, sizes=[2048]):
+        if mass not in ds or box not in ds:
+            out.append(Estimate(math.nan, math.nan, _label(sample, n), f"{mass} − {box}"))
+            continue
+        drop = _change(1.5, 1.0)
+        value, error = _mean_sem(drop(ds, mass, sample, n) - drop(ds, box, sample, n))
+        out.append(Estimate(value, error, _label(sample, n), f"{mass} − {box}"))
+    return out
+
+
 ALL_SAMPLES_2048 = {"sizes": [2048]}
 
 CLAIMS: tuple[Claim, ...] = (
@@ -543,56 +570,58 @@ CLAIMS: tuple[Claim, ...] = (
         _alpha_minimum,
     ),
     Claim(
-        "dimensions_1_8",
+        "mass_dimension_1_8",
         "3.5",
-        "Both dimensions are fairly equal to 1.8 for values of f/<F>, roughly, lower than 1",
+        "Both dimensions are fairly equal to 1.8 for values of f/<F>, roughly, lower than 1 "
+        "[the mass dimension]",
         (1.75, 1.85),
-        "the mean over 0 ≤ f/<F> < 1 of each dimension, within ±0.05 of 1.8",
-        _per_seed_scalar(
-            [
-                "mass_dimension_all_centres",
-                "mass_dimension",
-                "box_dimension",
-                "box_dimension_cbb",
-                "box_dimension_euclidean",
-            ],  # fmt: skip
-            _mean_over(0.0, 1.0),
-            **ALL_SAMPLES_2048,
-        ),
+        "the mean of d_M over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
+        _per_seed_scalar(MASS_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_2048),
     ),
     Claim(
-        "dimensions_rise",
+        "box_dimension_1_8",
         "3.5",
-        "A slight increase can be perceived from f/<F> = 0 until f/<F> ≃ 1",
+        "Both dimensions are fairly equal to 1.8 for values of f/<F>, roughly, lower than 1 "
+        "[the box-counting dimension]",
+        (1.75, 1.85),
+        "the mean of d_B over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
+        _per_seed_scalar(BOX_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_2048),
+    ),
+    Claim(
+        "mass_dimension_rise",
+        "3.5",
+        "A slight increase can be perceived from f/<F> = 0 until f/<F> ≃ 1 [d_M]",
         (0.0, math.inf),
-        "d(f/<F> = 1) − d(0) is positive",
-        _per_seed_scalar(
-            [
-                "mass_dimension_all_centres",
-                "mass_dimension",
-                "box_dimension",
-                "box_dimension_euclidean",
-            ],  # fmt: skip
-            _change(0.0, 1.0),
-            **ALL_SAMPLES_2048,
-        ),
+        "d_M(1) − d_M(0) is positive",
+        _per_seed_scalar(MASS_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_2048),
+    ),
+    Claim(
+        "box_dimension_rise",
+        "3.5",
+        "A slight increase can be perceived from f/<F> = 0 until f/<F> ≃ 1 [d_B]",
+        (0.0, math.inf),
+        "d_B(1) − d_B(0) is positive",
+        _per_seed_scalar(BOX_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_2048),
     ),
     Claim(
         "dimensions_drop",
         "3.5",
-        "where a marked drop takes place",
-        (0.0, math.inf),
-        "d(1) − d(1.5) is positive",
+        "where a marked drop takes place ... clearly present in both cases",
+        (-math.inf, 0.0),
+        "d(1.5) − d(1) is negative, for d_M and d_B",
         _per_seed_scalar(
-            [
-                "mass_dimension_all_centres",
-                "mass_dimension",
-                "box_dimension",
-                "box_dimension_euclidean",
-            ],  # fmt: skip
+            MASS_VARIANTS[:1] + BOX_VARIANTS[:1] + MASS_VARIANTS[1:] + BOX_VARIANTS[1:],
             _change(1.0, 1.5),
             **ALL_SAMPLES_2048,
         ),
+    ),
+    Claim(
+        "mass_drop_deeper",
+        "3.5",
+        "This fall of the fractal dimension is sharper and deeper for the mass dimension",
+        (0.0, math.inf),
+        "[d_M(1) − d_M(1.5)] − [d_B(1) − d_B(1.5)] is positive (first variants of each)",
+        _drop_difference,
     ),
     Claim(
         "no_triangles",
