@@ -68,9 +68,9 @@ def git_commit(default: str | None = None) -> str:
     """The source of the running granet: its git commit, or its version when it is not run from
     its own repository.
 
-    The commit (with ``-dirty`` when tracked files have local changes) is that of the repository
-    holding the granet package directory, and only if that repository's top is the granet project
-    (the package is its ``src/granet``). A granet installed into site-packages inside some other
+    The commit (with ``-dirty`` when tracked files outside ``results/`` have local changes) is that
+    of the repository holding the granet package directory, and only if that repository's top is
+    the granet project (the package is its ``src/granet``). A granet installed into site-packages inside some other
     repository (a virtual environment in a project folder) reports ``default``, by default
     ``"release <version>"``, not that repository's commit.
     """
@@ -93,7 +93,9 @@ def git_commit(default: str | None = None) -> str:
         commit = git("rev-parse", "HEAD")
         if commit.returncode != 0:
             return default
-        status = git("status", "--porcelain", "--untracked-files=no")
+        # the study's own outputs (results/) are tracked but are not source: a rerun that
+        # rewrites them is still a run of this commit
+        status = git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results")
         dirty = "-dirty" if status.stdout.strip() else ""
         return commit.stdout.strip() + dirty
     except (OSError, subprocess.SubprocessError):
