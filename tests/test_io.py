@@ -256,6 +256,17 @@ def test_git_commit_is_that_of_granet_itself(tmp_path, project_layout):
     head = _git(repo, "rev-parse", "HEAD")
     expected = head if project_layout else f"release {granet.__version__}"
     assert _commit_seen_by(parent) == expected
+    if project_layout:
+        # rewritten study outputs are not source; an edited source file is
+        (repo / "results").mkdir()
+        (repo / "results" / "dataset.nc").write_text("old\n")
+        _git(repo, "add", "-A")
+        _git(repo, "commit", "-q", "-m", "results")
+        head = _git(repo, "rev-parse", "HEAD")
+        (repo / "results" / "dataset.nc").write_text("new\n")
+        assert _commit_seen_by(parent) == head
+        (repo / "README").write_text("edited\n")
+        assert _commit_seen_by(parent) == head + "-dirty"
 
 
 # --------------------------------------------------------------------------------------------------
