@@ -26,6 +26,8 @@ def test_verdict_rule():
     # a one-sided range
     assert verdict(Estimate(-0.05, 0.01, "A", "x"), (-math.inf, 0.0)) == "reproduced"
     assert verdict(Estimate(0.05, 0.01, "A", "x"), (-math.inf, 0.0)) == "not reproduced"
+    # an interval across the bound of a sign cannot tell
+    assert verdict(Estimate(0.01, 0.02, "A", "x"), (0.0, math.inf)) == "partly"
 
 
 def test_semilog_slope_and_crossing_closed_forms():

@@ -6,9 +6,11 @@ Each :class:`Claim` quotes the paper's words and section, names the paper's valu
 from the dataset: the seed mean ± SEM, or, for the location of a peak or a crossing, the spread
 of that location over bootstrap resamples of the seeds. One verdict rule serves every claim:
 
-- **reproduced**: the interval value ± 2 σ meets the paper's range;
-- **partly**: it misses the range by at most the range's own width (a one-sided range, a sign or
-  a bound, has none), or, for a claim made of several cases, some cases hold and some do not;
+- **reproduced**: the interval value ± 2 σ meets the paper's range; for a one-sided statement (a
+  sign or a bound) the whole interval lies on the paper's side;
+- **partly**: it misses the range by at most the range's own width; a one-sided statement whose
+  interval straddles the bound; or, for a claim made of several cases, some cases hold and some
+  do not;
 - **not reproduced**: otherwise.
 
 A claim computed with several estimators (the ``variants``) reports each; the first variant is the
@@ -97,12 +99,16 @@ def verdict(estimate: Estimate, paper_range: tuple[float, float]) -> str:
         return NOT_AVAILABLE
     low, high = estimate.interval() if np.isfinite(estimate.error) else (estimate.value,) * 2
     paper_low, paper_high = paper_range
+    if math.isinf(paper_low) or math.isinf(paper_high):
+        # a one-sided statement (a sign, a bound) holds only where the whole interval is on its
+        # side; an interval across the bound cannot tell
+        if low >= paper_low and high <= paper_high:
+            return REPRODUCED
+        return PARTLY if high >= paper_low and low <= paper_high else NOT_REPRODUCED
     if high >= paper_low and low <= paper_high:
         return REPRODUCED
     gap = paper_low - high if high < paper_low else low - paper_high
-    # a one-sided statement (a sign, a bound) has no width: it holds or it does not
-    width = paper_high - paper_low
-    return PARTLY if np.isfinite(width) and gap <= width else NOT_REPRODUCED
+    return PARTLY if gap <= paper_high - paper_low else NOT_REPRODUCED
 
 
 def _overall(verdicts: Sequence[str]) -> str:
@@ -704,12 +710,14 @@ def render_report(rows: Sequence[Row], ds: xr.Dataset) -> str:
         "by `granet.study.fidelity`; only the paper's words and our reading of them are written "
         "by hand.",
         "",
-        "Verdict rule: **reproduced** when our value ± 2σ meets the paper's range; **partly** when "
-        "it misses by at most the range's width, or holds for some cases and not others; "
-        "**not reproduced** otherwise. σ is the SEM over seeds; for a location (a peak, a "
-        f"crossing) the spread over {BOOTSTRAP_RESAMPLES} bootstrap resamples of the seeds; for "
-        "the pooled MLE a quarter of its 95 % bootstrap interval. A claim's verdict is that of "
-        "its first variant (the paper's method as we read it) over all cases; the other variants "
+        "Verdict rule: **reproduced** when our value ± 2σ meets the paper's range (for a sign "
+        "or a bound: lies wholly on the paper's side); **partly** when it misses by at most the "
+        "range's width, straddles the bound of a sign or a bound, or holds for some cases and "
+        "not others; **not reproduced** otherwise. σ is the SEM over seeds; for a location "
+        f"(a peak, a crossing) the spread over {BOOTSTRAP_RESAMPLES} bootstrap resamples of the "
+        "seeds; for the pooled MLE a quarter of its 95 % bootstrap interval. A claim's verdict "
+        "is that of its first variant (the paper's method as we read it) over all cases; the "
+        "other variants "
         "are reported beside it, never chosen after the fact.",
         "",
         f"**Summary: {counts[REPRODUCED]} reproduced, {counts[PARTLY]} partly, "
