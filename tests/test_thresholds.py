@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from granet.limits import MAX_THRESHOLD, MAX_THRESHOLDS
 from granet.thresholds import (
     DEFAULT_THRESHOLD_TEXT,
     DEFAULT_THRESHOLDS,
@@ -114,3 +115,76 @@ def test_the_network_layer_does_not_import_the_study_layer():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
+
+
+def _no_huge_arange(monkeypatch):
+    """Make numpy.arange fail when asked for more than MAX_THRESHOLDS values: a grid above the
+    limit must be refused from its start, stop and step, before any value is generated."""
+    import granet.thresholds
+
+    arange = np.arange
+
+    def guarded(*args, **kwargs):
+        if len(args) == 1 and args[0] > MAX_THRESHOLDS:
+            raise AssertionError(f"numpy.arange({args[0]!r}) called")
+        return arange(*args, **kwargs)
+
+    monkeypatch.setattr(granet.thresholds.np, "arange", guarded)
+
+
+@pytest.mark.parametrize(
+    "text, count",
+    [
+        ("0:3:1e-9", "3000000001"),  # 24 GB of float64 if generated
+        ("0:30000:0.001", "30000001"),  # parsed for minutes before the limit existed
+        ("0:3:1e-320", "more than 10^308"),  # (stop - start) / step overflows to inf
+        (",".join(["1"] * (MAX_THRESHOLDS + 1)), str(MAX_THRESHOLDS + 1)),
+    ],
+)
+def test_a_text_grid_above_the_limit_is_refused_before_generating(monkeypatch, text, count):
+    _no_huge_arange(monkeypatch)
+    with pytest.raises(ThresholdError) as info:
+        parse_thresholds(text, knob="--max-thresholds")
+    message = str(info.value)
+    assert f"{count} thresholds, above the limit of {MAX_THRESHOLDS}" in message
+    assert "--max-thresholds" in message and "--thresholds" in message
+
+
+def test_the_threshold_limit_is_a_knob():
+    assert parse_thresholds("0:1:0.25", limit=5).size == 5
+    with pytest.raises(ThresholdError, match="5 thresholds, above the limit of 4 .*--max-thr"):
+        parse_thresholds("0:1:0.25", limit=4, knob="--max-thresholds")
+    with pytest.raises(ThresholdError, match="above the limit of 4"):
+        parse_thresholds("0,0.25,0.5,0.75,1", limit=4)
+    # numbers the caller already holds are not counted (the workflow's batches of a large grid)
+    assert parse_thresholds(np.arange(5) / 4, limit=4).size == 5
+
+
+def test_a_config_grid_above_the_limit_is_refused_naming_the_key():
+    huge = {"ranges": [{"start": 0, "stop": 30000, "step": 0.001}]}
+    with pytest.raises(ThresholdError) as info:
+        threshold_grid(huge, knob="limits.max_thresholds")
+    assert str(info.value).startswith("thresholds: 30000001 thresholds, above the limit of 10000")
+    assert "limits.max_thresholds" in str(info.value)
+    # ranges and values are counted together, repeats included: 5 + 1 values > 5
+    spec = {"ranges": [{"start": 0, "stop": 1, "step": 0.25}], "values": [0.5]}
+    assert threshold_grid(spec, limit=6).tolist() == [0, 250, 500, 750, 1000]
+    with pytest.raises(ThresholdError, match="6 thresholds, above the limit of 5"):
+        threshold_grid(spec, limit=5)
+
+
+@pytest.mark.parametrize(
+    "spec, key",
+    [
+        ({"values": [1e300]}, "thresholds.values[0]"),  # once an int64 overflow, not a message
+        ({"ranges": [{"start": 0, "stop": 1e7, "step": 1e6}]}, "thresholds.ranges[0].stop"),
+        ("0:1e7:1e6", "--thresholds '0:1e7:1e6': stop"),
+        ([2e6], "force threshold f/<F>"),
+    ],
+)
+def test_a_threshold_above_the_maximum_is_refused(spec, key):
+    with pytest.raises(ThresholdError) as info:
+        parse_thresholds(spec)
+    assert str(info.value).startswith(f"{key}: ")
+    assert f"above the largest threshold f/<F> = {MAX_THRESHOLD:g}" in str(info.value)
+    assert parse_thresholds([MAX_THRESHOLD]).tolist() == [MAX_THRESHOLD]

@@ -3,6 +3,18 @@
 A typing slip (one zero too many in a grain count) should give a one-line refusal, not minutes of
 allocation followed by a crash or the kernel's out-of-memory killer. Each limit is the default of
 an explicit knob that raises it for big machines; the checks name both the value and the knob.
+
+Limit (default), study config key, command-line option:
+
+* bulk grains N of one packing (:data:`MAX_GRAINS`, 10^6): ``limits.max_grains`` (each N of
+  ``sizes:``), ``granet simulate --max-grains``;
+* seeds of a study (:data:`MAX_SEEDS`, 10^4): ``limits.max_seeds`` (``seeds:``, count or list);
+* thresholds of one grid (:data:`MAX_THRESHOLDS`, 10^4): ``limits.max_thresholds``
+  (``thresholds:``), ``granet analyze --max-thresholds``.
+
+Two bounds are fixed: a seed is at most :data:`MAX_SEED` (it is stored as an unsigned 64-bit
+attribute) and a threshold at most :data:`MAX_THRESHOLD` f/<F>. The study config's ``limits:``
+block is optional; :data:`LIMIT_DEFAULTS` are its defaults (and those of the JSON schema).
 """
 
 from __future__ import annotations
@@ -12,6 +24,30 @@ from __future__ import annotations
 #: and spring histories), so 10^6 grains need well over 200 MB and days of simulation; 10^7 grains
 #: allocate 2.2 GB of pairs before the first step.
 MAX_GRAINS = 1_000_000
+
+#: the most seeds a study may run unless raised (``limits.max_seeds``). Each seed is one simulation
+#: per (sample, N) and the workflow's job graph grows with it: 10^4 seeds of the paper's 9 (sample,
+#: N) pairs are 90 000 simulations; 10^6 seeds stall Snakemake's graph building.
+MAX_SEEDS = 10_000
+
+#: the most thresholds f/<F> one grid may hold unless raised (``limits.max_thresholds``,
+#: ``granet analyze --max-thresholds``). Every metric is computed at every threshold, and the
+#: study's grid (config.yaml) has 79. The count of a range is computed from its start, stop and
+#: step before any value is generated (``0:3:1e-9`` would be 3·10^9 values, 24 GB).
+MAX_THRESHOLDS = 10_000
+
+#: the largest threshold f/<F> accepted (fixed). f_max/<F> can never exceed the number of contacts
+#: (f_max <= sum of forces = contacts · <F>), and in jammed packings the force distribution decays
+#: exponentially, f_max/<F> of order 5–10; larger values are typing slips. The bound also keeps
+#: every threshold, in thousandths (``granet.thresholds``), far inside a 64-bit integer.
+MAX_THRESHOLD = 1.0e6
+
+#: the optional ``limits:`` block of a study config: key -> default (the JSON schema's defaults)
+LIMIT_DEFAULTS: dict[str, int] = {
+    "max_grains": MAX_GRAINS,
+    "max_seeds": MAX_SEEDS,
+    "max_thresholds": MAX_THRESHOLDS,
+}
 
 
 def check_count(value: int, limit: int, name: str, knob: str) -> int:

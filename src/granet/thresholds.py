@@ -9,7 +9,12 @@ A contact is an edge of the network at threshold f when its normal force exceeds
 * a config mapping ``{ranges: [{start, stop, step}, ...], values: [...]}`` (``config.yaml
   thresholds:``, ``config/tradeoff.yaml``), every number an exact multiple of 0.001.
 
-This module needs numpy only, so that the network layer can use it without the study layer.
+Grids are bounded (:mod:`granet.limits`): a threshold is at most :data:`MAX_THRESHOLD` f/<F>, and a
+range text or config grid that would hold more than ``limit`` thresholds (default
+:data:`MAX_THRESHOLDS`) is refused from its start, stop and step, before any value is generated.
+
+This module needs numpy (and granet.limits) only, so that the network layer can use it without
+the study layer.
 """
 
 from __future__ import annotations
@@ -20,9 +25,12 @@ from typing import Any
 
 import numpy as np
 
+from granet.limits import MAX_THRESHOLD, MAX_THRESHOLDS
+
 __all__ = [
     "DEFAULT_THRESHOLDS",
     "DEFAULT_THRESHOLD_TEXT",
+    "THRESHOLD_LIMIT_KNOBS",
     "THRESHOLD_RESOLUTION",
     "ThresholdError",
     "parse_thresholds",
@@ -30,6 +38,11 @@ __all__ = [
     "threshold_milli",
     "threshold_to_milli",
 ]
+
+#: how a threshold-count limit is raised, named in the refusal when the caller names none
+THRESHOLD_LIMIT_KNOBS = (
+    "the study config's limits.max_thresholds or granet analyze --max-thresholds"
+)
 
 #: config grids are held as integer multiples of 1/THRESHOLD_RESOLUTION (f/<F> in thousandths)
 THRESHOLD_RESOLUTION = 1000
@@ -47,7 +60,7 @@ def threshold_to_milli(value: Any, key: str) -> int:
 
     Parameters
     ----------
-    value : a threshold (int or float, >= 0)
+    value : a threshold (int or float, 0 <= value <= :data:`granet.limits.MAX_THRESHOLD`)
     key : the config key it came from, for the error message
 
     Returns
@@ -58,6 +71,7 @@ def threshold_to_milli(value: Any, key: str) -> int:
         raise ThresholdError(f"{key}: expected a number f/<F> >= 0, got {value!r}")
     if not math.isfinite(value) or value < 0:
         raise ThresholdError(f"{key}: expected a finite number f/<F> >= 0, got {value!r}")
+    _check_maximum(value, key)
     scaled = value * THRESHOLD_RESOLUTION
     milli = round(scaled)
     if abs(scaled - milli) > 1e-6:
@@ -67,7 +81,9 @@ def threshold_to_milli(value: Any, key: str) -> int:
     return int(milli)
 
 
-def threshold_grid(spec: Any) -> np.ndarray:
+def threshold_grid(
+    spec: Any, limit: int = MAX_THRESHOLDS, knob: str = THRESHOLD_LIMIT_KNOBS
+) -> np.ndarray:
     """The config form: the sorted union of ranges and single values, in thousandths of f/<F>.
 
     Parameters
@@ -75,6 +91,9 @@ def threshold_grid(spec: Any) -> np.ndarray:
     spec : ``{"ranges": [{"start": a, "stop": b, "step": h}, ...], "values": [v1, v2, ...]}``;
         each range holds a, a + h, ..., up to and including b (when b - a is a multiple of h);
         ``values`` must be strictly increasing. All numbers are multiples of 0.001.
+    limit : the most thresholds the grid may hold, counted before repeats are removed
+        (floor((b - a)/h) + 1 per range, plus the values); checked before any range is expanded
+    knob : how the user raises ``limit``, named in the refusal
 
     Returns
     -------
@@ -93,15 +112,18 @@ def threshold_grid(spec: Any) -> np.ndarray:
         raise ThresholdError(
             f"thresholds: unknown key(s) {', '.join(unknown)} (expected 'ranges' and 'values')"
         )
-    grid: set[int] = set()
     ranges = spec.get("ranges", []) or []
     if not isinstance(ranges, list):
         raise ThresholdError("thresholds.ranges: expected a list of {start, stop, step}")
-    for index, item in enumerate(ranges):
-        grid.update(_range_milli(item, f"thresholds.ranges[{index}]"))
     values = spec.get("values", []) or []
     if not isinstance(values, list):
         raise ThresholdError("thresholds.values: expected a list of increasing numbers")
+    # every range is checked and counted (a range object holds no values) before any is expanded
+    expanded = [_range_milli(item, f"thresholds.ranges[{i}]") for i, item in enumerate(ranges)]
+    _check_size(sum(len(r) for r in expanded) + len(values), limit, "thresholds", knob)
+    grid: set[int] = set()
+    for milli_range in expanded:
+        grid.update(milli_range)
     previous = -1
     for index, value in enumerate(values):
         milli = threshold_to_milli(value, f"thresholds.values[{index}]")
@@ -132,6 +154,26 @@ def threshold_milli(values: Any, key: str = "thresholds") -> np.ndarray:
     )
 
 
+def _check_maximum(value: float, key: str) -> None:
+    """Refuse a threshold above :data:`granet.limits.MAX_THRESHOLD`, naming ``key``."""
+    if value > MAX_THRESHOLD:
+        raise ThresholdError(
+            f"{key}: {value!r} is above the largest threshold f/<F> = {MAX_THRESHOLD:g} "
+            "(granet.limits.MAX_THRESHOLD: no force exceeds <F> times the number of contacts)"
+        )
+
+
+def _check_size(count: float, limit: int, key: str, knob: str) -> None:
+    """Refuse a grid of ``count`` thresholds (an int, or inf) above ``limit``, naming ``key``
+    and ``knob``."""
+    if count > limit:
+        shown = f"{count:d}" if isinstance(count, int) else "more than 10^308"
+        raise ThresholdError(
+            f"{key}: {shown} thresholds, above the limit of {limit} "
+            f"(raise it with {knob} if this machine has the memory and time)"
+        )
+
+
 def _range_milli(item: Any, key: str) -> range:
     """The thousandths of one config range {start, stop, step} (stop included)."""
     if not isinstance(item, Mapping) or set(item) != {"start", "stop", "step"}:
@@ -149,11 +191,13 @@ def _range_milli(item: Any, key: str) -> range:
     return range(start, stop + 1, step)
 
 
-def _parse_text(text: str) -> np.ndarray:
+def _parse_text(text: str, limit: int, knob: str) -> np.ndarray:
     """``start:stop:step`` (stop included) or a comma list ``0,0.5,1`` as f/<F> values.
 
     The range form gives ``start + i * step`` for i = 0, 1, ... while the value is <= stop (to
     within 1e-9 step), rounded to 12 decimals so that 0:3:0.05 gives exactly 0.05, 0.1, ...
+    Their count, floor((stop - start)/step + 1e-9) + 1, and that of a comma list are checked
+    against ``limit`` before any value is generated.
     """
     text = text.strip()
     if not text:
@@ -172,8 +216,12 @@ def _parse_text(text: str) -> np.ndarray:
             raise ThresholdError(f"--thresholds {text!r}: step must be positive and values finite")
         if stop < start:
             raise ThresholdError(f"--thresholds {text!r}: stop is below start")
-        count = int(np.floor((stop - start) / step + 1e-9)) + 1
+        _check_maximum(stop, f"--thresholds {text!r}: stop")
+        span = (stop - start) / step  # inf for a tiny step such as 1e-320
+        count = math.floor(span + 1e-9) + 1 if math.isfinite(span) else math.inf
+        _check_size(count, limit, f"--thresholds {text!r}", knob)
         return np.round(start + step * np.arange(count), 12)
+    _check_size(text.count(",") + 1, limit, "--thresholds (a comma list)", knob)
     try:
         return np.asarray([float(p) for p in text.split(",")], dtype=np.float64)
     except ValueError:
@@ -182,7 +230,9 @@ def _parse_text(text: str) -> np.ndarray:
         ) from None
 
 
-def parse_thresholds(spec: Any) -> np.ndarray:
+def parse_thresholds(
+    spec: Any, limit: int = MAX_THRESHOLDS, knob: str = THRESHOLD_LIMIT_KNOBS
+) -> np.ndarray:
     """Thresholds f/<F> from any of their forms, as a float64 array.
 
     Parameters
@@ -191,10 +241,15 @@ def parse_thresholds(spec: Any) -> np.ndarray:
         ``"start:stop:step"`` or ``"0,0.5,1"`` (:func:`_parse_text`); or a config mapping
         ``{ranges, values}`` (:func:`threshold_grid`; ascending, each value the nearest double to
         its exact thousandth, i.e. milli / 1000).
+    limit : the most thresholds a text or a mapping may describe (default
+        :data:`granet.limits.MAX_THRESHOLDS`), checked before the values are generated; numbers
+        the caller already holds are not counted
+    knob : how the user raises ``limit`` (e.g. ``"--max-thresholds"``), named in the refusal
 
     Returns
     -------
-    numpy float64 array, one-dimensional, non-empty, every value finite and >= 0, all distinct.
+    numpy float64 array, one-dimensional, non-empty, every value finite, 0 <= f <=
+    :data:`granet.limits.MAX_THRESHOLD`, all distinct.
 
     Raises
     ------
@@ -208,9 +263,9 @@ def parse_thresholds(spec: Any) -> np.ndarray:
     [0.25, 2.0]
     """
     if isinstance(spec, Mapping):
-        return threshold_grid(spec) / THRESHOLD_RESOLUTION
+        return threshold_grid(spec, limit, knob) / THRESHOLD_RESOLUTION
     if isinstance(spec, str):
-        values = _parse_text(spec)
+        values = _parse_text(spec, limit, knob)
     else:
         try:
             values = np.atleast_1d(np.asarray(spec, dtype=np.float64))
@@ -221,6 +276,7 @@ def parse_thresholds(spec: Any) -> np.ndarray:
     for value in values:
         if not np.isfinite(value) or value < 0:
             raise ThresholdError(f"force threshold f/<F> must be finite and >= 0, got {value!r}")
+        _check_maximum(float(value), "force threshold f/<F>")
     if np.unique(values).size != values.size:
         raise ThresholdError("thresholds must be distinct")
     return values

@@ -12,7 +12,7 @@ import xarray as xr
 
 from granet.cli import EXIT_INTERRUPTED, main
 from granet.io import write_packing
-from granet.limits import MAX_GRAINS
+from granet.limits import MAX_GRAINS, MAX_THRESHOLDS
 from granet.network.synthetic import lattice_packing
 
 
@@ -202,3 +202,30 @@ def test_by_hand_chain_of_the_readme(capsys, workdir):
         np.testing.assert_array_equal(
             ds["mean_degree"].sel(sample="A", N=32, seed=3).values, metrics["mean_degree"].values
         )
+
+
+def test_analyze_threshold_grid_above_the_limit_is_refused_before_reading(
+    capsys, workdir, packing, monkeypatch
+):
+    import granet.network
+
+    def never(*args, **kwargs):
+        raise AssertionError("analyze_packing called")
+
+    monkeypatch.setattr(granet.network, "analyze_packing", never)
+    # 3·10^9 thresholds: once 23.8 GB before the kernel killed the process
+    argv = ["analyze", "p.nc", "-o", "old.nc", "--thresholds", "0:3:1e-9"]
+    assert_refused(
+        capsys, workdir, argv,
+        f"--thresholds '0:3:1e-9': 3000000001 thresholds, above the limit of {MAX_THRESHOLDS} "
+        "(raise it with --max-thresholds",
+    )  # fmt: skip
+    # the knob raises the limit: 61 thresholds pass --max-thresholds 61, not 60
+    small = ["analyze", "p.nc", "-o", "new.nc", "--thresholds", "0:3:0.05"]
+    assert_refused(capsys, workdir, [*small, "--max-thresholds", "60"], "above the limit of 60")
+    with pytest.raises(AssertionError, match="analyze_packing called"):
+        main([*small, "--max-thresholds", "61"])
+    assert_refused(
+        capsys, workdir, [*small, "--max-thresholds", "0"],
+        "--max-thresholds must be a positive integer, got 0",
+    )  # fmt: skip
