@@ -5,6 +5,7 @@ from pathlib import Path
 import granet
 from granet.study.config import (
     StudyConfigError,
+    coerce_config_parameters,
     config_record,
     parameter_record,
     schema_error_message,
@@ -16,7 +17,10 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 
-# 1. JSON schema (fills in the workflow defaults), 2. semantic check: both before any job runs.
+# 0. DEM parameters coerced as granet simulate --config does (1e5, a string in YAML 1.1, is a
+# float), 1. JSON schema (fills in the workflow defaults), 2. semantic check (limits, stable time
+# steps): all before any job runs.
+coerce_config_parameters(config)
 try:
     validate(config, "../schemas/config.schema.yaml")
 except WorkflowError as exc:

@@ -4,7 +4,9 @@ title: granet study config
 description: >
   The study design (samples, sizes, seeds, thresholds), the DEM parameters (dem: base block,
   presets applied on top of it, per-sample overrides) and workflow knobs. Checked with
-  snakemake.utils.validate before any job; granet.study.design.study_design adds the semantic checks.
+  snakemake.utils.validate before any job (after granet.study.config.coerce_config_parameters, so
+  that a DEM parameter written 1e5, a string in YAML 1.1, is the number the simulation uses);
+  granet.study.design.study_design adds the semantic checks.
 type: object
 additionalProperties: false
 required: [dem, samples, sizes, seeds, thresholds]
@@ -89,6 +91,28 @@ properties:
               sample: {type: string}
               size: {type: integer, minimum: 1}
               seed: {type: integer, minimum: 0}
+  limits:
+    type: object
+    description: >
+      size limits (granet.limits), checked by granet.study.design.study_design before anything is
+      generated; raise them for a big machine. Optional: absent keys take their defaults.
+    additionalProperties: false
+    properties:
+      max_grains:
+        type: integer
+        minimum: 1
+        default: 1000000
+        description: "the largest N in sizes (bulk grains of one packing)"
+      max_seeds:
+        type: integer
+        minimum: 1
+        default: 10000
+        description: "the most seeds (the count, or the length of the list)"
+      max_thresholds:
+        type: integer
+        minimum: 1
+        default: 10000
+        description: "the most thresholds f/<F> in the grid (ranges and values, repeats counted)"
 $defs:
   dem_parameters:
     type: object

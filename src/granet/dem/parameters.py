@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -216,6 +217,19 @@ def _coerce(name: str, value: Any) -> Any:
         except ValueError:
             return value
     return value
+
+
+def coerce_parameters(values: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of a mapping of parameter values, each coerced as :func:`sample_parameters` does:
+    an int or a numeric string (``"1e5"``) becomes a float where the parameter is a float.
+
+    Unknown keys and values of other kinds are kept as they are, for the checks to refuse by name.
+    The study workflow coerces its config with this before its JSON schema, so that
+    ``granet simulate --config`` and the workflow accept the same configs.
+    """
+    return {
+        key: _coerce(key, value) if key in _FIELD_TYPES else value for key, value in values.items()
+    }
 
 
 def _apply(values: dict[str, Any], overrides: dict[str, Any] | None, where: str) -> None:

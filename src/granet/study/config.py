@@ -4,9 +4,10 @@ A study config (``config.yaml``; form checked first by ``workflow/schemas/config
 names the paper's DEM parameters (``dem:``), parameter presets (``presets:``, chosen by
 ``preset:``), the samples A–E of Arévalo, Zuriguel & Maza (2007) with their overrides
 (``samples:``), sizes, seeds, the threshold grid (read by
-:func:`granet.thresholds.parse_thresholds`) and workflow knobs. This module resolves a sample's
-parameters (base ``dem:``, then the preset, then the sample's overrides) and turns config errors
-into messages naming the key.
+:func:`granet.thresholds.parse_thresholds`), workflow knobs and the optional size limits
+(``limits:``, :mod:`granet.limits`). This module resolves a sample's parameters (base ``dem:``,
+then the preset, then the sample's overrides), reads the limits, and turns config errors into
+messages naming the key.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from granet.dem.parameters import sample_parameters
+from granet.dem.parameters import coerce_parameters, sample_parameters
+from granet.limits import LIMIT_DEFAULTS
 
 try:  # the schema library is an optional extra of snakemake
     import jsonschema
@@ -31,6 +33,7 @@ __all__ = [
     "WORKFLOW_DEFAULTS",
     "StudyConfigError",
     "check_top_level_keys",
+    "coerce_config_parameters",
     "config_record",
     "parameter_record",
     "plain_config",
@@ -40,10 +43,21 @@ __all__ = [
     "schema_error_message",
     "simulation_overrides",
     "simulation_parameters",
+    "study_limits",
 ]
 
 #: top-level config keys the study understands
-CONFIG_KEYS = ("preset", "presets", "dem", "samples", "sizes", "seeds", "thresholds", "workflow")
+CONFIG_KEYS = (
+    "preset",
+    "presets",
+    "dem",
+    "samples",
+    "sizes",
+    "seeds",
+    "thresholds",
+    "workflow",
+    "limits",
+)
 
 
 #: keys of the ``workflow:`` block with their defaults
@@ -89,6 +103,45 @@ def check_top_level_keys(
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))} (expected some of "
             f"{', '.join(known)})"
         )
+
+
+def study_limits(config: Mapping[str, Any]) -> dict[str, int]:
+    """The size limits of a study: ``granet.limits.LIMIT_DEFAULTS`` updated by ``limits:``.
+
+    Returns
+    -------
+    dict max_grains, max_seeds, max_thresholds -> integer >= 1
+
+    Raises
+    ------
+    StudyConfigError for an unknown key or a value that is not an integer >= 1.
+    """
+    given = require_mapping(config, "limits")
+    check_top_level_keys(given, tuple(LIMIT_DEFAULTS), "limits")
+    limits = dict(LIMIT_DEFAULTS)
+    for key, value in given.items():
+        limits[key] = require_int(value, f"limits.{key}", 1)
+    return limits
+
+
+def coerce_config_parameters(config: dict[str, Any]) -> None:
+    """Coerce, in place, the DEM parameters of ``dem:``, ``presets.*`` and ``samples.*`` as
+    ``granet.dem.sample_parameters`` does (``granet.dem.parameters.coerce_parameters``: an int
+    or a numeric string such as "1e5", which YAML 1.1 reads as a string, becomes a float where
+    the parameter is a float).
+
+    The workflow calls this before its JSON schema, so that the schema sees the values the
+    simulation will use and a config gives the same parameters to ``granet simulate --config`` and
+    to the workflow. Blocks of the wrong form are left for the schema to refuse.
+    """
+    if isinstance(config.get("dem"), Mapping):
+        config["dem"] = coerce_parameters(config["dem"])
+    for block in ("presets", "samples"):
+        table = config.get(block)
+        if isinstance(table, Mapping):
+            for name, values in table.items():
+                if isinstance(values, Mapping):
+                    table[name] = coerce_parameters(values)
 
 
 def preset_overrides(config: Mapping[str, Any]) -> Mapping[str, Any]:

@@ -8,11 +8,15 @@ packing per (sample, N, seed), one metric job per (sample, N, seed block, thresh
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from granet.dem.integrate import SimulationError, check_time_step
+from granet.dem.law import ContactLaw
+from granet.dem.state import disc_mass
+from granet.limits import check_count, check_seed
 from granet.study.config import (
     CONFIG_KEYS,
     WORKFLOW_DEFAULTS,
@@ -21,7 +25,9 @@ from granet.study.config import (
     preset_overrides,
     require_int,
     require_mapping,
+    simulation_overrides,
     simulation_parameters,
+    study_limits,
 )
 from granet.thresholds import (
     THRESHOLD_RESOLUTION,
@@ -31,7 +37,15 @@ from granet.thresholds import (
     threshold_to_milli,
 )
 
-__all__ = ["StudyDesign", "batch_index", "batch_label", "figure_packing", "study_design"]
+__all__ = [
+    "StudyDesign",
+    "batch_index",
+    "batch_label",
+    "bulk_radii",
+    "check_stable_time_step",
+    "figure_packing",
+    "study_design",
+]
 
 
 def batch_index(f_milli: int, width_milli: int) -> int:
@@ -120,9 +134,12 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
 
     The semantic check that complements the JSON schema: every sample in ``sizes`` is defined in
     ``samples``; sizes are positive integers; seeds are non-negative integers (or a count);
-    thresholds are exact thousandths in order; the preset exists; the workflow knobs are valid; and,
-    with ``check_parameters``, ``granet.dem.sample_parameters`` accepts every sample that is run
-    (so a misspelled or out-of-range DEM parameter stops the workflow before any job runs).
+    thresholds are exact thousandths in order; the preset exists; the workflow knobs are valid;
+    sizes, seeds and thresholds are within the limits (``limits:``, :mod:`granet.limits`; counted
+    before anything is generated); and, with ``check_parameters``,
+    ``granet.dem.sample_parameters`` accepts every sample that is run and its time step is within
+    the stability limit the simulation enforces (:func:`check_stable_time_step`), so that a
+    misspelled, out-of-range or unstable DEM parameter stops the workflow before any job runs.
 
     Parameters
     ----------
@@ -138,6 +155,7 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     StudyConfigError naming the offending key and the expected form.
     """
     check_top_level_keys(config, CONFIG_KEYS, "config")
+    limits = study_limits(config)
     samples = require_mapping(config, "samples")
     if not samples:
         raise StudyConfigError("samples: expected at least one sample, e.g. {A: {}}")
@@ -153,7 +171,10 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
             )
         if not isinstance(values, list) or not values:
             raise StudyConfigError(f"sizes.{sample}: expected a non-empty list of integers N >= 1")
-        checked = [require_int(n, f"sizes.{sample}[{i}]", 1) for i, n in enumerate(values)]
+        checked = []
+        for i, n in enumerate(values):
+            key = f"sizes.{sample}[{i}]"
+            checked.append(_within(require_int(n, key, 1), limits, "max_grains", key))
         if len(set(checked)) != len(checked):
             raise StudyConfigError(f"sizes.{sample}: repeated N in {values!r}")
         sizes[str(sample)] = tuple(sorted(checked))
@@ -161,14 +182,19 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
 
     seeds_config = config.get("seeds", 20)
     if isinstance(seeds_config, list):
-        seeds = [require_int(s, f"seeds[{i}]", 0) for i, s in enumerate(seeds_config)]
+        _within(len(seeds_config), limits, "max_seeds", "seeds (the length of the list)")
+        seeds = [_seed(s, f"seeds[{i}]") for i, s in enumerate(seeds_config)]
         if not seeds or len(set(seeds)) != len(seeds):
             raise StudyConfigError("seeds: expected a non-empty list of distinct integers >= 0")
     else:
-        seeds = list(range(require_int(seeds_config, "seeds", 1)))
+        # counted before the seeds are generated: 10^9 seeds would take the job graph down
+        seeds = list(range(_within(require_int(seeds_config, "seeds", 1), limits, "max_seeds")))
 
     try:
-        thresholds = threshold_milli(parse_thresholds(require_mapping(config, "thresholds")))
+        grid = parse_thresholds(
+            require_mapping(config, "thresholds"), limits["max_thresholds"], "limits.max_thresholds"
+        )
+        thresholds = threshold_milli(grid)
     except ThresholdError as exc:
         raise StudyConfigError(str(exc)) from exc
 
@@ -203,8 +229,89 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     preset_overrides(config)  # the preset is checked even when no parameters are resolved
     if check_parameters:
         for sample in design.samples:
-            simulation_parameters(config, sample)
+            check_stable_time_step(config, sample, design.sizes[sample])
     return design
+
+
+def check_stable_time_step(config: Mapping[str, Any], sample: str, sizes: Sequence[int]) -> None:
+    """Refuse a sample whose time step the simulation would refuse at one of its sizes.
+
+    The test is the simulation's own (``granet.dem.integrate.check_time_step``, called by
+    ``granet.dem.protocol.start_protocol``): dt <= stability_fraction · min(2/ω_max, 2/c_max)
+    for the lightest bulk grain of the packing. Which discs a packing holds depends on N
+    (exactly round(fraction_large · N) large ones, :func:`bulk_radii`), so each N is tested.
+
+    Parameters
+    ----------
+    config : the study config
+    sample : a sample that is run
+    sizes : its N
+
+    Raises
+    ------
+    StudyConfigError naming the sample, N, the key that sets ``time_step`` (the sample's
+    overrides, the preset or ``dem:``), the value and the limit; or one of
+    :func:`granet.study.config.simulation_parameters` for parameters it refuses.
+    """
+    params = simulation_parameters(config, sample)
+    law = ContactLaw.from_parameters(params)
+    for n in sorted(sizes):
+        masses = disc_mass(bulk_radii(params, n), params.diameter_large)
+        try:
+            check_time_step(law, masses, params.time_step, params.stability_fraction)
+        except SimulationError as exc:
+            raise StudyConfigError(
+                f"{_time_step_key(config, sample)} = {params.time_step!r} for sample {sample} at "
+                f"N = {n}: {exc}"
+            ) from exc
+
+
+def bulk_radii(params: Any, n: int) -> np.ndarray:
+    """The distinct radii of the n bulk discs of a packing, without drawing them: those of the
+    large discs if there is one, of the small ones if there is one.
+
+    ``granet.dem.protocol.grain_radii`` draws exactly round(fraction_large · n) large discs; this
+    is the same count, in O(1) memory, so that checking a config with N = 10^8 allocates nothing.
+    """
+    n_large = int(round(params.fraction_large * n))
+    radii = []
+    if n_large < n:
+        radii.append(0.5 * params.diameter_small)
+    if n_large > 0:
+        radii.append(0.5 * params.diameter_large)
+    return np.array(radii, dtype=np.float64)
+
+
+def _time_step_key(config: Mapping[str, Any], sample: str) -> str:
+    """The config key that sets the time step of ``sample`` (the last of dem:, the preset, the
+    sample's overrides that has one), e.g. ``presets.quick.time_step``."""
+    base, overrides = simulation_overrides(config, sample)
+    if "time_step" in overrides:
+        return f"samples.{sample}.time_step"
+    preset = config.get("preset", "paper")
+    if "time_step" in (require_mapping(config, "presets").get(preset) or {}):
+        return f"presets.{preset}.time_step"
+    if "time_step" in base:
+        return "dem.time_step"
+    return "time_step (the default of granet.dem.SimulationParameters)"
+
+
+def _within(value: int, limits: Mapping[str, int], name: str, key: str = "seeds") -> int:
+    """``value`` checked against ``limits[name]`` (``granet.limits.check_count``, the knob
+    ``limits.<name>``), its refusal as a StudyConfigError naming ``key``."""
+    try:
+        return check_count(value, limits[name], key, f"limits.{name}")
+    except ValueError as exc:
+        raise StudyConfigError(str(exc)) from exc
+
+
+def _seed(value: Any, key: str) -> int:
+    """A listed seed: an integer from 0 to 2^64 - 1 (``granet.limits.check_seed``)."""
+    require_int(value, key, 0)
+    try:
+        return check_seed(value, key)
+    except ValueError as exc:
+        raise StudyConfigError(str(exc)) from exc
 
 
 def figure_packing(config: Mapping[str, Any], design: StudyDesign) -> tuple[str, int, int]:
