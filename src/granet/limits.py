@@ -11,6 +11,8 @@ Limit (default), study config key, command-line option:
 * seeds of a study (:data:`MAX_SEEDS`, 10^4): ``limits.max_seeds`` (``seeds:``, count or list);
 * thresholds of one grid (:data:`MAX_THRESHOLDS`, 10^4): ``limits.max_thresholds``
   (``thresholds:``), ``granet analyze --max-thresholds``.
+* jobs of a study workflow, simulations plus metric jobs (:data:`MAX_JOBS`, 10^5):
+  ``limits.max_jobs``.
 
 Two bounds are fixed: a seed is at most :data:`MAX_SEED` (it is stored as an unsigned 64-bit
 attribute) and a threshold at most :data:`MAX_THRESHOLD` f/<F>. The study config's ``limits:``
@@ -36,6 +38,14 @@ MAX_SEEDS = 10_000
 #: step before any value is generated (``0:3:1e-9`` would be 3·10^9 values, 24 GB).
 MAX_THRESHOLDS = 10_000
 
+#: the most jobs (simulations plus metric jobs) a study workflow may have unless raised
+#: (``limits.max_jobs``). Snakemake builds its graph before the first job: a dry run of the test
+#: config with 1000 seeds (6000 jobs) took 11 s on a 2-core machine, with 5000 seeds (30 000 jobs)
+#: 51 s, about 1.6 ms a job, so 10^5 jobs wait about 3 minutes. The count is computed from the
+#: design (sizes × seeds, and sizes × seed blocks × threshold batches) before any job is listed,
+#: so that a seed block of 1 and a batch width of 0.001 cannot ask for 10^8 metric jobs.
+MAX_JOBS = 100_000
+
 #: the largest threshold f/<F> accepted (fixed). f_max/<F> can never exceed the number of contacts
 #: (f_max <= sum of forces = contacts · <F>), and in jammed packings the force distribution decays
 #: exponentially, f_max/<F> of order 5–10; larger values are typing slips. The bound also keeps
@@ -47,6 +57,7 @@ LIMIT_DEFAULTS: dict[str, int] = {
     "max_grains": MAX_GRAINS,
     "max_seeds": MAX_SEEDS,
     "max_thresholds": MAX_THRESHOLDS,
+    "max_jobs": MAX_JOBS,
 }
 
 

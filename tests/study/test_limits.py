@@ -12,7 +12,7 @@ import yaml
 
 from granet.dem import SimulationError, sample_parameters
 from granet.dem.protocol import grain_radii, start_protocol
-from granet.limits import LIMIT_DEFAULTS, MAX_GRAINS, MAX_SEEDS, MAX_THRESHOLDS
+from granet.limits import LIMIT_DEFAULTS, MAX_GRAINS, MAX_JOBS, MAX_SEEDS, MAX_THRESHOLDS
 from granet.study.config import (
     CONFIG_KEYS,
     StudyConfigError,
@@ -95,8 +95,40 @@ def test_a_config_beyond_the_limits_is_refused_naming_the_key_and_the_limit(chan
     assert config == before
 
 
+def test_the_number_of_jobs_is_counted_before_any_job_is_listed(monkeypatch):
+    import granet.study.design
+
+    def never(self):
+        raise AssertionError("metric_jobs listed")
+
+    monkeypatch.setattr(granet.study.design.StudyDesign, "metric_jobs", never)
+    # 3 (sample, N) runs, 10^4 seeds in blocks of 1, 1001 thresholds in batches of width 0.001:
+    # 1000 batches (batch 0 is [0, w], holding 0 and 0.001), so 3 x 10^4 x 1000 metric jobs
+    config = small_config(
+        seeds=MAX_SEEDS,
+        thresholds={"ranges": [{"start": 0, "stop": 1, "step": 0.001}]},
+        workflow={"seed_block": 1, "threshold_batch_width": 0.001},
+    )
+    jobs = 3 * (MAX_SEEDS + MAX_SEEDS * 1000)
+    with pytest.raises(StudyConfigError) as info:
+        study_design(config, check_parameters=False)
+    assert str(info.value).startswith(
+        f"the number of jobs (simulations and metric jobs) = {jobs} is above the limit {MAX_JOBS}"
+    )
+    assert "limits.max_jobs" in str(info.value)
+    design = study_design({**config, "limits": {"max_jobs": jobs}}, check_parameters=False)
+    assert len(design.packings()) + 3 * MAX_SEEDS * len(design.batches()) == jobs
+    with pytest.raises(StudyConfigError, match="limits.max_jobs"):
+        study_design({**config, "limits": {"max_jobs": jobs - 1}}, check_parameters=False)
+
+
 def test_the_limits_block_raises_each_limit():
-    raised = {"max_grains": 2 * MAX_GRAINS, "max_seeds": 2 * MAX_SEEDS, "max_thresholds": 20_001}
+    raised = {
+        "max_grains": 2 * MAX_GRAINS,
+        "max_seeds": 2 * MAX_SEEDS,
+        "max_thresholds": 20_001,
+        "max_jobs": 3 * (2 * MAX_SEEDS + MAX_SEEDS * 20),  # 3 runs, 10^4 seed blocks, 20 batches
+    }
     config = small_config(
         sizes={"A": [40, 2 * MAX_GRAINS]},
         seeds=2 * MAX_SEEDS,

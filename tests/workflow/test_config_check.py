@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from granet.limits import MAX_GRAINS, MAX_SEEDS
+from granet.limits import MAX_GRAINS, MAX_JOBS, MAX_SEEDS
 
 from .test_workflow import copy_workflow, planned_jobs, snakemake
 
@@ -19,12 +19,14 @@ def workdir(tmp_path_factory):
     return copy_workflow(tmp_path_factory.mktemp("config-check"))
 
 
-def variant_text(workdir, name: str, old: str, new: str):
-    """A copy of the test config with the text ``old`` (which must occur once) replaced."""
+def variant_text(workdir, name: str, *changes: tuple[str, str]):
+    """A copy of the test config with each text ``old`` (which must occur once) replaced."""
     text = (workdir / "test.yaml").read_text()
-    assert text.count(old) == 1, old
+    for old, new in changes:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
     path = workdir / f"{name}.yaml"
-    path.write_text(text.replace(old, new))
+    path.write_text(text)
     return path
 
 
@@ -32,33 +34,36 @@ REFUSED = [
     (
         "unstable-time-step",
         # the quick preset's time step removed, so that dem.time_step is the one used
-        ("    time_step: 2.0e-4\n", ""),
-        ("  time_step: 1.0e-4", "  time_step: 1"),
+        [("    time_step: 2.0e-4\n", ""), ("  time_step: 1.0e-4", "  time_step: 1")],
         # the limit 0.3 · 2 m_eff / (3 γ_s), m_eff = (7/9)² / 2, γ_s = 300: 2.016e-4
         ["dem.time_step = 1.0 for sample A at N = 64", "above the stability limit 0.0002016"],
     ),
     (
         "many-seeds",
-        ("seeds: 2\n", "seeds: 1000000\n"),
-        None,
+        [("seeds: 2\n", "seeds: 1000000\n")],
         [f"seeds = 1000000 is above the limit {MAX_SEEDS}", "limits.max_seeds"],
     ),
     (
         "many-grains",
-        ("  A: [64, 128]", "  A: [64, 1000000000]"),
-        None,
+        [("  A: [64, 128]", "  A: [64, 1000000000]")],
         [f"sizes.A[1] = 1000000000 is above the limit {MAX_GRAINS}", "limits.max_grains"],
+    ),
+    (
+        # 3 runs x (10^4 simulations + 10^4 seed blocks x 8 batches of width 0.25)
+        "many-jobs",
+        [
+            ("seeds: 2\n", f"seeds: {MAX_SEEDS}\n"),
+            ("seed_block: 2", "seed_block: 1"),
+            ("threshold_batch_width: 1.0", "threshold_batch_width: 0.25"),
+        ],
+        [f"= {3 * 9 * MAX_SEEDS} is above the limit {MAX_JOBS}", "limits.max_jobs"],
     ),
 ]
 
 
-@pytest.mark.parametrize("name, first, second, words", REFUSED, ids=[r[0] for r in REFUSED])
-def test_a_bad_config_stops_the_dry_run(workdir, name, first, second, words):
-    path = variant_text(workdir, name, *first)
-    if second is not None:
-        text = path.read_text()
-        assert text.count(second[0]) == 1
-        path.write_text(text.replace(*second))
+@pytest.mark.parametrize("name, changes, words", REFUSED, ids=[r[0] for r in REFUSED])
+def test_a_bad_config_stops_the_dry_run(workdir, name, changes, words):
+    path = variant_text(workdir, name, *changes)
     code, output = snakemake(workdir, "-n", configfile=path, timeout=120)
     assert code != 0
     assert "invalid config" in output, output[-2000:]
@@ -69,7 +74,7 @@ def test_a_bad_config_stops_the_dry_run(workdir, name, first, second, words):
 
 def test_a_stiffness_written_1e5_is_the_number_1e5(workdir):
     path = variant_text(
-        workdir, "stiffness-1e5", "normal_stiffness: 1.0e+5", "normal_stiffness: 1e5"
+        workdir, "stiffness-1e5", ("normal_stiffness: 1.0e+5", "normal_stiffness: 1e5")
     )
     code, output = snakemake(workdir, "-n", configfile=path, timeout=120)
     assert code == 0, output[-2000:]

@@ -113,6 +113,11 @@ properties:
         minimum: 1
         default: 10000
         description: "the most thresholds f/<F> in the grid (ranges and values, repeats counted)"
+      max_jobs:
+        type: integer
+        minimum: 1
+        default: 100000
+        description: "the most jobs: simulations plus metric jobs (sizes x seed blocks x batches)"
 $defs:
   dem_parameters:
     type: object

@@ -135,8 +135,8 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     The semantic check that complements the JSON schema: every sample in ``sizes`` is defined in
     ``samples``; sizes are positive integers; seeds are non-negative integers (or a count);
     thresholds are exact thousandths in order; the preset exists; the workflow knobs are valid;
-    sizes, seeds and thresholds are within the limits (``limits:``, :mod:`granet.limits`; counted
-    before anything is generated); and, with ``check_parameters``,
+    sizes, seeds, thresholds and the number of jobs are within the limits (``limits:``,
+    :mod:`granet.limits`; counted before anything is generated); and, with ``check_parameters``,
     ``granet.dem.sample_parameters`` accepts every sample that is run and its time step is within
     the stability limit the simulation enforces (:func:`check_stable_time_step`), so that a
     misspelled, out-of-range or unstable DEM parameter stops the workflow before any job runs.
@@ -225,6 +225,10 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
         seed_block=seed_block,
         batch_width_milli=width,
     )
+    # counted, not listed: seed_block 1 and a batch width of 0.001 could ask for 10^8 metric jobs
+    runs = sum(len(design.sizes[s]) for s in design.samples)
+    jobs = runs * (len(design.seeds) + len(design.seed_blocks()) * len(design.batches()))
+    _within(jobs, limits, "max_jobs", "the number of jobs (simulations and metric jobs)")
     figure_packing(config, design)  # checks workflow.figure_packing
     preset_overrides(config)  # the preset is checked even when no parameters are resolved
     if check_parameters:
