@@ -188,7 +188,8 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
             raise StudyConfigError("seeds: expected a non-empty list of distinct integers >= 0")
     else:
         # counted before the seeds are generated: 10^9 seeds would take the job graph down
-        seeds = list(range(_within(require_int(seeds_config, "seeds", 1), limits, "max_seeds")))
+        count = _within(require_int(seeds_config, "seeds", 1), limits, "max_seeds", "seeds")
+        seeds = list(range(count))
 
     try:
         grid = parse_thresholds(
@@ -271,11 +272,20 @@ def check_stable_time_step(config: Mapping[str, Any], sample: str, sizes: Sequen
 
 
 def bulk_radii(params: Any, n: int) -> np.ndarray:
-    """The distinct radii of the n bulk discs of a packing, without drawing them: those of the
-    large discs if there is one, of the small ones if there is one.
+    """The distinct radii of the n bulk discs of a packing, without drawing them.
 
-    ``granet.dem.protocol.grain_radii`` draws exactly round(fraction_large · n) large discs; this
-    is the same count, in O(1) memory, so that checking a config with N = 10^8 allocates nothing.
+    ``granet.dem.protocol.grain_radii`` draws exactly n_L = round(fraction_large · n) large discs
+    and n − n_L small ones; this is the same count, in O(1) memory, so that checking a config with
+    N = 10^8 allocates nothing.
+
+    Parameters
+    ----------
+    params : ``granet.dem.SimulationParameters`` (diameters, fraction_large)
+    n : number of bulk discs
+
+    Returns
+    -------
+    float64 array: d_small/2 if n_L < n, then d_large/2 if n_L > 0
     """
     n_large = int(round(params.fraction_large * n))
     radii = []
@@ -300,7 +310,7 @@ def _time_step_key(config: Mapping[str, Any], sample: str) -> str:
     return "time_step (the default of granet.dem.SimulationParameters)"
 
 
-def _within(value: int, limits: Mapping[str, int], name: str, key: str = "seeds") -> int:
+def _within(value: int, limits: Mapping[str, int], name: str, key: str) -> int:
     """``value`` checked against ``limits[name]`` (``granet.limits.check_count``, the knob
     ``limits.<name>``), its refusal as a StudyConfigError naming ``key``."""
     try:
