@@ -97,10 +97,89 @@ def test_inconsistent_packing_is_refused(tmp_path):
     ds["contact_j"].values[1] = 99
     with pytest.raises(io.GranetFileError, match="contact indices"):
         io.write_packing(ds, tmp_path / "p.nc")
-    ds = small_packing().drop_vars("overlap")
-    with pytest.raises(io.GranetFileError, match="overlap"):
-        io.write_packing(ds, tmp_path / "p.nc")
+    for required in io.REQUIRED_PACKING_VARIABLES:
+        ds = small_packing().drop_vars(required)
+        with pytest.raises(io.GranetFileError, match=f"lacks variable.*{required}"):
+            io.write_packing(ds, tmp_path / "p.nc")
     assert not (tmp_path / "p.nc").exists()
+
+
+def test_optional_variables_may_be_missing_but_are_checked_when_present(tmp_path):
+    optional = ["velocity", "omega", "mass", "wall", "tangential_force", "overlap"]
+    minimal = small_packing().drop_vars(optional)
+    back = io.load_packing(io.write_packing(minimal, tmp_path / "p.nc"))
+    assert not [name for name in optional if name in back]
+    np.testing.assert_allclose(io.contact_overlap(back), [1e-3, 2e-3], rtol=0, atol=1e-12)
+    with pytest.raises(io.GranetFileError, match="'wall' holds 7"):
+        io.validate_packing(_edit(small_packing().drop_vars("overlap"), "wall", 2, 7), "p.nc")
+
+
+def _lattice_arrays(n=4):
+    # an n x n square lattice of touching unit discs in the periodic box [0, n) x [0, n)
+    ix, iy = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    position = np.column_stack([ix.ravel(), iy.ravel()]) + 0.5
+    index = (ix * n + iy).ravel()
+    right = (((ix + 1) % n) * n + iy).ravel()
+    up = (ix * n + (iy + 1) % n).ravel()
+    first, second = np.concatenate([index, index]), np.concatenate([right, up])
+    return position, np.full(n * n, 0.5), first, second, np.arange(1.0, first.size + 1)
+
+
+def test_packing_from_arrays_builds_a_valid_minimal_packing(tmp_path):
+    position, radius, first, second, force = _lattice_arrays()
+    ds = io.packing_from_arrays(position, radius, second, first, force, box=(0, 4, 0, 4))
+    assert np.all(ds["contact_i"].values < ds["contact_j"].values)
+    assert ds["periodic_box"].values.tolist() == [0.0, 4.0, 0.0, 4.0]
+    assert ds["wall"].values.tolist() == [0] * 16
+    # across the boundary the discs touch through their minimum image: overlap 0
+    np.testing.assert_allclose(io.contact_overlap(ds), 0.0, atol=1e-12)
+    back = io.load_packing(io.write_packing(ds, tmp_path / "p.nc"))
+    np.testing.assert_array_equal(back["normal_force"].values, force)
+    np.testing.assert_array_equal(io.packing_box(back), [0.0, 4.0, 0.0, 4.0])
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda a: {**a, "radius": a["radius"][:-1]}, "radius has shape"),
+        (lambda a: {**a, "contact_j": a["contact_j"][:-1]}, "contact_j has shape"),
+        (lambda a: {**a, "contact_j": a["contact_j"] + 0.5}, "non-integer"),
+        (lambda a: {**a, "normal_force": np.full(a["normal_force"].size, np.nan)}, "NaN"),
+        (lambda a: {**a, "wall": np.full(16, 2)}, "wall holds"),
+        (lambda a: {**a, "box": (0, 1.5, 0, 4)}, "box side 1.5"),
+        (lambda a: {**a, "box": (0, 4, 4, 0)}, "ylo < yhi"),
+        (lambda a: {**a, "box": (0, 4, 0, 4), "position": a["position"] + 9}, "outside"),
+        (lambda a: {**a, "contact_j": a["contact_i"]}, "to itself"),
+    ],
+)
+def test_packing_from_arrays_refuses_bad_arrays(change, message):
+    names = ["position", "radius", "contact_i", "contact_j", "normal_force"]
+    arrays = dict(zip(names, _lattice_arrays(), strict=True))
+    arrays = change({**arrays, "box": (0, 4, 0, 4)})
+    args = [arrays.pop(name) for name in names]
+    with pytest.raises(io.GranetFileError, match=message):
+        io.packing_from_arrays(*args, **arrays)
+
+
+def test_minimum_image_of_a_periodic_box():
+    box = np.array([0.0, 4.0, -1.0, 1.0])
+    delta = np.array([[3.5, 0.0], [-3.5, 1.5], [1.0, -0.5]])
+    np.testing.assert_allclose(io.minimum_image(delta, box), [[-0.5, 0], [0.5, -0.5], [1, -0.5]])
+    assert io.minimum_image(delta, None) is not None
+    np.testing.assert_array_equal(io.minimum_image(delta, None), delta)
+
+
+def test_written_packing_follows_cf_conventions(tmp_path):
+    back = io.load_packing(io.write_packing(small_packing(), tmp_path / "p.nc"))
+    assert back.attrs["Conventions"].startswith("CF-")
+    for name in io.PACKING_VARIABLES:
+        assert back[name].attrs["long_name"]
+        assert back[name].attrs.get("units") in (None, "1"), name
+    assert back["position"].attrs["units_note"] == "d (large disc diameter)"
+    assert back["normal_force"].attrs["units_note"].startswith("m g")
+    assert "units" not in back["contact_i"].attrs and "units" not in back["wall"].attrs
+    assert back["wall"].attrs["flag_meanings"] == "bulk wall"
+    assert back["wall"].attrs["flag_values"].tolist() == [0, 1]
 
 
 def test_written_file_has_umask_permissions(tmp_path):

@@ -18,6 +18,15 @@ variable                  dims                meaning
 ``overlap``               (contact,)          r_i + r_j - |x_i - x_j| [d], > 0 for touching pairs
 ========================  ==================  =====================================================
 
+Only ``position``, ``radius``, ``contact_i``, ``contact_j`` and ``normal_force`` are required
+(:data:`REQUIRED_PACKING_VARIABLES`): a packing from another code or an experiment
+(:func:`packing_from_arrays`, ``granet import``) may lack the others. A missing ``wall`` means no
+wall grain, a missing ``overlap`` is not checked (the contact list is taken as given; the geometric
+overlap is :func:`contact_overlap`), a missing ``tangential_force`` reads as NaN. An optional
+``periodic_box`` (bound,) = (xlo, xhi, ylo, yhi) marks a cell periodic in x and y: every distance
+is then the minimum-image distance (:func:`minimum_image`), and a contact across the boundary is a
+contact like any other.
+
 Global attributes hold every parameter of the run, the seed, the granet version, the git commit, the
 final packing fraction, wall pressure, kinetic energy per grain, step count and wall-clock seconds.
 
@@ -58,6 +67,80 @@ PACKING_VARIABLES: dict[str, tuple[str, ...]] = {
     "tangential_force": ("contact",),
     "overlap": ("contact",),
 }
+
+
+#: the variables every packing needs; the network analysis reads only these (and ``wall``,
+#: ``periodic_box`` when present)
+REQUIRED_PACKING_VARIABLES = ("position", "radius", "contact_i", "contact_j", "normal_force")
+
+#: dims of the optional periodic box variable: (xlo, xhi, ylo, yhi)
+PERIODIC_BOX_DIMS = ("bound",)
+
+
+#: the CF conventions version the files follow (attributes only: granet's reduced units are not
+#: UDUNITS units, so they are given as "1" with the reduced unit named in ``units_note``)
+CONVENTIONS = "CF-1.10"
+
+#: reduced units of the DEM: lengths in d (large disc diameter), masses in m (large disc mass),
+#: forces in m g, times in tau = sqrt(d / g)
+REDUCED_UNITS = {
+    "d": "d (large disc diameter)",
+    "d/tau": "d/tau (tau = sqrt(d/g))",
+    "1/tau": "1/tau (tau = sqrt(d/g))",
+    "m": "m (large disc mass)",
+    "m g": "m g (weight of a large disc)",
+}
+
+#: variable -> (long_name, reduced unit or None for a pure number / flag) of a packing file
+PACKING_DESCRIPTIONS: dict[str, tuple[str, str | None]] = {
+    "position": ("disc centre", "d"),
+    "velocity": ("disc velocity", "d/tau"),
+    "omega": ("angular velocity", "1/tau"),
+    "radius": ("disc radius", "d"),
+    "mass": ("disc mass", "m"),
+    "wall": ("wall grain flag", None),
+    "contact_i": ("first grain of a contact", None),
+    "contact_j": ("second grain of a contact", None),
+    "normal_force": ("normal force", "m g"),
+    "tangential_force": ("tangential force", "m g"),
+    "overlap": ("disc overlap", "d"),
+    "periodic_box": ("periodic box bounds (xlo, xhi, ylo, yhi)", "d"),
+}
+
+
+def reduced_unit_attrs(unit: str | None) -> dict:
+    """CF attributes of a quantity in granet's reduced unit ``unit`` (a key of
+    :data:`REDUCED_UNITS`, "1" for a pure number, None for an index or flag: no units):
+    ``units = "1"`` and the reduced unit in ``units_note``."""
+    if unit is None:
+        return {}
+    if unit == "1":
+        return {"units": "1"}
+    return {"units": "1", "units_note": REDUCED_UNITS[unit]}
+
+
+def describe_packing(ds: xr.Dataset) -> xr.Dataset:
+    """Set (in place) the CF attributes of a packing's variables: ``long_name``, ``units`` "1"
+    with the reduced unit in ``units_note``, ``flag_values``/``flag_meanings`` for ``wall``, no
+    units on indices, and the global ``Conventions``. Values are left untouched. Returns ``ds``."""
+    for name, (long_name, unit) in PACKING_DESCRIPTIONS.items():
+        if name not in ds:
+            continue
+        attrs = {
+            key: value
+            for key, value in ds[name].attrs.items()
+            if key not in ("units", "units_note", "long_name")
+        }
+        # an imported packing keeps the note on its own force unit
+        note = ds[name].attrs.get("units_note") if name.endswith("_force") else None
+        attrs.update(long_name=long_name, **reduced_unit_attrs(unit))
+        if note:
+            attrs["units_note"] = note
+        if name == "wall":
+            attrs.update(flag_values=np.array([0, 1], dtype=np.int8), flag_meanings="bulk wall")
+        ds[name].attrs = attrs
+    ds.attrs["Conventions"] = CONVENTIONS
+    return ds
 
 
 class GranetFileError(ValueError):
@@ -313,14 +396,18 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
     the positions by more than :data:`OVERLAP_TOLERANCE` (positions edited or shuffled after the
     run); grains spread wider than the sum of all grain diameters (no packing of touching grains
     in a cell walled by touching grains is that wide: a corrupt or absurd position such as 1e300).
+    Only :data:`REQUIRED_PACKING_VARIABLES` must be present; the checks of an optional variable
+    run when it is. With a ``periodic_box`` (see :func:`packing_box`): overlaps are recomputed
+    with minimum-image distances, grains may not lie more than a box length outside the box, and
+    the box sides must exceed two of the largest diameters.
     Cost O(N + C) for N grains and C contacts, plus a sort of the pair keys when the contacts are
     not listed in order.
     """
-    missing = [name for name in PACKING_VARIABLES if name not in ds]
+    missing = [name for name in REQUIRED_PACKING_VARIABLES if name not in ds]
     if missing:
         raise GranetFileError(f"{path}: packing lacks variable(s) {', '.join(missing)}")
     for name, dims in PACKING_VARIABLES.items():
-        if ds[name].dims != dims:
+        if name in ds and ds[name].dims != dims:
             raise GranetFileError(
                 f"{path}: variable {name!r} has dims {ds[name].dims}, expected {dims}"
             )
@@ -346,7 +433,8 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
                 f"{path}: variables 'contact_i', 'contact_j': the pair of grains "
                 f"({twice // n_grain}, {twice % n_grain}) is listed as more than one contact"
             )
-    wall = ds["wall"].values
+    box = packing_box(ds, path)
+    wall = ds["wall"].values if "wall" in ds else np.zeros(n_grain, dtype=np.int8)
     bad_wall = (wall != 0) & (wall != 1)
     if np.any(bad_wall):
         k = int(np.flatnonzero(bad_wall)[0])
@@ -357,8 +445,19 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
     radius = np.asarray(ds["radius"].values, dtype=np.float64)
     if np.any(radius <= 0):
         raise GranetFileError(f"{path}: variable 'radius': non-positive radius")
+    if box is not None and radius.size:
+        shortest = float(min(box[1] - box[0], box[3] - box[2]))
+        if not shortest > 4.0 * float(radius.max()):
+            # a disc could then touch two images of one other disc: minimum image is ambiguous
+            raise GranetFileError(
+                f"{path}: variable 'periodic_box': the box side {shortest:.6g} is not longer "
+                f"than two of the largest diameters ({4.0 * float(radius.max()):.6g})"
+            )
     if np.any(ds["normal_force"].values < 0):
         raise GranetFileError(f"{path}: variable 'normal_force': negative normal force")
+    if not ci.size or "overlap" not in ds:
+        _check_span(ds, radius, box, path)
+        return ds
     overlap = np.asarray(ds["overlap"].values, dtype=np.float64)
     if np.any(overlap < 0):
         k = int(np.flatnonzero(overlap < 0)[0])
@@ -366,17 +465,9 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
             f"{path}: variable 'overlap' is negative ({overlap[k]:.6g} at contact {k}): "
             "a listed contact must touch"
         )
-    position = np.asarray(ds["position"].values, dtype=np.float64)
-    if n_grain:
-        span = float(np.max(position.max(axis=0) - position.min(axis=0)))
-        if not span <= 2.0 * float(radius.sum()):
-            raise GranetFileError(
-                f"{path}: variable 'position': the grains span {span:.6g} d, more than the sum "
-                f"of all grain diameters ({2.0 * float(radius.sum()):.6g} d)"
-            )
+    position = _check_span(ds, radius, box, path)
     if ci.size:
-        delta = position[ci] - position[cj]
-        recomputed = radius[ci] + radius[cj] - np.hypot(delta[:, 0], delta[:, 1])
+        recomputed = radius[ci] + radius[cj] - _pair_distance(position, ci, cj, box)
         scale = max(1.0, float(np.abs(position).max()))
         off = np.abs(recomputed - overlap) > OVERLAP_TOLERANCE * scale
         if np.any(off):
@@ -390,9 +481,186 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
     return ds
 
 
+def _check_span(ds: xr.Dataset, radius: np.ndarray, box, path) -> np.ndarray:
+    """The positions as float64 (N, 2), refusing absurd ones: without a box, grains spread wider
+    than the sum of all grain diameters; with a periodic box, a grain farther than one box length
+    outside it (a dump may hold grains slightly outside, between two re-wrappings)."""
+    position = np.asarray(ds["position"].values, dtype=np.float64)
+    if not position.shape[0]:
+        return position
+    if box is not None:
+        low, high = box[[0, 2]], box[[1, 3]]
+        length = high - low
+        outside = np.any((position < low - length) | (position > high + length), axis=1)
+        if np.any(outside):
+            k = int(np.flatnonzero(outside)[0])
+            raise GranetFileError(
+                f"{path}: variable 'position': grain {k} at {position[k].tolist()} lies more "
+                f"than a box length outside the periodic box {box.tolist()}"
+            )
+        return position
+    span = float(np.max(position.max(axis=0) - position.min(axis=0)))
+    if not span <= 2.0 * float(radius.sum()):
+        raise GranetFileError(
+            f"{path}: variable 'position': the grains span {span:.6g} d, more than the sum "
+            f"of all grain diameters ({2.0 * float(radius.sum()):.6g} d)"
+        )
+    return position
+
+
+def packing_box(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> np.ndarray | None:
+    """The periodic box (xlo, xhi, ylo, yhi) of a packing as float64 (4,), or None (no box).
+
+    Refused (GranetFileError): a box of other dims, non-finite bounds, or ``lo >= hi``.
+    """
+    if "periodic_box" not in ds:
+        return None
+    var = ds["periodic_box"]
+    if var.dims != PERIODIC_BOX_DIMS or var.size != 4:
+        raise GranetFileError(
+            f"{path}: variable 'periodic_box' has dims {var.dims} and size {var.size}, "
+            f"expected {PERIODIC_BOX_DIMS} of size 4 (xlo, xhi, ylo, yhi)"
+        )
+    box = np.asarray(var.values, dtype=np.float64)
+    if not (np.all(np.isfinite(box)) and box[0] < box[1] and box[2] < box[3]):
+        raise GranetFileError(
+            f"{path}: variable 'periodic_box' = {box.tolist()}: expected finite bounds "
+            "xlo < xhi, ylo < yhi"
+        )
+    return box
+
+
+def minimum_image(delta: np.ndarray, box: np.ndarray | None) -> np.ndarray:
+    """Separation vectors (..., 2) reduced to their minimum image in a periodic ``box``.
+
+    Formula: ``dx - L_x round(dx / L_x)`` (and the same in y) with ``L_x = xhi - xlo``, the
+    shortest of the separations between one disc and the periodic images of the other
+    (M. P. Allen & D. J. Tildesley, *Computer Simulation of Liquids*, 2nd ed., section 1.6).
+    ``box`` None returns ``delta`` unchanged.
+    """
+    delta = np.asarray(delta, dtype=np.float64)
+    if box is None:
+        return delta
+    length = np.array([box[1] - box[0], box[3] - box[2]], dtype=np.float64)
+    return delta - length * np.round(delta / length)
+
+
+def _pair_distance(position, first, second, box) -> np.ndarray:
+    delta = minimum_image(position[first] - position[second], box)
+    return np.hypot(delta[:, 0], delta[:, 1])
+
+
+def contact_overlap(ds: xr.Dataset) -> np.ndarray:
+    """The overlap ``r_i + r_j - |x_i - x_j|`` [d] of every listed contact, from the positions
+    and radii (minimum image in a periodic box): the stored ``overlap`` where the packing has
+    one, else derived from the geometry. Positive for discs that overlap."""
+    if "overlap" in ds:
+        return np.asarray(ds["overlap"].values, dtype=np.float64)
+    position = np.asarray(ds["position"].values, dtype=np.float64)
+    radius = np.asarray(ds["radius"].values, dtype=np.float64)
+    ci = np.asarray(ds["contact_i"].values, dtype=np.int64)
+    cj = np.asarray(ds["contact_j"].values, dtype=np.int64)
+    return radius[ci] + radius[cj] - _pair_distance(position, ci, cj, packing_box(ds))
+
+
+def packing_from_arrays(
+    position,
+    radius,
+    contact_i,
+    contact_j,
+    normal_force,
+    *,
+    wall=None,
+    tangential_force=None,
+    box=None,
+    attrs: dict | None = None,
+) -> xr.Dataset:
+    """A validated packing dataset from plain arrays (another DEM code, an experiment).
+
+    Parameters
+    ----------
+    position : (N, 2) disc centres, in units of the large disc diameter d (the radii R and box
+        sides of the Euclidean measures are in d)
+    radius : (N,) disc radii [d], > 0
+    contact_i, contact_j : (C,) integer grain indices 0..N-1 of the touching pairs; each pair
+        once, in either order (stored with ``contact_i < contact_j``)
+    normal_force : (C,) normal force magnitudes, >= 0 (any unit: the metrics use f/<F>)
+    wall : optional (N,) 0/1 flags of the wall grains (default: no wall grain)
+    tangential_force : optional (C,) tangential forces (not used by the metrics)
+    box : optional periodic bounds (xlo, xhi, ylo, yhi); None for a cell that is not periodic
+    attrs : optional global attributes (e.g. where the data came from)
+
+    Returns
+    -------
+    xr.Dataset in the packing format of this module, ready for :func:`write_packing` and
+    :func:`granet.network.analyze_packing`. No ``overlap`` is stored (the contacts are taken as
+    given; :func:`contact_overlap` derives it from the geometry).
+
+    Raises
+    ------
+    GranetFileError for wrong shapes, NaN or Inf values, or any check of :func:`validate_packing`.
+    """
+    label = "<packing_from_arrays>"
+    position = np.asarray(position, dtype=np.float64)
+    radius = np.asarray(radius, dtype=np.float64)
+    if position.ndim != 2 or position.shape[1] != 2:
+        raise GranetFileError(f"{label}: position has shape {position.shape}, expected (N, 2)")
+    n_grain = position.shape[0]
+    if radius.shape != (n_grain,):
+        raise GranetFileError(f"{label}: radius has shape {radius.shape}, expected ({n_grain},)")
+    first = np.asarray(contact_i)
+    second = np.asarray(contact_j)
+    force = np.asarray(normal_force, dtype=np.float64)
+    n_contact = force.size
+    for name, values in (("contact_i", first), ("contact_j", second), ("normal_force", force)):
+        if values.shape != (n_contact,):
+            raise GranetFileError(
+                f"{label}: {name} has shape {values.shape}, expected ({n_contact},) like "
+                "normal_force"
+            )
+    for name, values in (("contact_i", first), ("contact_j", second)):
+        if values.dtype.kind == "f" and np.any(values != np.floor(values)):
+            raise GranetFileError(f"{label}: {name} holds non-integer grain indices")
+    first = first.astype(np.int64)
+    second = second.astype(np.int64)
+    data = {
+        "position": (("grain", "xy"), position),
+        "radius": (("grain",), radius),
+        "wall": (
+            ("grain",),
+            np.zeros(n_grain, np.int8) if wall is None else np.asarray(wall).astype(np.int8),
+        ),
+        "contact_i": (("contact",), np.minimum(first, second)),
+        "contact_j": (("contact",), np.maximum(first, second)),
+        "normal_force": (("contact",), force),
+    }
+    if wall is not None and np.asarray(wall).shape != (n_grain,):
+        raise GranetFileError(
+            f"{label}: wall has shape {np.asarray(wall).shape}, expected ({n_grain},)"
+        )
+    if wall is not None and np.any((np.asarray(wall) != 0) & (np.asarray(wall) != 1)):
+        raise GranetFileError(f"{label}: wall holds values other than 0 and 1")
+    if tangential_force is not None:
+        tangential = np.asarray(tangential_force, dtype=np.float64)
+        if tangential.shape != (n_contact,):
+            raise GranetFileError(
+                f"{label}: tangential_force has shape {tangential.shape}, expected ({n_contact},)"
+            )
+        data["tangential_force"] = (("contact",), tangential)
+    if box is not None:
+        data["periodic_box"] = (PERIODIC_BOX_DIMS, np.asarray(box, dtype=np.float64).reshape(-1))
+    ds = xr.Dataset(data, attrs=dict(attrs or {}))
+    describe_packing(ds)
+    for name in ("normal_force", "tangential_force"):
+        if name in ds:  # forces keep the source's unit: the metrics read only f/<F>
+            ds[name].attrs["units_note"] = "as given by the source (the metrics use f/<F> only)"
+    _check_finite(ds, label)
+    return validate_packing(ds, label)
+
+
 def write_packing(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """Validate and atomically write a packing dataset."""
-    ds = ds.copy()
+    ds = describe_packing(ds.copy())
     ds.attrs["granet_kind"] = PACKING_KIND
     validate_packing(ds, path)
     return write_netcdf_atomic(ds, path)

@@ -74,8 +74,24 @@ def test_node_and_edge_attributes(packing_file):
         assert data["normal_force"] == ds["normal_force"].values[k]
         assert data["tangential_force"] == ds["tangential_force"].values[k]
     for v, data in graph.nodes(data=True):
-        assert data["position"] == tuple(ds["position"].values[v])
+        assert (data["x"], data["y"]) == tuple(ds["position"].values[v])
         assert data["radius"] == ds["radius"].values[v]
+        assert data["wall"] == ds["wall"].values[v] == 0
+
+
+def test_threshold_graph_writes_as_graphml_and_gexf(packing_file, tmp_path):
+    import networkx as nx
+
+    graph = threshold_graph(packing_file, 1.0)
+    nx.write_graphml(graph, tmp_path / "g.graphml")
+    nx.write_gexf(graph, tmp_path / "g.gexf")
+    back = nx.read_graphml(tmp_path / "g.graphml", node_type=int)
+    assert sorted(back.nodes) == sorted(graph.nodes)
+    assert back.number_of_edges() == graph.number_of_edges()
+    for a, b, data in graph.edges(data=True):
+        assert back.edges[a, b]["normal_force"] == data["normal_force"]
+    for v, data in graph.nodes(data=True):
+        assert back.nodes[v]["x"] == data["x"] and back.nodes[v]["radius"] == data["radius"]
 
 
 def test_negative_or_nan_threshold_is_refused(packing_file):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granet.io import minimum_image
 from granet.network import distance
 from granet.network.clusters import (
     cluster_exponent,
@@ -343,7 +344,9 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     out["mass_dimension_all_centres_err"] = fit.stderr
 
     sides = np.asarray(opt.grid_sides, dtype=np.float64)
-    grid_counts = grid_box_counts(contacts.position[graph.node_mask], sides, opt.grid_offsets)
+    grid_counts = grid_box_counts(
+        contacts.position[graph.node_mask], sides, opt.grid_offsets, contacts.box
+    )
     out["box_count_euclidean"] = grid_counts
     fit = grid_box_dimension(sides, grid_counts)
     out["box_dimension_euclidean"] = fit.exponent
@@ -447,10 +450,13 @@ def analyze_packing(
     contacts = bulk_contacts(packing)
     subnet_weak, subnet_strong = weak_strong_subnetworks(contacts, opt.k_max)
 
-    branch = contacts.position[contacts.first] - contacts.position[contacts.second]
-    boundary = boundary_distance(contacts.position, contacts.wall_position)
+    # a periodic packing (contacts.box): minimum-image distances throughout
+    branch = minimum_image(
+        contacts.position[contacts.first] - contacts.position[contacts.second], contacts.box
+    )
+    boundary = boundary_distance(contacts.position, contacts.wall_position, contacts.box)
     context = {
-        "cells": CellList(contacts.position, cell_size=2.0),
+        "cells": CellList(contacts.position, cell_size=2.0, box=contacts.box),
         "boundary": boundary,
         "no_boundary": np.full(contacts.n_bulk, np.inf),
         "interior": boundary > opt.interior_distance,
@@ -551,6 +557,8 @@ def analyze_packing(
         "n_contacts": int(contacts.normal_force.size),
         "source": Path(contacts.source).name if contacts.source else "",
     }
+    if contacts.box is not None:
+        attrs["periodic_box"] = contacts.box
     for name, value in contacts.attrs.items():
         if name == "granet_kind":
             continue

@@ -755,14 +755,55 @@ def _grid_box_counts(position, sides, n_offsets):
     return out
 
 
+@njit(cache=True, nogil=True)
+def _grid_box_counts_periodic(position, sides, n_offsets, low, length):
+    n = position.shape[0]
+    out = np.zeros(sides.size, dtype=np.int64)
+    if n == 0:
+        return out
+    for k in range(sides.size):
+        side = sides[k]
+        # the boxes tile the torus: the last box of a row or column is cut by the seam
+        n_x = max(int(np.ceil(length[0] / side)), 1)
+        n_y = max(int(np.ceil(length[1] / side)), 1)
+        occupied = np.zeros(n_x * n_y, dtype=np.bool_)
+        best = n + 1
+        for ox in range(n_offsets):
+            for oy in range(n_offsets):
+                shift_x = side * ox / n_offsets
+                shift_y = side * oy / n_offsets
+                occupied[:] = False
+                count = 0
+                for i in range(n):
+                    ux = (position[i, 0] - low[0] + shift_x) % length[0]
+                    uy = (position[i, 1] - low[1] + shift_y) % length[1]
+                    ix = min(int(ux / side), n_x - 1)
+                    iy = min(int(uy / side), n_y - 1)
+                    c = ix * n_y + iy
+                    if not occupied[c]:
+                        occupied[c] = True
+                        count += 1
+                if count < best:
+                    best = count
+        out[k] = best
+    return out
+
+
 def grid_box_counts(
-    position: np.ndarray, sides=DEFAULT_GRID_SIDES, offsets: int = DEFAULT_GRID_OFFSETS
+    position: np.ndarray,
+    sides=DEFAULT_GRID_SIDES,
+    offsets: int = DEFAULT_GRID_OFFSETS,
+    box: np.ndarray | None = None,
 ) -> np.ndarray:
     """Euclidean box counting: fewest square grid boxes of side eps holding all the points.
 
     For each side eps the points (node centres, in d) are binned in a square grid of boxes of
     side eps whose origin is shifted by (a, b) eps / ``offsets`` (a, b = 0 .. offsets - 1) from
     the lower left point; N(eps) is the smallest number of occupied boxes over the offsets.
+
+    In a periodic ``box`` (xlo, xhi, ylo, yhi) the grid lies on the torus: it starts at
+    (xlo, ylo) shifted likewise, box indices wrap around, and the boxes at the seam are cut to
+    what is left of a side, so a cluster across the boundary fills the same boxes as one inside.
 
     Returns
     -------
@@ -778,7 +819,15 @@ def grid_box_counts(
     if offsets < 1:
         raise ValueError(f"offsets must be >= 1, got {offsets}")
     position = np.ascontiguousarray(position, dtype=np.float64).reshape(-1, 2)
+    if box is not None:
+        low, length = _box_low_length(box)
+        return _grid_box_counts_periodic(position, sides, int(offsets), low, length)
     return _grid_box_counts(position, sides, int(offsets))
+
+
+def _box_low_length(box) -> tuple[np.ndarray, np.ndarray]:
+    box = np.asarray(box, dtype=np.float64)
+    return np.array([box[0], box[2]]), np.array([box[1] - box[0], box[3] - box[2]])
 
 
 def grid_box_dimension(sides, counts) -> PowerLawFit:
@@ -809,14 +858,41 @@ def _boundary_distance(position, wall_position):
     return out
 
 
-def boundary_distance(position: np.ndarray, wall_position: np.ndarray) -> np.ndarray:
+@njit(cache=True, nogil=True)
+def _boundary_distance_periodic(position, wall_position, length, reach):
+    n = position.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    for i in range(n):
+        best = reach * reach
+        for w in range(wall_position.shape[0]):
+            dx = position[i, 0] - wall_position[w, 0]
+            dy = position[i, 1] - wall_position[w, 1]
+            dx -= length[0] * np.round(dx / length[0])
+            dy -= length[1] * np.round(dy / length[1])
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+        out[i] = np.sqrt(best)
+    return out
+
+
+def boundary_distance(
+    position: np.ndarray, wall_position: np.ndarray, box: np.ndarray | None = None
+) -> np.ndarray:
     """Distance [d] of every grain centre to the cell boundary.
 
     The boundary is the set of wall-grain centres when there are wall grains; without them, the
-    bounding box of ``position``.
+    bounding box of ``position``. In a periodic ``box`` (xlo, xhi, ylo, yhi) there is no boundary:
+    the distance is half the shorter box side, ``min(L_x, L_y) / 2``, the largest radius at which
+    a minimum-image disc around a centre is still a whole disc (or the minimum-image distance to
+    the nearest wall grain, if closer), so that R and l b never exceed it in the mass profiles.
     """
     position = np.ascontiguousarray(position, dtype=np.float64)
     wall_position = np.ascontiguousarray(wall_position, dtype=np.float64).reshape(-1, 2)
+    if box is not None:
+        _, length = _box_low_length(box)
+        reach = 0.5 * float(length.min())
+        return _boundary_distance_periodic(position, wall_position, length, reach)
     if wall_position.shape[0]:
         return _boundary_distance(position, wall_position)
     low = position.min(axis=0)
@@ -828,13 +904,23 @@ class CellList:
     """Square cells of side ``cell_size`` over the grain centres (built once per packing).
 
     Attributes: position (n, 2), origin (2,), cell_size, shape (n_x, n_y) and cell (n,), the cell
-    ``ix * n_y + iy`` of every grain.
+    ``ix * n_y + iy`` of every grain; box (xlo, xhi, ylo, yhi) or None. In a periodic ``box``
+    (positions inside it, see :func:`granet.network.graph.wrap_into_box`) the cells tile the
+    box: ``floor(L / cell_size)`` per axis (at least 1), each at least ``cell_size`` wide.
     """
 
-    def __init__(self, position: np.ndarray, cell_size: float = 2.0):
+    def __init__(self, position: np.ndarray, cell_size: float = 2.0, box: np.ndarray | None = None):
         position = np.ascontiguousarray(position, dtype=np.float64).reshape(-1, 2)
         self.position = position
         self.cell_size = float(cell_size)
+        self.box = None if box is None else np.asarray(box, dtype=np.float64)
+        if self.box is not None:
+            self.origin, length = _box_low_length(self.box)
+            self.shape = tuple(max(int(e // self.cell_size), 1) for e in length)
+            cell_xy = np.floor((position - self.origin) / (length / self.shape)).astype(np.int64)
+            cell_xy = np.clip(cell_xy, 0, np.array(self.shape) - 1)
+            self.cell = cell_xy[:, 0] * self.shape[1] + cell_xy[:, 1]
+            return
         if position.shape[0] == 0:
             self.origin = np.zeros(2)
             self.shape = (1, 1)
@@ -917,6 +1003,79 @@ def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y)
     return sum_same, sum_all, n_centres
 
 
+@njit(cache=True, nogil=True)
+def _euclidean_mass_periodic(position, label, boundary, radii, cell, n_x, n_y, length):
+    # as _euclidean_mass, on the torus: cell indices wrap, separations are minimum images; the
+    # reach never exceeds half a box side (boundary_distance), and a cell is visited once
+    n = position.shape[0]
+    n_radii = radii.size
+    radii2 = radii * radii
+    n_cells = n_x * n_y
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    for i in range(n):
+        if label[i] >= 0:
+            start[cell[i] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(start[n_cells], dtype=np.int64)
+    for i in range(n):
+        if label[i] >= 0:
+            items[fill[cell[i]]] = i
+            fill[cell[i]] += 1
+    sum_same = np.zeros(n_radii, dtype=np.int64)
+    sum_all = np.zeros(n_radii, dtype=np.int64)
+    n_centres = np.zeros(n_radii, dtype=np.int64)
+    local_same = np.zeros(n_radii, dtype=np.int64)
+    local_all = np.zeros(n_radii, dtype=np.int64)
+    side_x = length[0] / n_x
+    side_y = length[1] / n_y
+    for i in range(n):
+        if label[i] < 0 or boundary[i] < radii[0]:
+            continue
+        reach = min(radii[n_radii - 1], boundary[i])
+        reach2 = reach * reach
+        local_same[:] = 0
+        local_all[:] = 0
+        cx = cell[i] // n_y
+        cy = cell[i] % n_y
+        span_x = int(np.ceil(reach / side_x))
+        span_y = int(np.ceil(reach / side_y))
+        # every cell once, even where the span wraps all the way round
+        lo_x, hi_x = (cx - span_x, cx + span_x) if 2 * span_x + 1 < n_x else (0, n_x - 1)
+        lo_y, hi_y = (cy - span_y, cy + span_y) if 2 * span_y + 1 < n_y else (0, n_y - 1)
+        xi = position[i, 0]
+        yi = position[i, 1]
+        li = label[i]
+        for jx in range(lo_x, hi_x + 1):
+            ix = jx % n_x
+            for jy in range(lo_y, hi_y + 1):
+                c = ix * n_y + jy % n_y
+                for a in range(start[c], start[c + 1]):
+                    j = items[a]
+                    dx = position[j, 0] - xi
+                    dy = position[j, 1] - yi
+                    dx -= length[0] * np.round(dx / length[0])
+                    dy -= length[1] * np.round(dy / length[1])
+                    d2 = dx * dx + dy * dy
+                    if d2 > reach2:
+                        continue
+                    r = np.searchsorted(radii2, d2)
+                    local_all[r] += 1
+                    if label[j] == li:
+                        local_same[r] += 1
+        cum_same = 0
+        cum_all = 0
+        for r in range(n_radii):
+            cum_same += local_same[r]
+            cum_all += local_all[r]
+            if radii[r] <= boundary[i]:
+                sum_same[r] += cum_same
+                sum_all[r] += cum_all
+                n_centres[r] += 1
+    return sum_same, sum_all, n_centres
+
+
 def euclidean_mass_profile(
     cells: CellList, label: np.ndarray, boundary: np.ndarray, radii=DEFAULT_RADII
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -930,6 +1089,8 @@ def euclidean_mass_profile(
         ``boundary[i] >= R``
     radii : increasing radii R [d]
 
+    In a periodic cell list (``cells.box``) distances are minimum-image distances.
+
     Returns
     -------
     (M_same, M_all, n_centres): ``<M(R)>`` counting the nodes of the centre's cluster, counting
@@ -938,6 +1099,18 @@ def euclidean_mass_profile(
     radii = np.ascontiguousarray(radii, dtype=np.float64)
     if radii.ndim != 1 or radii.size == 0 or radii[0] <= 0 or np.any(np.diff(radii) <= 0):
         raise ValueError("radii must be positive and increasing")
+    if cells.box is not None:
+        sum_same, sum_all, n_centres = _euclidean_mass_periodic(
+            cells.position,
+            np.ascontiguousarray(label, dtype=np.int64),
+            np.ascontiguousarray(boundary, dtype=np.float64),
+            radii,
+            cells.cell,
+            cells.shape[0],
+            cells.shape[1],
+            _box_low_length(cells.box)[1],
+        )
+        return _mean_profiles(sum_same, sum_all, n_centres)
     sum_same, sum_all, n_centres = _euclidean_mass(
         cells.position,
         np.ascontiguousarray(label, dtype=np.int64),
@@ -948,6 +1121,10 @@ def euclidean_mass_profile(
         cells.shape[0],
         cells.shape[1],
     )
+    return _mean_profiles(sum_same, sum_all, n_centres)
+
+
+def _mean_profiles(sum_same, sum_all, n_centres):
     with np.errstate(invalid="ignore", divide="ignore"):
         mean_same = np.where(n_centres > 0, sum_same / np.maximum(n_centres, 1), np.nan)
         mean_all = np.where(n_centres > 0, sum_all / np.maximum(n_centres, 1), np.nan)

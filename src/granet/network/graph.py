@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import xarray as xr
 
-from granet.io import load_packing, validate_packing
+from granet.io import load_packing, packing_box, validate_packing
 
 if TYPE_CHECKING:  # networkx is imported where it is used: a metric job never needs it
     import networkx as nx
@@ -153,10 +153,14 @@ class BulkContacts:
     radius : float64 (N,) [d]
     wall_position : float64 (W, 2) centres of the wall grains [d] (for boundary distances)
     first, second : int64 (C,) bulk indices of each bulk–bulk contact (first < second)
-    normal_force, tangential_force : float64 (C,) [m g]
+    normal_force, tangential_force : float64 (C,) [m g]; tangential_force is NaN when the
+        packing has none
     mean_force : <F>, mean normal force over the C bulk–bulk contacts [m g]
     attrs : the packing's global attributes
     source : file name of the packing, or "" for an in-memory dataset
+    box : periodic bounds (xlo, xhi, ylo, yhi) [d] as float64 (4,), or None; with a box,
+        ``position`` and ``wall_position`` are wrapped into it and every Euclidean measure uses
+        minimum-image distances
     """
 
     grain: np.ndarray
@@ -170,6 +174,7 @@ class BulkContacts:
     mean_force: float
     attrs: dict
     source: str
+    box: np.ndarray | None = None
 
     @property
     def n_bulk(self) -> int:
@@ -206,7 +211,10 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
 
     Returns
     -------
-    BulkContacts, with <F> = mean normal force over bulk–bulk contacts.
+    BulkContacts, with <F> = mean normal force over bulk–bulk contacts. Reads only ``position``,
+    ``radius``, ``contact_i``, ``contact_j``, ``normal_force`` and, when present, ``wall`` (else
+    no wall grain), ``tangential_force`` (else NaN) and ``periodic_box`` (positions then wrapped
+    into the box).
 
     Raises
     ------
@@ -220,7 +228,8 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
         source = str(packing)
         ds = load_packing(packing)
     label = source or "<packing dataset>"
-    wall = np.asarray(ds["wall"].values) != 0
+    n_grain = ds.sizes["grain"]
+    wall = np.asarray(ds["wall"].values) != 0 if "wall" in ds else np.zeros(n_grain, dtype=bool)
     bulk = np.flatnonzero(~wall)
     if bulk.size == 0:
         raise ValueError(f"{label}: packing has no bulk grain")
@@ -234,7 +243,10 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
     low = np.minimum(first, second)
     high = np.maximum(first, second)
     normal_force = np.asarray(ds["normal_force"].values, dtype=np.float64)[both_bulk]
-    tangential_force = np.asarray(ds["tangential_force"].values, dtype=np.float64)[both_bulk]
+    if "tangential_force" in ds:
+        tangential_force = np.asarray(ds["tangential_force"].values, dtype=np.float64)[both_bulk]
+    else:
+        tangential_force = np.full(normal_force.size, np.nan)
     if normal_force.size == 0:
         raise ValueError(f"{label}: packing has no bulk-bulk contact, <F> is undefined")
     pair_key = low * bulk.size + high
@@ -244,6 +256,9 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
     if not mean_force > 0:
         raise ValueError(f"{label}: mean bulk-bulk normal force <F> = {mean_force} is not positive")
     position = np.asarray(ds["position"].values, dtype=np.float64)
+    box = packing_box(ds, label)
+    if box is not None:
+        position = wrap_into_box(position, box)
     return BulkContacts(
         grain=bulk,
         position=position[bulk],
@@ -256,7 +271,18 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
         mean_force=mean_force,
         attrs=dict(ds.attrs),
         source=source,
+        box=box,
     )
+
+
+def wrap_into_box(position: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Positions (n, 2) moved by whole box lengths into the periodic ``box`` (xlo, xhi, ylo,
+    yhi): ``lo + (x - lo) mod L``, every coordinate then in ``[lo, hi)``."""
+    low = np.array([box[0], box[2]], dtype=np.float64)
+    length = np.array([box[1] - box[0], box[3] - box[2]], dtype=np.float64)
+    wrapped = low + np.mod(np.asarray(position, dtype=np.float64) - low, length)
+    # (x - lo) mod L can round up to L itself for x just below lo
+    return np.where(wrapped >= low + length, low, wrapped)
 
 
 def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -> nx.Graph:
@@ -270,9 +296,11 @@ def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -
     Returns
     -------
     networkx.Graph whose nodes are the packing's grain indices (as in the file) of the bulk grains
-    with at least one edge, with node attributes ``position`` (x, y) [d] and ``radius`` [d], edge
-    attributes ``normal_force`` and ``tangential_force`` [m g]. Graph attributes: ``mean_force``
-    (<F>), ``threshold`` (f), ``n_bulk`` (N).
+    with at least one edge, with scalar node attributes ``x``, ``y``, ``radius`` [d] and ``wall``
+    (0: the network holds bulk grains only), edge attributes ``normal_force`` and, when the
+    packing has it, ``tangential_force`` [m g]. Graph attributes: ``mean_force`` (<F>),
+    ``threshold`` (f), ``n_bulk`` (N). Every attribute is a number, so ``nx.write_graphml`` and
+    ``nx.write_gexf`` write the graph as it is.
     """
     contacts = packing if isinstance(packing, BulkContacts) else bulk_contacts(packing)
     keep = contacts.edge_mask(f)
@@ -285,16 +313,23 @@ def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -
     for v in nodes.tolist():
         graph.add_node(
             int(contacts.grain[v]),
-            position=(float(contacts.position[v, 0]), float(contacts.position[v, 1])),
+            x=float(contacts.position[v, 0]),
+            y=float(contacts.position[v, 1]),
             radius=float(contacts.radius[v]),
+            wall=0,
         )
     grain = contacts.grain
+    tangential = contacts.tangential_force[keep]
+    with_tangential = not np.all(np.isnan(tangential))
     for a, b, fn, ft in zip(
         grain[first].tolist(),
         grain[second].tolist(),
         contacts.normal_force[keep].tolist(),
-        contacts.tangential_force[keep].tolist(),
+        tangential.tolist(),
         strict=True,
     ):
-        graph.add_edge(a, b, normal_force=fn, tangential_force=ft)
+        if with_tangential:
+            graph.add_edge(a, b, normal_force=fn, tangential_force=ft)
+        else:
+            graph.add_edge(a, b, normal_force=fn)
     return graph
