@@ -151,11 +151,11 @@ def git_commit(default: str | None = None) -> str:
     """The source of the running granet: its git commit, or its version when it is not run from
     its own repository.
 
-    The commit (with ``-dirty`` when tracked files outside ``results/`` have local changes) is that
-    of the repository holding the granet package directory, and only if that repository's top is
-    the granet project (the package is its ``src/granet``). A granet installed into site-packages inside some other
-    repository (a virtual environment in a project folder) reports ``default``, by default
-    ``"release <version>"``, not that repository's commit.
+    The commit (with ``-dirty`` when tracked files outside ``results/`` have local changes) is
+    that of the repository holding the granet package directory, and only if that repository's
+    top is the granet project (the package is its ``src/granet``). A granet installed into
+    site-packages inside some other repository (a virtual environment in a project folder)
+    reports ``default``, by default ``"release <version>"``, not that repository's commit.
     """
     from granet import __version__
 

@@ -23,6 +23,8 @@ SUBCOMMANDS = {
     "gather": "granet.cli.study",
     "figures": "granet.cli.study",
     "refit": "granet.cli.refit",
+    "import": "granet.cli.import_",
+    "export": "granet.cli.export",
 }
 
 
