@@ -89,6 +89,9 @@ REDUCED_UNITS = {
     "1/tau": "1/tau (tau = sqrt(d/g))",
     "m": "m (large disc mass)",
     "m g": "m g (weight of a large disc)",
+    "m g / d": "m g / d (pressure: force per unit length in 2D)",
+    "edges": "edges (geodesic distance, in contacts)",
+    "nodes": "nodes (number of grains)",
 }
 
 #: variable -> (long_name, reduced unit or None for a pure number / flag) of a packing file
@@ -109,14 +112,15 @@ PACKING_DESCRIPTIONS: dict[str, tuple[str, str | None]] = {
 
 
 def reduced_unit_attrs(unit: str | None) -> dict:
-    """CF attributes of a quantity in granet's reduced unit ``unit`` (a key of
-    :data:`REDUCED_UNITS`, "1" for a pure number, None for an index or flag: no units):
-    ``units = "1"`` and the reduced unit in ``units_note``."""
+    """CF attributes of a quantity in ``unit``: for granet's reduced units (the keys of
+    :data:`REDUCED_UNITS`: d, m, m g, edges, ... which UDUNITS would read as day, metre, ...)
+    ``units = "1"`` and the reduced unit in ``units_note``; a UDUNITS unit ("1", "1e-3") as it
+    is; None (an index or a flag) no units at all."""
     if unit is None:
         return {}
-    if unit == "1":
-        return {"units": "1"}
-    return {"units": "1", "units_note": REDUCED_UNITS[unit]}
+    if unit in REDUCED_UNITS:
+        return {"units": "1", "units_note": REDUCED_UNITS[unit]}
+    return {"units": unit}
 
 
 def describe_packing(ds: xr.Dataset) -> xr.Dataset:

@@ -21,7 +21,9 @@ def test_gather_builds_the_cube_with_seed_means_and_nan_for_runs_not_made(tmp_pa
     assert ds["mean_degree"].dims == ("sample", "N", "seed", "f")
     assert ds["mean_degree"].attrs["long_name"] == "mean_degree"  # the metric's attributes kept
     assert ds["mean_degree_sem"].attrs["units"] == "1"
-    assert ds["pressure"].attrs["units"] == "m g / d"
+    # m g / d is no UDUNITS unit (metre gram per day): "1" with the reduced unit in units_note
+    assert ds["pressure"].attrs["units"] == "1"
+    assert ds["pressure"].attrs["units_note"].startswith("m g / d")
     assert ds["degree_distribution"].dims == ("sample", "N", "seed", "f", "k")
     assert ds["run"].values.tolist() == [[1, 1], [0, 1]]
     assert "E/N=40" in ds.attrs["missing_combinations"]
@@ -87,3 +89,21 @@ def test_gather_refuses_blocks_that_do_not_match_the_config(tmp_path):
         gather(paths, more_seeds)
     with pytest.raises(ValueError, match="no metric"):
         gather([], config)
+
+
+def test_gathered_dataset_follows_cf_conventions(tmp_path):
+    config = small_config()
+    ds = gather(write_blocks(config, tmp_path / "blocks"), config)
+    assert ds.attrs["Conventions"].startswith("CF-")
+    assert "units" not in ds["sample"].attrs and "units" not in ds["seed"].attrs
+    assert ds["f"].attrs["long_name"] == "f/<F>" and ds["f"].attrs["units"] == "1"
+    for name in ds.coords:
+        assert len(ds[name].attrs["long_name"]) <= 25, name  # an axis label, not a sentence
+    for name in ("R", "eps", "l", "l_B"):
+        if name in ds.coords:
+            assert ds[name].attrs["units"] == "1" and ds[name].attrs["units_note"], name
+    assert ds["run"].attrs["flag_values"].tolist() == [0, 1]
+    assert ds["run"].attrs["flag_meanings"] == "not_run run" and "units" not in ds["run"].attrs
+    reduced = {"d", "m", "m g", "m g / d", "edges", "nodes", "d/tau", "1/tau"}
+    for name, var in ds.data_vars.items():
+        assert var.attrs.get("units") not in reduced, name

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granet.io import minimum_image
+from granet.io import CONVENTIONS, minimum_image, reduced_unit_attrs
 from granet.network import distance
 from granet.network.clusters import (
     cluster_exponent,
@@ -502,14 +502,17 @@ def analyze_packing(
         "l_B": (
             "l_B",
             np.asarray(opt.box_sizes, dtype=np.int64),
-            {"long_name": "box size (box diameter < l_B)", "units": "edges"},
+            {"long_name": "box size l_B", "units": "edges", "description": "box diameter < l_B"},
         ),
         "eps": (
             "eps",
             np.asarray(opt.grid_sides, dtype=np.float64),
-            {"long_name": "side of the Euclidean grid boxes", "units": "d"},
+            {"long_name": "grid box side", "units": "d"},
         ),
     }
+    # CF units: granet's reduced units (d, edges, nodes) as "1" with a units_note
+    for _, _, attrs in coords.values():
+        attrs.update(reduced_unit_attrs(attrs.pop("units")))
     scalars = {
         "weak_degree_distribution": subnet_weak.degree_distribution,
         "strong_degree_distribution": subnet_strong.degree_distribution,
@@ -523,7 +526,7 @@ def analyze_packing(
             data = np.asarray(scalars[name], dtype=np.float64)
         else:
             data = np.stack([np.asarray(row[name]) for row in per_threshold])
-        attrs = {"long_name": long_name, "units": units}
+        attrs = {"long_name": long_name, **reduced_unit_attrs(units)}
         if name in INTEGER_VARIABLES:
             data = data.astype(np.int64)
         else:
@@ -552,6 +555,7 @@ def analyze_packing(
     )
 
     attrs = {
+        "Conventions": CONVENTIONS,
         "mean_force": contacts.mean_force,
         "n_bulk": n_bulk,
         "n_contacts": int(contacts.normal_force.size),
@@ -560,7 +564,7 @@ def analyze_packing(
     if contacts.box is not None:
         attrs["periodic_box"] = contacts.box
     for name, value in contacts.attrs.items():
-        if name == "granet_kind":
+        if name in ("granet_kind", "Conventions"):
             continue
         attrs[f"packing_{name}"] = _attr_value(value)
     for name in AnalysisOptions.__dataclass_fields__:

@@ -261,7 +261,10 @@ def _with_seed_statistics(cube: xr.Dataset, reference: xr.Dataset) -> xr.Dataset
 
 def _dataset_attrs(missing: list[tuple[str, int]], s_max: int) -> dict[str, Any]:
     """The dataset's global attributes: title, reference, conventions, provenance."""
+    from granet.io import CONVENTIONS
+
     return {
+        "Conventions": CONVENTIONS,
         "title": "Contact networks of 2D granular packings: study dataset",
         "reference": "R. Arévalo, I. Zuriguel, D. Maza, Topological properties of the contact "
         "network of granular packings (2007)",
@@ -286,26 +289,53 @@ def _common_attrs(parts: Sequence[xr.Dataset]) -> dict[str, Any]:
 
 
 def _coordinate_attrs(ds: xr.Dataset) -> None:
-    units = {
-        "sample": ("sample name (see config samples)", None),
-        "N": ("number of bulk grains", "1"),
-        "seed": ("simulation seed", "1"),
-        "f": ("force threshold f/<F>: contacts with normal force > f <F> are edges", "1"),
-        "f_milli": ("force threshold f/<F> in exact thousandths", "1e-3"),
-        "k": ("degree (contacts per node)", "1"),
-        "s": ("cluster size (nodes)", "1"),
-        "l": ("geodesic (chemical) distance of the cluster-growing mass profile", "edges"),
-        "l_B": ("box size of the box covering (chemical distance)", "edges"),
-        "R": ("radius of the mass-dimension circles", "d"),
-        "eps": ("side of the Euclidean grid boxes", "d"),
+    """CF attributes, set in place: short ``long_name`` (a plot's axis label) and a longer
+    ``description`` of every coordinate, no units on the index coordinates (sample, seed);
+    granet's reduced units (d, edges, nodes, m g, ...; not UDUNITS units) as ``units = "1"``
+    with the reduced unit in ``units_note``, on coordinates and variables alike; ``flag_values``
+    and ``flag_meanings`` on ``run``. Values are untouched."""
+    from granet.io import reduced_unit_attrs
+
+    coordinates = {
+        "sample": ("sample", "sample name (see config samples)", None),
+        "N": ("bulk grains N", "number of bulk grains", "1"),
+        "seed": ("seed", "simulation seed", None),
+        "f": ("f/<F>", "force threshold: contacts with normal force > f <F> are edges", "1"),
+        "f_milli": ("f/<F> x 1000", "force threshold f/<F> in exact thousandths", "1e-3"),
+        "k": ("degree k", "degree (contacts per node)", "1"),
+        "s": ("cluster size s", "cluster size (nodes)", "1"),
+        "l": (
+            "chemical distance l",
+            "geodesic distance of the cluster-growing mass profile",
+            "edges",
+        ),  # fmt: skip
+        "l_B": ("box size l_B", "box size of the box covering (chemical distance)", "edges"),
+        "R": ("radius R", "radius of the mass-dimension circles", "d"),
+        "eps": ("grid box side", "side of the Euclidean grid boxes", "d"),
     }
-    for name, (long_name, unit) in units.items():
+    for name, (long_name, description, unit) in coordinates.items():
         if name in ds.coords:
-            ds[name].attrs["long_name"] = long_name
-            if unit is not None:
-                ds[name].attrs["units"] = unit
+            attrs = {
+                k: v
+                for k, v in ds[name].attrs.items()
+                if k not in ("units", "units_note", "description")
+            }
+            attrs.update(long_name=long_name, description=description)
+            attrs.update(reduced_unit_attrs(unit))
+            ds[name].attrs = attrs
             # coordinates are never missing: no _FillValue
             ds[name].encoding["_FillValue"] = None
+    for var in ds.data_vars.values():
+        unit = var.attrs.get("units")
+        if unit is not None and unit != "1" and "units_note" not in var.attrs:
+            var.attrs.update(reduced_unit_attrs(unit))
+    if "run" in ds:
+        ds["run"].attrs = {
+            "long_name": "combination run",
+            "description": "1 where the study runs this sample at this N, else 0",
+            "flag_values": np.array([0, 1], dtype=np.int8),
+            "flag_meanings": "not_run run",
+        }
 
 
 def package_versions() -> str:
