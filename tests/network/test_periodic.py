@@ -101,3 +101,29 @@ def test_positions_are_wrapped_into_the_box():
     ds = square_lattice(n=6, shift=-0.25)
     contacts = bulk_contacts(ds)
     assert contacts.position.min() >= 0 and contacts.position.max() < 6
+
+
+def test_periodic_mass_profile_matches_brute_force_minimum_image_counts():
+    from granet.io import minimum_image
+    from granet.network.fractal import CellList, euclidean_mass_profile
+
+    rng = np.random.default_rng(11)
+    box = np.array([-3.0, 17.0, 2.0, 15.0])  # 20 x 13: cells of unequal sides, reach <= 6.5
+    position = rng.uniform([box[0], box[2]], [box[1], box[3]], (400, 2))
+    label = rng.integers(-1, 3, 400)
+    radii = np.array([0.5, 1.0, 2.0, 4.0, 6.5, 9.0])
+    boundary = boundary_distance(position, np.zeros((0, 2)), box)
+    same, every, centres = euclidean_mass_profile(
+        CellList(position, 2.0, box), label, boundary, radii
+    )
+    delta = minimum_image(position[:, None, :] - position[None, :, :], box)
+    distance = np.hypot(delta[..., 0], delta[..., 1])
+    node = label >= 0
+    for r, radius in enumerate(radii):
+        if radius > 6.5:
+            assert centres[r] == 0 and np.isnan(same[r])
+            continue
+        within = (distance <= radius) & node[None, :] & node[:, None]
+        assert centres[r] == node.sum()
+        assert every[r] == within.sum() / node.sum()
+        assert same[r] == (within & (label[:, None] == label[None, :])).sum() / node.sum()

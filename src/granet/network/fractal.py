@@ -933,12 +933,9 @@ class CellList:
 
 
 @njit(cache=True, nogil=True)
-def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y):
-    n = position.shape[0]
-    n_radii = radii.size
-    radii2 = radii * radii
-    # cell lists of the nodes only (grains that are not nodes never count)
-    n_cells = n_x * n_y
+def _node_cells(label, cell, n_cells):
+    """Cell lists of the nodes (label >= 0): the nodes of cell c are items[start[c]:start[c+1]]."""
+    n = label.size
     start = np.zeros(n_cells + 1, dtype=np.int64)
     for i in range(n):
         if label[i] >= 0:
@@ -951,6 +948,31 @@ def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y)
         if label[i] >= 0:
             items[fill[cell[i]]] = i
             fill[cell[i]] += 1
+    return start, items
+
+
+@njit(cache=True, nogil=True)
+def _add_centre(local_same, local_all, radii, boundary_i, sum_same, sum_all, n_centres):
+    """Add one centre's counts per radius shell, as cumulative counts, at every R <= its
+    boundary distance."""
+    cum_same = 0
+    cum_all = 0
+    for r in range(radii.size):
+        cum_same += local_same[r]
+        cum_all += local_all[r]
+        if radii[r] <= boundary_i:
+            sum_same[r] += cum_same
+            sum_all[r] += cum_all
+            n_centres[r] += 1
+
+
+@njit(cache=True, nogil=True)
+def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y):
+    n = position.shape[0]
+    n_radii = radii.size
+    radii2 = radii * radii
+    # cell lists of the nodes only (grains that are not nodes never count)
+    start, items = _node_cells(label, cell, n_x * n_y)
     sum_same = np.zeros(n_radii, dtype=np.int64)
     sum_all = np.zeros(n_radii, dtype=np.int64)
     n_centres = np.zeros(n_radii, dtype=np.int64)
@@ -991,15 +1013,7 @@ def _euclidean_mass(position, label, boundary, radii, cell, cell_size, n_x, n_y)
                     local_all[U(r)] += 1
                     if label[j] == li:
                         local_same[U(r)] += 1
-        cum_same = 0
-        cum_all = 0
-        for r in range(n_radii):
-            cum_same += local_same[r]
-            cum_all += local_all[r]
-            if radii[r] <= boundary[i]:
-                sum_same[r] += cum_same
-                sum_all[r] += cum_all
-                n_centres[r] += 1
+        _add_centre(local_same, local_all, radii, boundary[i], sum_same, sum_all, n_centres)
     return sum_same, sum_all, n_centres
 
 
@@ -1010,19 +1024,7 @@ def _euclidean_mass_periodic(position, label, boundary, radii, cell, n_x, n_y, l
     n = position.shape[0]
     n_radii = radii.size
     radii2 = radii * radii
-    n_cells = n_x * n_y
-    start = np.zeros(n_cells + 1, dtype=np.int64)
-    for i in range(n):
-        if label[i] >= 0:
-            start[cell[i] + 1] += 1
-    for c in range(n_cells):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    items = np.empty(start[n_cells], dtype=np.int64)
-    for i in range(n):
-        if label[i] >= 0:
-            items[fill[cell[i]]] = i
-            fill[cell[i]] += 1
+    start, items = _node_cells(label, cell, n_x * n_y)
     sum_same = np.zeros(n_radii, dtype=np.int64)
     sum_all = np.zeros(n_radii, dtype=np.int64)
     n_centres = np.zeros(n_radii, dtype=np.int64)
@@ -1064,15 +1066,7 @@ def _euclidean_mass_periodic(position, label, boundary, radii, cell, n_x, n_y, l
                     local_all[r] += 1
                     if label[j] == li:
                         local_same[r] += 1
-        cum_same = 0
-        cum_all = 0
-        for r in range(n_radii):
-            cum_same += local_same[r]
-            cum_all += local_all[r]
-            if radii[r] <= boundary[i]:
-                sum_same[r] += cum_same
-                sum_all[r] += cum_all
-                n_centres[r] += 1
+        _add_centre(local_same, local_all, radii, boundary[i], sum_same, sum_all, n_centres)
     return sum_same, sum_all, n_centres
 
 
