@@ -2,7 +2,7 @@
 thresholds, gather them into results/dataset.nc and draw the paper's ten figures.
 
     snakemake --cores 2                                   # the full study (config.yaml)
-    snakemake --cores 2 --configfile config/test.yaml     # the small test study
+    snakemake --cores 2 --configfile config/test.yaml     # the small test study (results/test/)
 
 A --configfile replaces config.yaml (layer several with --configfile config.yaml extra.yaml).
 See docs/study.md for the DAG, the job granularity and the dataset.
@@ -39,7 +39,7 @@ include: "workflow/rules/tradeoff.smk"
 
 rule all:
     input:
-        "results/dataset.nc",
+        f"{RESULTS}/dataset.nc",
         FIGURES,
-        "results/fidelity.md",
+        f"{RESULTS}/fidelity.md",
     default_target: True

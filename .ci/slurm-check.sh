@@ -15,7 +15,7 @@
 #   GRANET_SLURM_SNAKEFILE    workflow to run          (default: <copy>/Snakefile)
 #   GRANET_SLURM_CONFIGFILE   its config               (default: <copy>/config/test.yaml)
 #   GRANET_SLURM_DATASET      dataset to compare, relative to the run directory
-#                             (default: results/dataset.nc)
+#                             (default: results/test/dataset.nc, where config/test.yaml writes)
 #   GRANET_SLURM_VENV         environment with the plugin (default: <repo>/.venv-slurm)
 #   GRANET_SLURM_RUN_TIMEOUT  seconds allowed for each of the two runs (default: 900)
 #   GRANET_SLURM_KEEP=1       keep the temporary directory (configs, logs, both runs)
@@ -23,7 +23,7 @@ set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SOURCE_MODE="${GRANET_SLURM_SOURCE:-worktree}"
-DATASET="${GRANET_SLURM_DATASET:-results/dataset.nc}"
+DATASET="${GRANET_SLURM_DATASET:-results/test/dataset.nc}"
 VENV_SLURM="${GRANET_SLURM_VENV:-$REPO/.venv-slurm}"
 RUN_TIMEOUT="${GRANET_SLURM_RUN_TIMEOUT:-900}"
 START_SECONDS=$SECONDS

@@ -32,6 +32,8 @@ thresholds:
     - {start: 0.0, stop: 2.0, step: 0.25}
   values: [1.2]
 workflow:
+  # the test study writes under results/test/, leaving the shipped results/ alone
+  results: results/test
   seed_block: 2
   threshold_batch_width: 1.0
   figure_packing: {sample: A, size: 128, seed: 0}

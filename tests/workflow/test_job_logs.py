@@ -15,7 +15,7 @@ import yaml
 
 from granet.joblog import job_log, simulation_progress
 
-from .test_workflow import copy_workflow, snakemake
+from .test_workflow import TEST_RESULTS, copy_workflow, snakemake
 
 
 def test_job_log_holds_the_error_and_the_traceback(tmp_path):
@@ -63,29 +63,29 @@ def test_failing_simulation_job_leaves_its_error_in_the_log(tmp_path):
     config = yaml.safe_load((workdir / "test.yaml").read_text())
     config["dem"]["max_steps"] = 10
     (workdir / "test.yaml").write_text(yaml.safe_dump(config))
-    code, output = snakemake(workdir, "--cores", "1", "results/packings/A/N64/seed0.nc")
+    code, output = snakemake(workdir, "--cores", "1", f"{TEST_RESULTS}/packings/A/N64/seed0.nc")
     assert code != 0, output
-    log = workdir / "results" / "logs" / "simulate" / "A" / "N64" / "seed0.log"
+    log = workdir / TEST_RESULTS / "logs" / "simulate" / "A" / "N64" / "seed0.log"
     text = log.read_text()
     assert "error: SimulationError: no jammed state after max_steps = 10 steps" in text, text
     assert "Traceback (most recent call last)" in text
     assert "simulate sample A, N=64, seed=0" in text
-    assert not (workdir / "results" / "packings" / "A" / "N64" / "seed0.nc").exists()
+    assert not (workdir / TEST_RESULTS / "packings" / "A" / "N64" / "seed0.nc").exists()
 
 
 @pytest.mark.slow
 def test_metrics_job_reading_a_truncated_packing_says_so_in_its_log(tmp_path):
     workdir = copy_workflow(tmp_path / "study")
-    packings = [workdir / "results" / "packings" / "A" / "N64" / f"seed{s}.nc" for s in (0, 1)]
+    packings = [workdir / TEST_RESULTS / "packings" / "A" / "N64" / f"seed{s}.nc" for s in (0, 1)]
     targets = [str(p.relative_to(workdir)) for p in packings]
     code, output = snakemake(workdir, "--cores", "1", *targets)
     assert code == 0, output
     data = packings[1].read_bytes()
     packings[1].write_bytes(data[: len(data) // 2])  # a copy cut short
-    metrics = "results/metrics/A/N64/block0/f0.000-1.000.nc"
+    metrics = f"{TEST_RESULTS}/metrics/A/N64/block0/f0.000-1.000.nc"
     code, output = snakemake(workdir, "--rerun-triggers", "mtime", "--cores", "1", metrics)
     assert code != 0, output
-    text = (workdir / "results/logs/metrics/A/N64/block0/f0.000-1.000.log").read_text()
+    text = (workdir / TEST_RESULTS / "logs/metrics/A/N64/block0/f0.000-1.000.log").read_text()
     assert f"error: GranetFileError: {targets[1]}: not a readable netCDF file" in text, text
     assert "Traceback (most recent call last)" in text
     assert not (workdir / metrics).exists()

@@ -21,6 +21,8 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 TEST_CONFIG = ROOT / "config" / "test.yaml"
+#: where the test study writes (config workflow.results): not the shipped results/
+TEST_RESULTS = Path(yaml.safe_load(TEST_CONFIG.read_text())["workflow"]["results"])
 
 pytestmark = pytest.mark.slow
 
@@ -101,7 +103,11 @@ def study_run(tmp_path_factory):
 
 def test_end_to_end_dataset_and_figures(study_run):
     config = yaml.safe_load(TEST_CONFIG.read_text())
-    with xr.open_dataset(study_run / "results" / "dataset.nc") as ds:
+    assert TEST_RESULTS != Path("results")
+    # the shipped results/ are left alone: nothing written beside the test study's folder
+    written = {p.relative_to(study_run) for p in (study_run / "results").iterdir()}
+    assert written == {TEST_RESULTS}, written
+    with xr.open_dataset(study_run / TEST_RESULTS / "dataset.nc") as ds:
         ds = ds.load()
     assert list(ds["sample"].values) == ["A", "E"]
     assert ds["N"].values.tolist() == [64, 128]
@@ -118,7 +124,7 @@ def test_end_to_end_dataset_and_figures(study_run):
         for suffix in ("", "_mean", "_sem"):
             assert name + suffix in ds, name + suffix
     # the fidelity report is written from that dataset (the test sizes hold few of its cases)
-    report = (study_run / "results" / "fidelity.md").read_text(encoding="utf-8")
+    report = (study_run / TEST_RESULTS / "fidelity.md").read_text(encoding="utf-8")
     assert report.startswith("# Fidelity report") and "| 3.3 |" in report
     # E is not run at N = 64: NaN, and the attributes say so
     assert ds["run"].sel(sample="E", N=64).item() == 0
@@ -135,11 +141,11 @@ def test_end_to_end_dataset_and_figures(study_run):
         assert ds.attrs[key]
     for number in range(1, 11):
         for ext in ("png", "pdf"):
-            path = study_run / "results" / "figures" / f"fig{number:02d}.{ext}"
+            path = study_run / TEST_RESULTS / "figures" / f"fig{number:02d}.{ext}"
             assert path.stat().st_size > 1000, path
     for rule in ("simulate", "metrics", "gather", "figures"):
-        assert list((study_run / "results" / "logs" / rule).parent.glob(f"{rule}*")), rule
-        assert list((study_run / "results" / "benchmarks").glob(f"{rule}*")), rule
+        assert list((study_run / TEST_RESULTS / "logs" / rule).parent.glob(f"{rule}*")), rule
+        assert list((study_run / TEST_RESULTS / "benchmarks").glob(f"{rule}*")), rule
 
 
 def test_nothing_to_do_after_a_complete_run(study_run):
@@ -239,7 +245,7 @@ def test_bad_config_stops_before_any_job(tmp_path, name, change, key):
     assert code != 0
     assert key in output, output[-2000:]
     assert "expected" in output
-    assert not (workdir / "results").exists()
+    assert not (workdir / "results").exists() and not (workdir / TEST_RESULTS).exists()
 
 
 def test_lint_is_clean():

@@ -12,9 +12,9 @@ rule metrics:
         seeds=lambda wildcards: list(SEED_BLOCKS[int(wildcards.block)]),
         thresholds=batch_thresholds,
     log:
-        "results/logs/metrics/{sample}/N{n}/block{block}/f{batch}.log",
+        f"{RESULTS}/logs/metrics/{{sample}}/N{{n}}/block{{block}}/f{{batch}}.log",
     benchmark:
-        "results/benchmarks/metrics/{sample}/N{n}/block{block}/f{batch}.tsv"
+        f"{RESULTS}/benchmarks/metrics/{{sample}}/N{{n}}/block{{block}}/f{{batch}}.tsv"
     threads: 1
     conda:
         "../envs/granet.yaml"

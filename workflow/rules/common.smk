@@ -60,8 +60,10 @@ SAMPLE_PARAMETERS = {
 SEED_BLOCKS = DESIGN.seed_blocks()
 BATCHES = DESIGN.batches()
 
-PACKING = "results/packings/{sample}/N{n}/seed{seed}.nc"
-METRICS = "results/metrics/{sample}/N{n}/block{block}/f{batch}.nc"
+# the folder of every output of the study (config workflow.results, default "results")
+RESULTS = config["workflow"]["results"].rstrip("/")
+PACKING = f"{RESULTS}/packings/{{sample}}/N{{n}}/seed{{seed}}.nc"
+METRICS = f"{RESULTS}/metrics/{{sample}}/N{{n}}/block{{block}}/f{{batch}}.nc"
 
 
 def block_packings(wildcards):
@@ -83,4 +85,4 @@ METRIC_FILES = [
 ]
 FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = figure_packing(config, DESIGN)
 FIGURE_NUMBERS = [f"{number:02d}" for number in range(1, 11)]
-FIGURES = [f"results/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]
+FIGURES = [f"{RESULTS}/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]

@@ -3,12 +3,12 @@
 
 rule fidelity:
     input:
-        dataset="results/dataset.nc",
+        dataset=f"{RESULTS}/dataset.nc",
         code=source_files("study/fidelity.py"),
     output:
-        "results/fidelity.md",
+        f"{RESULTS}/fidelity.md",
     log:
-        "results/logs/fidelity.log",
+        f"{RESULTS}/logs/fidelity.log",
     conda:
         "../envs/granet.yaml"
     script:

@@ -3,25 +3,25 @@
 
 rule figures:
     input:
-        dataset="results/dataset.nc",
+        dataset=f"{RESULTS}/dataset.nc",
         packing=PACKING.format(sample=FIGURE_SAMPLE, n=FIGURE_N, seed=FIGURE_SEED),
         code=FIGURES_CODE,
     output:
         [
             report(
-                f"results/figures/fig{number}.png",
+                f"{RESULTS}/figures/fig{number}.png",
                 caption=f"../report/fig{number}.rst",
                 category="Figures",
             )
             for number in FIGURE_NUMBERS
         ],
-        [f"results/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
+        [f"{RESULTS}/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
     params:
         reference_sample=FIGURE_SAMPLE,
     log:
-        "results/logs/figures.log",
+        f"{RESULTS}/logs/figures.log",
     benchmark:
-        "results/benchmarks/figures.tsv"
+        f"{RESULTS}/benchmarks/figures.tsv"
     conda:
         "../envs/granet.yaml"
     script:

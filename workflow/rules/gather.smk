@@ -6,13 +6,13 @@ rule gather:
         blocks=METRIC_FILES,
         code=GATHER_CODE,
     output:
-        "results/dataset.nc",
+        f"{RESULTS}/dataset.nc",
     params:
         config=config_record(config),
     log:
-        "results/logs/gather.log",
+        f"{RESULTS}/logs/gather.log",
     benchmark:
-        "results/benchmarks/gather.tsv"
+        f"{RESULTS}/benchmarks/gather.tsv"
     conda:
         "../envs/granet.yaml"
     script:

@@ -10,9 +10,9 @@ rule simulate:
     params:
         parameters=lambda wildcards: SAMPLE_PARAMETERS[wildcards.sample],
     log:
-        "results/logs/simulate/{sample}/N{n}/seed{seed}.log",
+        f"{RESULTS}/logs/simulate/{{sample}}/N{{n}}/seed{{seed}}.log",
     benchmark:
-        "results/benchmarks/simulate/{sample}/N{n}/seed{seed}.tsv"
+        f"{RESULTS}/benchmarks/simulate/{{sample}}/N{{n}}/seed{{seed}}.tsv"
     threads: 1
     conda:
         "../envs/granet.yaml"

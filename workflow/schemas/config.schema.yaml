@@ -78,6 +78,11 @@ properties:
         exclusiveMinimum: 0
         default: 1.5
         description: "width in f/<F> of a threshold batch: [0, w], (w, 2w], ..."
+      results:
+        type: string
+        minLength: 1
+        default: "results"
+        description: "folder of the study's outputs (packings, metrics, dataset, figures, logs)"
       figure_packing:
         description: "the packing drawn in Fig. 1; null: first sample, largest N, first seed"
         oneOf:

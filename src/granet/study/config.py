@@ -51,6 +51,7 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "seed_block": 20,
     "threshold_batch_width": 1.5,
     "figure_packing": None,
+    "results": "results",  # folder of the study's outputs (the test study: results/test)
 }
 
 
