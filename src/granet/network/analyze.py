@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granet.io import CONVENTIONS, minimum_image, reduced_unit_attrs
 from granet.network import distance
 from granet.network.clusters import (
     cluster_exponent,
@@ -343,7 +344,9 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     out["mass_dimension_all_centres_err"] = fit.stderr
 
     sides = np.asarray(opt.grid_sides, dtype=np.float64)
-    grid_counts = grid_box_counts(contacts.position[graph.node_mask], sides, opt.grid_offsets)
+    grid_counts = grid_box_counts(
+        contacts.position[graph.node_mask], sides, opt.grid_offsets, contacts.box
+    )
     out["box_count_euclidean"] = grid_counts
     fit = grid_box_dimension(sides, grid_counts)
     out["box_dimension_euclidean"] = fit.exponent
@@ -447,10 +450,13 @@ def analyze_packing(
     contacts = bulk_contacts(packing)
     subnet_weak, subnet_strong = weak_strong_subnetworks(contacts, opt.k_max)
 
-    branch = contacts.position[contacts.first] - contacts.position[contacts.second]
-    boundary = boundary_distance(contacts.position, contacts.wall_position)
+    # a periodic packing (contacts.box): minimum-image distances throughout
+    branch = minimum_image(
+        contacts.position[contacts.first] - contacts.position[contacts.second], contacts.box
+    )
+    boundary = boundary_distance(contacts.position, contacts.wall_position, contacts.box)
     context = {
-        "cells": CellList(contacts.position, cell_size=2.0),
+        "cells": CellList(contacts.position, cell_size=2.0, box=contacts.box),
         "boundary": boundary,
         "no_boundary": np.full(contacts.n_bulk, np.inf),
         "interior": boundary > opt.interior_distance,
@@ -496,14 +502,17 @@ def analyze_packing(
         "l_B": (
             "l_B",
             np.asarray(opt.box_sizes, dtype=np.int64),
-            {"long_name": "box size (box diameter < l_B)", "units": "edges"},
+            {"long_name": "box size l_B", "units": "edges", "description": "box diameter < l_B"},
         ),
         "eps": (
             "eps",
             np.asarray(opt.grid_sides, dtype=np.float64),
-            {"long_name": "side of the Euclidean grid boxes", "units": "d"},
+            {"long_name": "grid box side", "units": "d"},
         ),
     }
+    # CF units: granet's reduced units (d, edges, nodes) as "1" with a units_note
+    for _, _, attrs in coords.values():
+        attrs.update(reduced_unit_attrs(attrs.pop("units")))
     scalars = {
         "weak_degree_distribution": subnet_weak.degree_distribution,
         "strong_degree_distribution": subnet_strong.degree_distribution,
@@ -517,7 +526,7 @@ def analyze_packing(
             data = np.asarray(scalars[name], dtype=np.float64)
         else:
             data = np.stack([np.asarray(row[name]) for row in per_threshold])
-        attrs = {"long_name": long_name, "units": units}
+        attrs = {"long_name": long_name, **reduced_unit_attrs(units)}
         if name in INTEGER_VARIABLES:
             data = data.astype(np.int64)
         else:
@@ -546,13 +555,16 @@ def analyze_packing(
     )
 
     attrs = {
+        "Conventions": CONVENTIONS,
         "mean_force": contacts.mean_force,
         "n_bulk": n_bulk,
         "n_contacts": int(contacts.normal_force.size),
         "source": Path(contacts.source).name if contacts.source else "",
     }
+    if contacts.box is not None:
+        attrs["periodic_box"] = contacts.box
     for name, value in contacts.attrs.items():
-        if name == "granet_kind":
+        if name in ("granet_kind", "Conventions"):
             continue
         attrs[f"packing_{name}"] = _attr_value(value)
     for name in AnalysisOptions.__dataclass_fields__:
