@@ -12,6 +12,7 @@ One topic per module (networkx style):
 ``fractal``        mass dimensions (Euclidean, chemical), box counting (greedy, CBB, grid boxes)
 ``subnetworks``    weak (F <= <F>) and strong (F > <F>) subnetworks
 ``analyze``        :func:`analyze_packing`: everything over a threshold grid, as an xarray Dataset
+``topology``       persistent homology of the force filtration: β0/β1 diagrams, Betti curves
 ``synthetic``      packing-like lattice inputs for tests and benchmarks
 =================  ==============================================================================
 
@@ -21,12 +22,16 @@ granular packings" (2007). Definitions and choices: ``docs/network.md``.
 
 from granet.network.analyze import DEFAULT_THRESHOLDS, K_MAX, analyze_packing
 from granet.network.graph import CSRGraph, bulk_contacts, threshold_graph
+from granet.network.topology import ForceDiagram, betti_curves, force_diagram
 
 __all__ = [
     "DEFAULT_THRESHOLDS",
     "K_MAX",
     "CSRGraph",
+    "ForceDiagram",
     "analyze_packing",
+    "betti_curves",
     "bulk_contacts",
+    "force_diagram",
     "threshold_graph",
 ]

@@ -47,6 +47,7 @@ from granet.network.fractal import (
 from granet.network.graph import BulkContacts, bulk_contacts
 from granet.network.loops import loop_statistics
 from granet.network.subnetworks import weak_strong_subnetworks
+from granet.network.topology import force_diagram
 from granet.thresholds import DEFAULT_THRESHOLDS, parse_thresholds
 
 #: fixed length of the degree axis, so that datasets of different packings concatenate
@@ -225,6 +226,7 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "box_dimension_euclidean_err": (("f",), "standard error of box_dimension_euclidean", "1"),
 }
 
+
 INTEGER_VARIABLES = {
     "node_count",
     "edge_count",
@@ -239,6 +241,17 @@ INTEGER_VARIABLES = {
     "box_count_largest",
     "box_count_euclidean",
 }
+
+# persistent homology of the force filtration (granet.network.topology, docs/topology.md)
+TOPOLOGY_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "betti_0": (("f",), "Betti number beta_0: clusters of the flag complex", "1"),
+    "betti_1": (("f",), "Betti number beta_1 = E - V + beta_0 - T of the flag complex", "1"),
+    "diagram_birth": (("pair",), "persistence pair: birth threshold (NaN: padding)", "<F>"),
+    "diagram_death": (("pair",), "persistence pair: death threshold, 0 if essential", "<F>"),
+    "diagram_homology": (("pair",), "persistence pair: homology dimension 0 or 1", "1"),
+}
+VARIABLES.update(TOPOLOGY_VARIABLES)
+INTEGER_VARIABLES |= {"betti_0", "betti_1"}
 
 
 def _options(options: dict) -> AnalysisOptions:
@@ -401,6 +414,27 @@ def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dic
     return out
 
 
+def _topology_metrics(contacts: BulkContacts, per_threshold: list[dict]) -> dict:
+    """The force filtration's diagram (per packing) and beta_0(f), beta_1(f) (into each row).
+
+    The Betti numbers come from the counts the other metrics already made (clusters, nodes,
+    edges, triangles): beta_0 = clusters, beta_1 = E - V + beta_0 - T
+    (:func:`granet.network.topology.betti_numbers`); :func:`force_diagram` refuses a contact graph
+    with a K4, for which that formula would not hold.
+    """
+    diagram = force_diagram(contacts)
+    for row in per_threshold:
+        row["betti_0"] = row["cluster_count"]
+        row["betti_1"] = (
+            row["edge_count"] - row["node_count"] + row["cluster_count"] - row["triangles"]
+        )
+    return {
+        "diagram_birth": diagram.birth,
+        "diagram_death": diagram.death,
+        "diagram_homology": diagram.homology.astype(np.float64),
+    }
+
+
 def _attr_value(value):
     """A netCDF-storable version of an attribute value."""
     if isinstance(value, bool | np.bool_):
@@ -430,7 +464,8 @@ def analyze_packing(
 
     Returns
     -------
-    xr.Dataset with dims ``f``, ``k`` (0..k_max), ``s`` (1..N), ``R``, ``l``, ``l_B``, ``eps``
+    xr.Dataset with dims ``f``, ``k`` (0..k_max), ``s`` (1..N), ``R``, ``l``, ``l_B``, ``eps``,
+    ``pair`` (the persistence pairs of the force filtration, see :mod:`granet.network.topology`)
     and the variables of :data:`VARIABLES`, each with ``long_name`` and ``units``; float
     variables carry ``allow_nan = 1`` and hold NaN where a quantity is undefined (no node, no
     pair, too few points to fit). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N),
@@ -481,6 +516,7 @@ def analyze_packing(
             }
             results = {n_edges: future.result() for n_edges, future in futures.items()}
     per_threshold = [results[n_edges] for n_edges in edge_counts]
+    topology = _topology_metrics(contacts, per_threshold)
 
     n_bulk = contacts.n_bulk
     coords = {
@@ -503,6 +539,11 @@ def analyze_packing(
             np.asarray(opt.grid_sides, dtype=np.float64),
             {"long_name": "side of the Euclidean grid boxes", "units": "d"},
         ),
+        "pair": (
+            "pair",
+            np.arange(topology["diagram_birth"].size, dtype=np.int64),
+            {"long_name": "persistence pair index", "units": "1"},
+        ),
     }
     scalars = {
         "weak_degree_distribution": subnet_weak.degree_distribution,
@@ -510,6 +551,7 @@ def analyze_packing(
         "weak_fraction": subnet_weak.fraction,
         "strong_fraction": subnet_strong.fraction,
         "weak_contact_fraction": subnet_weak.n_contacts / contacts.normal_force.size,
+        **topology,
     }
     data_vars = {}
     for name, (dims, long_name, units) in VARIABLES.items():

@@ -25,6 +25,7 @@ __all__ = [
     "attr_equal",
     "block_from_metrics",
     "load_block",
+    "pad_pairs",
     "write_block",
 ]
 
@@ -98,7 +99,7 @@ def block_from_metrics(
         and all(attr_equal(p.attrs.get(key), value) for p in parts[1:])
     }
     # "override": variables keep their attributes (units, long_name); dataset attrs set below
-    block = xr.concat(parts, dim="seed", combine_attrs="override", join="exact")
+    block = xr.concat(pad_pairs(parts), dim="seed", combine_attrs="override", join="exact")
     block.attrs = common
     block.attrs.update(sample=str(sample), N=int(n))
     block = block.assign_coords(seed=block["seed"].astype(np.int32))
@@ -106,6 +107,20 @@ def block_from_metrics(
         if var.dtype.kind == "f":
             var.attrs["allow_nan"] = 1
     return block
+
+
+def pad_pairs(datasets: Sequence[xr.Dataset]) -> list[xr.Dataset]:
+    """The datasets with their ``pair`` dim (persistence pairs) padded to the longest one.
+
+    Packings have diagrams of different lengths; before they are stacked along ``seed`` each
+    is extended to ``pair = 0 .. P-1`` (P: the most pairs of any of them) with NaN in the
+    added entries (the diagram variables are float). Datasets without ``pair`` are unchanged.
+    """
+    sizes = [ds.sizes["pair"] for ds in datasets if "pair" in ds.dims]
+    if not sizes:
+        return list(datasets)
+    pair = np.arange(max(sizes), dtype=np.int64)
+    return [ds.reindex(pair=pair) if "pair" in ds.dims else ds for ds in datasets]
 
 
 def attr_equal(a: Any, b: Any) -> bool:

@@ -21,10 +21,11 @@ import xarray as xr
 
 from granet import __version__
 from granet.io import git_commit, write_netcdf_atomic
-from granet.study.blocks import attr_equal, load_block
+from granet.study.blocks import attr_equal, load_block, pad_pairs
 from granet.study.config import config_record
 from granet.study.design import study_design
 from granet.study.statistics import pooled_cluster_exponent, seed_mean_sem
+from granet.study.topology import diagram_distances
 from granet.thresholds import THRESHOLD_RESOLUTION
 
 __all__ = [
@@ -41,7 +42,7 @@ DATASET_KIND = "granet-study"
 
 
 #: metric dims that are distributions (besides the threshold f)
-DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R", "eps")
+DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R", "eps", "pair")
 
 
 def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
@@ -70,7 +71,11 @@ def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
     if len(f_grids) != 1:
         raise ValueError(f"{label}: seed blocks were analysed on different threshold grids")
     group = xr.concat(
-        seed_parts, dim="seed", join="exact", combine_attrs="drop_conflicts", data_vars="all"
+        pad_pairs(seed_parts),
+        dim="seed",
+        join="exact",
+        combine_attrs="drop_conflicts",
+        data_vars="all",
     )
     if np.any(np.diff(group["seed"].values) <= 0):
         group = group.sortby("seed")
@@ -112,7 +117,9 @@ def gather(
     ``x(sample, N, seed, ...)`` with ``x_mean`` and ``x_sem`` over seeds beside it;
     ``run(sample, N)`` = 1 where the study runs that combination (NaN elsewhere, listed in the
     attribute ``missing_combinations``); the pooled MLE of the cluster exponent over
-    (sample, N, f) (:func:`granet.study.statistics.pooled_cluster_exponent`). ``s`` is cut at
+    (sample, N, f) (:func:`granet.study.statistics.pooled_cluster_exponent`); the distances
+    between the samples' persistence diagrams and their permutation-test p-values
+    (:func:`granet.study.topology.diagram_distances`). ``s`` is cut at
     the largest cluster size with a nonzero count anywhere (n(s) = 0 beyond).
     """
     if not block_paths:
@@ -151,6 +158,7 @@ def gather(
     if "cluster_size_distribution" in ordered:
         # the pooled estimate needs every seed at once: it is made here, not per block
         ordered = ordered.merge(pooled_cluster_exponent(ordered))
+    ordered = ordered.merge(diagram_distances(ordered))  # empty without persistence diagrams
     _coordinate_attrs(ordered)
     missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
     ordered.attrs = _dataset_attrs(missing, s_max)
@@ -241,7 +249,8 @@ def _cube_parts(
 
 def _with_seed_statistics(cube: xr.Dataset, reference: xr.Dataset) -> xr.Dataset:
     """Every variable per seed, with ``<name>_mean`` and ``<name>_sem`` over seeds beside it
-    (:func:`granet.study.statistics.seed_mean_sem`); attributes from ``reference``."""
+    (:func:`granet.study.statistics.seed_mean_sem`; the persistence pairs, dim ``pair``, per seed
+    only); attributes from ``reference``."""
     ordered = xr.Dataset()
     for name in reference.data_vars:
         per_seed = cube[name].transpose("sample", "N", "seed", ...).astype(np.float64)
@@ -250,6 +259,8 @@ def _with_seed_statistics(cube: xr.Dataset, reference: xr.Dataset) -> xr.Dataset
         mean, sem = seed_mean_sem(per_seed)
         long_name = per_seed.attrs.get("long_name", name)
         ordered[name] = per_seed
+        if "pair" in per_seed.dims:
+            continue  # a persistence pair index matches nothing across seeds: no seed mean
         ordered[f"{name}_mean"] = mean.assign_attrs(
             {**per_seed.attrs, "long_name": f"{long_name}, seed mean"}
         )
@@ -298,6 +309,7 @@ def _coordinate_attrs(ds: xr.Dataset) -> None:
         "l_B": ("box size of the box covering (chemical distance)", "edges"),
         "R": ("radius of the mass-dimension circles", "d"),
         "eps": ("side of the Euclidean grid boxes", "d"),
+        "pair": ("persistence pair index (NaN-padded to the longest diagram)", "1"),
     }
     for name, (long_name, unit) in units.items():
         if name in ds.coords:
@@ -310,7 +322,8 @@ def _coordinate_attrs(ds: xr.Dataset) -> None:
 
 def package_versions() -> str:
     """Versions of the packages that shape the results, as ``name=version`` joined by ``; ``."""
-    names = ("numpy", "numba", "networkx", "xarray", "netCDF4", "matplotlib", "snakemake", "scipy")
+    names = ("numpy", "numba", "networkx", "xarray", "netCDF4", "matplotlib", "snakemake", "scipy",
+             "gudhi")  # fmt: skip
     found = []
     for name in names:
         try:
