@@ -27,6 +27,9 @@ fig   content
 10    P(k) of the weak (F <= <F>) and strong (F > <F>) subnetworks of the reference sample
 ====  ============================================================================================
 
+Beyond the paper, :func:`figure_topology` (file ``topology``): the Betti curves β0(f), β1(f) of
+the force filtration and the distance matrices of the persistence diagrams (``docs/topology.md``).
+
 Figures are built on :class:`matplotlib.figure.Figure` directly (Agg canvas, no pyplot state).
 """
 
@@ -542,6 +545,52 @@ DATASET_FIGURES = {
 }
 
 
+#: the variables :func:`figure_topology` draws (a dataset without them gets no topology figure)
+TOPOLOGY_FIGURE_VARIABLES = ("betti_0_mean", "betti_1_mean", "diagram_distance")
+
+
+def figure_topology(
+    ds: xr.Dataset, reference_sample: str = "A", metric: str = "wasserstein_1"
+) -> Figure:
+    """Beyond the paper: persistent homology of the force filtration (``docs/topology.md``).
+
+    (a) β0(f/<F>) and (b) β1(f/<F>) (seed mean, SEM bars) of every sample at its largest N;
+    (c) β0 and (d) β1 mean diagram distance ``metric`` between samples (off the diagonal: seed
+    pairs of two samples; on it: distinct seeds of one), each cell with its value and a star
+    where the permutation test gives p < 0.01.
+    """
+    missing = [name for name in TOPOLOGY_FIGURE_VARIABLES if name not in ds]
+    if missing:
+        raise ValueError(f"topology figure: the dataset has no {', '.join(missing)}")
+    figure = new_figure(9.0, 7.5)
+    axes = figure.subplots(2, 2)
+    series = _series(ds, reference_sample, "sample")
+    for ax, k, label in ((axes[0, 0], 0, "(a)"), (axes[0, 1], 1, "(b)")):
+        _plot_against_f(ax, ds, f"betti_{k}", series)
+        ax.set_ylabel(f"$\\beta_{k}$")
+        _panel_label(ax, label)
+    axes[0, 1].legend(fontsize=7)
+    samples = [str(s) for s in ds["sample"].values]
+    for ax, k, label in ((axes[1, 0], 0, "(c)"), (axes[1, 1], 1, "(d)")):
+        values = ds["diagram_distance"].sel(homology=k, metric=metric).values
+        p_value = ds["diagram_distance_p_value"].sel(homology=k, metric=metric).values
+        image = ax.imshow(values, cmap="viridis")
+        figure.colorbar(image, ax=ax, shrink=0.8, label=f"{metric.replace('_', '-')} [<F>]")
+        top = np.nanmax(values) if np.isfinite(values).any() else 1.0
+        for a in range(len(samples)):
+            for b in range(len(samples)):
+                if not np.isfinite(values[a, b]):
+                    continue
+                star = "*" if p_value[a, b] < 0.01 else ""
+                ax.text(b, a, f"{values[a, b]:.3g}{star}", ha="center", va="center", fontsize=6,
+                        color="black" if values[a, b] > 0.6 * top else "white")  # fmt: skip
+        ax.set_xticks(range(len(samples)), samples)
+        ax.set_yticks(range(len(samples)), samples)
+        ax.set_title(f"$\\beta_{k}$ diagrams (* p < 0.01)", fontsize=8)
+        _panel_label(ax, label)
+    return figure
+
+
 def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
     """Save through a temporary file and a rename, so a figure file is never half-written."""
     with atomic_output(path) as tmp:
@@ -557,7 +606,8 @@ def make_figures(
     formats: Sequence[str] = ("png", "pdf"),
     dpi: int = 150,
 ) -> list[Path]:
-    """Write ``fig01`` … ``fig10`` in each format to ``outdir``.
+    """Write ``fig01`` … ``fig10`` in each format to ``outdir``, and ``topology`` (beyond the
+    paper, :func:`figure_topology`) when the dataset holds the persistent-homology variables.
 
     Parameters
     ----------
@@ -593,4 +643,8 @@ def make_figures(
     for number in sorted(figures):
         for fmt in formats:
             written.append(save_figure(figures[number], outdir / f"fig{number:02d}.{fmt}", dpi))
+    if all(name in dataset for name in TOPOLOGY_FIGURE_VARIABLES):
+        topology = figure_topology(dataset, reference_sample)
+        for fmt in formats:
+            written.append(save_figure(topology, outdir / f"topology.{fmt}", dpi))
     return written

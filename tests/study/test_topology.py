@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from granet.figures import figure_topology, save_figure
 from granet.network import analyze_packing, bulk_contacts, force_diagram
 from granet.network.synthetic import lattice_packing
 from granet.study.blocks import block_from_metrics, pad_pairs, write_block
@@ -141,6 +142,20 @@ def test_gather_distances_are_seed_pair_means_at_the_largest_n(study):
     # more contacts per grain, more filled loops: W1 tells the beta_1 diagrams apart (four
     # packings against four: the smallest p is 2 / C(8, 4) = 1/35, the split and its mirror)
     assert p.sel(sample="A", sample_other="B", homology=1, metric="wasserstein_1") < 0.1
+
+
+def test_figure_topology_draws_betti_curves_and_distance_matrices(study, tmp_path):
+    ds, _ = study
+    figure = figure_topology(ds, reference_sample="A")
+    curves, _, _, heat_1 = figure.axes[:4]  # (a)-(d); the two colour bars follow
+    assert len(curves.lines) >= 2
+    np.testing.assert_array_equal(
+        heat_1.images[0].get_array(),
+        ds["diagram_distance"].sel(homology=1, metric="wasserstein_1").values,
+    )
+    assert save_figure(figure, tmp_path / "topology.png", 60).read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="diagram_distance"):
+        figure_topology(ds.drop_vars("diagram_distance"))
 
 
 def test_pad_pairs_leaves_datasets_without_pairs():

@@ -13,3 +13,4 @@ dependencies:
   - matplotlib>=3.8
   - pyyaml>=6
   - tqdm>=4.66
+  - gudhi>=3.10

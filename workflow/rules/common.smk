@@ -50,6 +50,8 @@ GATHER_CODE = source_files(
     "thresholds.py",
     "io.py",
     *(f"study/{name}.py" for name in ("__init__", "config", "design", "blocks", "statistics", "dataset")),
+    "study/topology.py",
+    "network/topology.py",
 )
 FIGURES_CODE = source_files("figures.py")
 
@@ -84,3 +86,4 @@ METRIC_FILES = [
 FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = figure_packing(config, DESIGN)
 FIGURE_NUMBERS = [f"{number:02d}" for number in range(1, 11)]
 FIGURES = [f"results/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]
+FIGURES += [f"results/figures/topology.{ext}" for ext in ("png", "pdf")]

@@ -1,4 +1,5 @@
-# The paper's ten figures from the dataset (and one packing for Fig. 1), PNG and PDF.
+# The paper's ten figures from the dataset (and one packing for Fig. 1), PNG and PDF, and the
+# topology figure (Betti curves, diagram distances).
 
 
 rule figures:
@@ -16,6 +17,8 @@ rule figures:
             for number in FIGURE_NUMBERS
         ],
         [f"results/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
+        # beyond the paper: persistent homology of the force filtration (docs/topology.md)
+        [f"results/figures/topology.{ext}" for ext in ("png", "pdf")],
     params:
         reference_sample=FIGURE_SAMPLE,
     log:
