@@ -180,3 +180,13 @@ def test_analyze_packing_carries_betti_and_diagram(packing_file):
     np.testing.assert_array_equal(metrics["diagram_homology"].values, diagram.homology)
     assert metrics.sizes["pair"] == diagram.birth.size > 0
     assert metrics["betti_0"].sel(f=100.0) == 0 and metrics["betti_1"].sel(f=100.0) == 0
+
+
+def test_missing_gudhi_names_the_install_command(monkeypatch):
+    import sys
+
+    from granet.network.topology import import_gudhi
+
+    monkeypatch.setitem(sys.modules, "gudhi", None)  # an import of gudhi now fails
+    with pytest.raises(ImportError, match="pip install gudhi"):
+        import_gudhi()

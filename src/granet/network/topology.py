@@ -58,7 +58,7 @@ def import_gudhi():
     """The ``gudhi`` module, or an ImportError that says how to install it."""
     try:
         import gudhi
-    except ImportError as error:  # pragma: no cover - gudhi is a core dependency
+    except ImportError as error:
         raise ImportError(
             "persistent homology of the force network needs GUDHI: pip install gudhi"
         ) from error
