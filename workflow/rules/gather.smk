@@ -13,6 +13,8 @@ rule gather:
         f"{RESULTS}/logs/gather.log",
     benchmark:
         f"{RESULTS}/benchmarks/gather.tsv"
+    # the diagram distances between packings share the cores (granet.study.topology)
+    threads: 2
     conda:
         "../envs/granet.yaml"
     script:
