@@ -169,3 +169,16 @@ def test_pad_pairs_leaves_datasets_without_pairs():
 
 def test_no_diagrams_no_distances():
     assert len(diagram_distances(xr.Dataset({"x": ("f", [1.0])})).data_vars) == 0
+
+
+@pytest.mark.parametrize("metric", ["bottleneck", "wasserstein_1"])
+def test_distance_matrix_is_the_same_with_several_processes(metric):
+    rng = np.random.default_rng(5)
+    diagrams = []
+    for size in (3, 7, 1, 5, 4):
+        birth = rng.uniform(1.0, 3.0, size)
+        diagrams.append(np.column_stack([birth, birth - rng.uniform(0.1, 1.0, size)]))
+    one = diagram_distance_matrix(diagrams, metric, workers=1)
+    two = diagram_distance_matrix(diagrams, metric, workers=2)
+    assert np.array_equal(one, two)
+    assert np.array_equal(one, one.T) and np.all(one[np.triu_indices(5, 1)] > 0)
