@@ -117,3 +117,17 @@ def test_readme_counts_are_the_designs():
     assert match, "README: the metric timing row names both threshold grids"
     assert int(match.group(1)) == len(study.thresholds_milli)
     assert int(match.group(2)) == DEFAULT_THRESHOLDS.size
+
+
+def test_docs_list_every_variable_of_the_dataset():
+    """docs/study.md's variable table names every per-packing metric, packing quantity and
+    study-level variable the gather can write."""
+    from granet.network.analyze import VARIABLES
+    from granet.study.blocks import PACKING_QUANTITIES
+    from granet.study.statistics import POOLED_EXPONENT_VARIABLES
+
+    table = (ROOT / "docs" / "study.md").read_text(encoding="utf-8")
+    listed = set(re.findall(r"^\| `(\w+)` \|", table, flags=re.M))
+    expected = set(VARIABLES) | set(PACKING_QUANTITIES) | set(POOLED_EXPONENT_VARIABLES)
+    expected |= {"run", "diagram_distance", "diagram_distance_p_value"}
+    assert expected <= listed, sorted(expected - listed)

@@ -91,3 +91,13 @@ def test_missing_variables_are_reported_not_invented():
     assert row.overall == "not available"
     text = fidelity.render_report([row], ds)
     assert "not available" in text and "weak_contact_fraction" in text
+
+
+def test_report_cells_escape_the_table_separator():
+    ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
+    claims = [c for c in fidelity.CLAIMS if c.key == "cluster_exponent_1_2"]
+    text = fidelity.render_report(fidelity.evaluate(ds, claims), ds)
+    row = next(line for line in text.splitlines() if line.startswith("| 3.4"))
+    # |α| is written escaped, so the row keeps its seven cell separators
+    assert "\\|α\\|" in row
+    assert len(row.replace("\\|", "").split("|")) == 8

@@ -689,6 +689,11 @@ def _range(paper_range: tuple[float, float]) -> str:
     return f"{low:g} – {high:g}"
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell (a literal | would end the cell)."""
+    return text.replace("|", "\\|")
+
+
 def _variant_summary(row: Row, variant: str) -> tuple[str, str]:
     """(our values over the cases, the variant's verdict over the cases) of one claim."""
     pairs = [
@@ -732,16 +737,16 @@ def render_report(rows: Sequence[Row], ds: xr.Dataset) -> str:
         variants = list(dict.fromkeys(e.variant for e in row.estimates))
         if not variants:
             lines.append(
-                f"| {claim.section} | “{claim.words}” | {_range(claim.paper_range)} "
-                f"({claim.reading}) | – | – | {NOT_AVAILABLE} |"
+                f"| {claim.section} | “{_cell(claim.words)}” | {_range(claim.paper_range)} "
+                f"({_cell(claim.reading)}) | – | – | {NOT_AVAILABLE} |"
             )
             continue
         for index, variant in enumerate(variants):
             values, result = _variant_summary(row, variant)
             if index == 0:
                 head = (
-                    f"| {claim.section} | “{claim.words}” | {_range(claim.paper_range)} "
-                    f"({claim.reading}) |"
+                    f"| {claim.section} | “{_cell(claim.words)}” | {_range(claim.paper_range)} "
+                    f"({_cell(claim.reading)}) |"
                 )
                 result = f"**{result}**"
             else:
