@@ -20,7 +20,9 @@ DATASET = Path(__file__).resolve().parents[1] / "results" / "dataset.nc"
 def seeds_dataset():
     """analyze_packing of three lattice packings stacked along ``seed``."""
     parts = [analyze_packing(lattice_packing(300, seed=s), [0.0, 0.6]) for s in range(3)]
-    return xr.concat(parts, dim="seed", combine_attrs="override").assign_coords(seed=[0, 1, 2])
+    # the persistence diagrams differ in length: pad along pair (NaN), as the study's blocks do
+    stacked = xr.concat(parts, dim="seed", combine_attrs="override", join="outer")
+    return stacked.assign_coords(seed=[0, 1, 2])
 
 
 def test_stored_range_gives_back_the_stored_dimensions(seeds_dataset):

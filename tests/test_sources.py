@@ -102,14 +102,14 @@ def test_readme_counts_are_the_designs():
     study = study_design(load("config.yaml"), check_parameters=False)
     small = study_design(load("config/test.yaml"), check_parameters=False)
     trade = workflow_design(read_grid(ROOT / "config" / "tradeoff.yaml"), load("config.yaml"))
-    # simulate + metrics jobs, then gather, figures and all
-    jobs = len(study.packings()) + len(study.metric_jobs()) + 3
+    # simulate + metrics jobs, then gather, figures, fidelity and all
+    jobs = len(study.packings()) + len(study.metric_jobs()) + 4
     expected = (
         f"({jobs} jobs: {len(study.packings())} simulations, {len(study.metric_jobs())} metric "
-        "jobs, gather, figures)"
+        "jobs, gather, figures, fidelity)"
     )
     assert expected in readme
-    small_jobs = len(small.packings()) + len(small.metric_jobs()) + 3
+    small_jobs = len(small.packings()) + len(small.metric_jobs()) + 4
     assert f"`--configfile config/test.yaml` ({small_jobs} jobs)" in readme
     assert f"({len(trade.points())} points × {len(trade.seeds)} seeds)" in readme
     match = re.search(r"over the study's (\d+) thresholds \(`config.yaml`; `granet analyze` "
