@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -33,18 +31,7 @@ DUMP_LINES = [
 
 
 def run_lmp(where: Path, script: list[str]) -> None:
-    (where / "in.lmp").write_text("\n".join(script) + "\n")
-    done = subprocess.run(
-        [LMP, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
-        cwd=where,
-        capture_output=True,
-        text=True,
-        env=dict(os.environ, OMP_NUM_THREADS="1"),
-        stdin=subprocess.DEVNULL,
-        timeout=300,
-    )
-    log = (where / "log.lammps").read_text() if (where / "log.lammps").exists() else ""
-    assert done.returncode == 0 and "ERROR" not in log, log[-2000:] + done.stderr[-2000:]
+    lammps.run_input(LMP, where, "\n".join(script), timeout=300)
 
 
 def test_periodic_lammps_packing_is_imported_and_analysed(tmp_path):

@@ -542,6 +542,36 @@ def default_cache_dir() -> Path:
     )
 
 
+def run_input(
+    lmp: str,
+    where: str | Path,
+    script: str,
+    name: str = "in.lmp",
+    what: str = "LAMMPS run",
+    timeout: float | None = None,
+) -> str:
+    """Run the input ``script`` (text) with ``lmp`` in the folder ``where`` on one thread.
+
+    Returns the log; raises :class:`LammpsError` naming the log's ERROR lines (or the end of
+    stderr) when LAMMPS fails.
+    """
+    Path(where, name).write_text(script.rstrip("\n") + "\n")
+    done = subprocess.run(
+        [lmp, "-in", name, "-log", "log.lammps", "-screen", "none", "-nocite"],
+        cwd=where,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, OMP_NUM_THREADS="1"),
+        stdin=subprocess.DEVNULL,
+        timeout=timeout,
+    )
+    log = Path(where, "log.lammps").read_text() if Path(where, "log.lammps").exists() else ""
+    if done.returncode != 0 or "ERROR" in log:
+        errors = [line for line in log.splitlines() if "ERROR" in line]
+        raise LammpsError(f"{what} failed: {'; '.join(errors) or done.stderr[-2000:]}")
+    return log
+
+
 def _periodic_packing_script(
     n: int,
     side_initial: float,
@@ -665,19 +695,7 @@ def dense_packing(
             relax_steps,
             time_step,
         )
-        Path(where, "in.pack").write_text(script + "\n")
-        done = subprocess.run(
-            [lmp, "-in", "in.pack", "-log", "log.lammps", "-screen", "none", "-nocite"],
-            cwd=where,
-            capture_output=True,
-            text=True,
-            env=dict(os.environ, OMP_NUM_THREADS="1"),
-            stdin=subprocess.DEVNULL,
-        )
-        log = Path(where, "log.lammps").read_text() if Path(where, "log.lammps").exists() else ""
-        if done.returncode != 0 or "ERROR" in log:
-            errors = [line for line in log.splitlines() if "ERROR" in line]
-            raise LammpsError(f"LAMMPS packing failed: {'; '.join(errors) or done.stderr[-2000:]}")
+        run_input(lmp, where, script, name="in.pack", what="LAMMPS packing")
         data = read_dump(Path(where, "packing.dump"), n)
 
     radius = data["radius"].copy()
