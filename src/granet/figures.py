@@ -47,7 +47,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.ticker import NullFormatter
 
-from granet.io import atomic_output
+from granet.io import atomic_output, load_packing
+from granet.study.dataset import open_dataset
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
 REFERENCE_SLOPE = 1.9
@@ -622,9 +623,6 @@ def make_figures(
     -------
     The paths written, in figure order.
     """
-    from granet.io import load_packing
-    from granet.study.dataset import open_dataset
-
     if not isinstance(dataset, xr.Dataset):
         dataset = open_dataset(dataset)
     if not isinstance(packing, xr.Dataset):

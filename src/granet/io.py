@@ -50,6 +50,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granet import __version__
+
 PACKING_KIND = "granet-packing"
 METRICS_KIND = "granet-metrics"
 
@@ -161,8 +163,6 @@ def git_commit(default: str | None = None) -> str:
     site-packages inside some other repository (a virtual environment in a project folder)
     reports ``default``, by default ``"release <version>"``, not that repository's commit.
     """
-    from granet import __version__
-
     if default is None:
         default = f"release {__version__}"
     here = Path(__file__).resolve().parent

@@ -31,6 +31,7 @@ import xarray as xr
 
 from granet.interop.tables import Table, check_pairs, index_of_ids, parse_rows, unique_ids
 from granet.io import GranetFileError, packing_box, packing_from_arrays, write_text_atomic
+from granet.network.graph import wrap_into_box
 
 #: default 1-based column numbers in the ``dump local`` entries of patom1, patom2, force, p4
 DEFAULT_LOCAL_COLUMNS = (1, 2, 3, 4)
@@ -248,8 +249,6 @@ def lammps_data_text(packing: xr.Dataset, density: float = 1.0, margin: float = 
         high = (position + radius[:, None]).max(axis=0) + margin
         box = np.array([low[0], high[0], low[1], high[1]])
     else:
-        from granet.network.graph import wrap_into_box
-
         position = wrap_into_box(position, box)
     lines = [
         "granet packing (atom_style sphere)",
