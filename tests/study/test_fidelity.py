@@ -9,7 +9,8 @@ import pytest
 import xarray as xr
 
 from granet.study import fidelity
-from granet.study.fidelity import Estimate, crossing, semilog_slope, verdict
+from granet.study.fidelity import Estimate, semilog_slope, verdict
+from granet.study.statistics import crossing_threshold
 
 F = np.round(np.arange(61) * 0.05, 6)
 K = np.arange(17)
@@ -34,8 +35,8 @@ def test_semilog_slope_and_crossing_closed_forms():
     y = 0.9 * np.exp(-1.9 * (F - 1.0))
     assert semilog_slope(F, y, 1.0, 2.0) == pytest.approx(1.9, rel=1e-12)
     line = 1.0 - F / 2.0  # falls below 1/2 at f = 1 exactly
-    assert crossing(F, line, 0.5) == pytest.approx(1.0, abs=1e-12)
-    assert math.isnan(crossing(F, np.ones_like(F), 0.5))
+    assert crossing_threshold(F, line, 0.5) == pytest.approx(1.0, abs=1e-12)
+    assert math.isnan(crossing_threshold(F, np.ones_like(F), 0.5))
 
 
 def _dataset(slope: float, peak: float, triangles_at_1_5: float) -> xr.Dataset:

@@ -29,6 +29,7 @@ import numpy as np
 import xarray as xr
 
 from granet.io import write_text_atomic
+from granet.study.statistics import crossing_threshold
 
 __all__ = [
     "Claim",
@@ -200,19 +201,6 @@ def _argmin(f, y):
     return float(f[int(np.nanargmin(y))]) if np.any(np.isfinite(y)) else math.nan
 
 
-def crossing(f: np.ndarray, y: np.ndarray, level: float) -> float:
-    """First f where ``y`` falls below ``level``, interpolated linearly (NaN without a bracket).
-
-    With j the first index with y[j] < level (j ≥ 1):
-    f* = f[j−1] + (y[j−1] − level)(f[j] − f[j−1]) / (y[j−1] − y[j]).
-    """
-    below = np.flatnonzero(np.asarray(y) < level)
-    if below.size == 0 or below[0] == 0:
-        return math.nan
-    j = int(below[0])
-    return float(f[j - 1] + (y[j - 1] - level) * (f[j] - f[j - 1]) / (y[j - 1] - y[j]))
-
-
 def semilog_slope(f: np.ndarray, y: np.ndarray, low: float, high: float) -> float:
     """−d ln y / d f by least squares over low ≤ f ≤ high (points with y > 0 only)."""
     keep = (f >= low - 1e-9) & (f <= high + 1e-9) & np.isfinite(y) & (y > 0)
@@ -311,7 +299,7 @@ def _crossing_reduce(level: float):
     def reduce(ds, name, sample, n):
         values = np.asarray(_per_seed(ds, name, sample, n).values, dtype=np.float64)
         f = _f(ds)
-        return np.array([crossing(f, row, level) for row in values])
+        return np.array([crossing_threshold(f, row, level) for row in values])
 
     return reduce
 
@@ -361,10 +349,6 @@ def _size_spread(name: str, reduce, sample: str = "A"):
         return [Estimate(best[0], best[1], best[2], name)]
 
     return compute
-
-
-def _exponent_magnitude(curves):
-    return np.abs(curves)
 
 
 def _change(f_from: float, f_to: float):

@@ -8,6 +8,7 @@ difference of seed means and the combined standard error.
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from collections.abc import Sequence
 
@@ -20,6 +21,8 @@ __all__ = [
     "POOLED_EXPONENT_VARIABLES",
     "ReferenceComparison",
     "compare_with_reference",
+    "CLUSTER_LEVEL",
+    "crossing_threshold",
     "pooled_cluster_exponent",
     "seed_mean_sem",
 ]
@@ -162,3 +165,32 @@ def pooled_cluster_exponent(ds: xr.Dataset, seed: int = 0) -> xr.Dataset:
         },
         coords={"sample": ds["sample"], "N": ds["N"], "f": ds["f"]},
     )
+
+
+#: the level of the headline crossing: the largest cluster falls below half the grains
+CLUSTER_LEVEL = 0.5
+
+
+def crossing_threshold(f: Sequence[float], fraction: Sequence[float], level: float = CLUSTER_LEVEL):
+    """The threshold at which ``fraction`` first falls below ``level``, interpolated linearly.
+
+    With f sorted ascending and j the first index with fraction[j] < level (j ≥ 1):
+    f* = f[j−1] + (fraction[j−1] − level) (f[j] − f[j−1]) / (fraction[j−1] − fraction[j]).
+
+    Returns NaN when the fraction never falls below ``level`` on the grid, or is already below
+    it at the first threshold (no bracket), or a bracketing value is NaN.
+    """
+    f = np.asarray(f, dtype=np.float64)
+    fraction = np.asarray(fraction, dtype=np.float64)
+    if f.shape != fraction.shape or f.ndim != 1:
+        raise ValueError("crossing_threshold: f and fraction must be 1-D arrays of one length")
+    if np.any(np.diff(f) <= 0):
+        raise ValueError("crossing_threshold: f must be strictly increasing")
+    below = np.flatnonzero(fraction < level)
+    if below.size == 0 or below[0] == 0:
+        return math.nan
+    j = int(below[0])
+    high, low = fraction[j - 1], fraction[j]
+    if not (np.isfinite(high) and np.isfinite(low)):
+        return math.nan
+    return float(f[j - 1] + (high - level) * (f[j] - f[j - 1]) / (high - low))

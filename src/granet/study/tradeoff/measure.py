@@ -16,7 +16,6 @@ The quantities are those of the figures of Arévalo, Zuriguel & Maza (2007): <k>
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ import xarray as xr
 
 from granet.network import analyze_packing
 from granet.study import sweep
+from granet.study.statistics import CLUSTER_LEVEL, crossing_threshold
 
 __all__ = [
     "CLUSTER_LEVEL",
@@ -44,7 +44,6 @@ __all__ = [
 POINT_KIND = "granet-tradeoff-point"
 
 #: the level of the largest-cluster fraction whose crossing defines f_half
-CLUSTER_LEVEL = 0.5
 
 
 #: headline quantity -> (long name, units, short label for tables and figures)
@@ -72,31 +71,6 @@ POINT_VARIABLES: dict[str, tuple[str, str]] = {
     **sweep.COSTS,
     **sweep.STATUS,
 }
-
-
-def crossing_threshold(f: Sequence[float], fraction: Sequence[float], level: float = CLUSTER_LEVEL):
-    """The threshold at which ``fraction`` first falls below ``level``, interpolated linearly.
-
-    With f sorted ascending and j the first index with fraction[j] < level (j ≥ 1):
-    f* = f[j−1] + (fraction[j−1] − level) (f[j] − f[j−1]) / (fraction[j−1] − fraction[j]).
-
-    Returns NaN when the fraction never falls below ``level`` on the grid, or is already below
-    it at the first threshold (no bracket), or a bracketing value is NaN.
-    """
-    f = np.asarray(f, dtype=np.float64)
-    fraction = np.asarray(fraction, dtype=np.float64)
-    if f.shape != fraction.shape or f.ndim != 1:
-        raise ValueError("crossing_threshold: f and fraction must be 1-D arrays of one length")
-    if np.any(np.diff(f) <= 0):
-        raise ValueError("crossing_threshold: f must be strictly increasing")
-    below = np.flatnonzero(fraction < level)
-    if below.size == 0 or below[0] == 0:
-        return math.nan
-    j = int(below[0])
-    high, low = fraction[j - 1], fraction[j]
-    if not (np.isfinite(high) and np.isfinite(low)):
-        return math.nan
-    return float(f[j - 1] + (high - level) * (f[j] - f[j - 1]) / (high - low))
 
 
 def headline_values(metrics: xr.Dataset) -> dict[str, float]:
