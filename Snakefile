@@ -35,6 +35,7 @@ include: "workflow/rules/gather.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/tradeoff.smk"
+include: "workflow/rules/calibration.smk"
 
 
 rule all:

@@ -248,7 +248,12 @@ def test_bad_config_stops_before_any_job(tmp_path, name, change, key):
     assert not (workdir / "results").exists() and not (workdir / TEST_RESULTS).exists()
 
 
-def test_lint_is_clean():
+#: the one lint the workflow leaves: granet's jobs run in the environment that installs granet
+#: (pip, README); a per-rule conda environment would have to install granet itself
+CONDA_LINT = "Specify a conda environment or container for each rule."
+
+
+def test_lint_is_clean_but_for_per_rule_environments():
     done = subprocess.run(
         [sys.executable, "-m", "snakemake", "--lint", "--snakefile", str(ROOT / "Snakefile")],
         capture_output=True,
@@ -256,4 +261,8 @@ def test_lint_is_clean():
         cwd=ROOT,
         timeout=120,
     )
-    assert done.returncode == 0, done.stdout + done.stderr
+    output = done.stdout + done.stderr
+    lints = [line.strip() for line in output.splitlines() if line.startswith("    * ")]
+    assert lints, output  # the linter ran
+    assert set(lints) == {f"* {CONDA_LINT}:"}, output
+    assert "Lints for snakefile" not in output, output

@@ -16,7 +16,5 @@ rule metrics:
     benchmark:
         f"{RESULTS}/benchmarks/metrics/{{sample}}/N{{n}}/block{{block}}/f{{batch}}.tsv"
     threads: 1
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/metrics.py"

@@ -9,7 +9,5 @@ rule fidelity:
         f"{RESULTS}/fidelity.md",
     log:
         f"{RESULTS}/logs/fidelity.log",
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/fidelity.py"

@@ -25,7 +25,5 @@ rule figures:
         f"{RESULTS}/logs/figures.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures.tsv"
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/figures.py"

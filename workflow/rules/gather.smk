@@ -15,7 +15,5 @@ rule gather:
         f"{RESULTS}/benchmarks/gather.tsv"
     # the diagram distances between packings share the cores (granet.study.topology)
     threads: 2
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/gather.py"

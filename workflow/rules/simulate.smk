@@ -14,7 +14,5 @@ rule simulate:
     benchmark:
         f"{RESULTS}/benchmarks/simulate/{{sample}}/N{{n}}/seed{{seed}}.tsv"
     threads: 1
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/simulate.py"

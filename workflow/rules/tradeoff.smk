@@ -62,8 +62,6 @@ rule tradeoff_point:
     benchmark:
         "results/benchmarks/tradeoff/{setting}/N{n}.tsv"
     threads: 1
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/tradeoff_point.py"
 
@@ -88,8 +86,6 @@ rule tradeoff_gather:
         "results/logs/tradeoff/gather.log",
     benchmark:
         "results/benchmarks/tradeoff/gather.tsv"
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/tradeoff_gather.py"
 
@@ -111,8 +107,6 @@ rule tradeoff_report:
         "results/logs/tradeoff/report.log",
     benchmark:
         "results/benchmarks/tradeoff/report.tsv"
-    conda:
-        "../envs/granet.yaml"
     script:
         "../scripts/tradeoff_report.py"
 

@@ -148,6 +148,8 @@ $defs:
       wall_speed: {type: number, exclusiveMinimum: 0}
       wall_speed_far: {type: number, exclusiveMinimum: 0}
       far_packing_fraction: {type: number, minimum: 0, maximum: 1}
+      wall_motion: {type: string, enum: [together, independent]}
+      stopping: {type: string, enum: [servo, threshold]}
       target_pressure: {type: number, exclusiveMinimum: 0}
       pressure_factor: {type: number, exclusiveMinimum: 0}
       pressure_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}

@@ -20,6 +20,10 @@ from typing import Any
 
 DAMPING_CONVENTIONS = ("absolute", "reduced_mass")
 CELLS = ("square", "circle")
+#: how the four walls of the square cell move (granet.dem.protocol)
+WALL_MOTIONS = ("together", "independent")
+#: how the compression ends (granet.dem.protocol)
+STOPPING_RULES = ("servo", "threshold")
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,13 @@ class SimulationParameters:
         far_packing_fraction (walls fast while far from a dense state).
     far_packing_fraction : bulk packing fraction of the cell below which walls move at
         wall_speed_far.
+    wall_motion : square cell: ``"together"`` (the four walls move at one speed, driven by the
+        mean pressure on them, so the cell stays square) or ``"independent"`` (each wall driven
+        by its own pressure: the protocol of granet 0.1, whose cells end up to 15 % off square).
+        The ring of the circular cell is one wall either way.
+    stopping : ``"servo"`` (a pressure servo holds the walls at the target through relaxation)
+        or ``"threshold"`` (the paper's rule: the walls advance until the pressure on them
+        reaches the target, then stop for good, and the packing relaxes in the fixed cell).
     servo_gain : dimensionless loop gain of the pressure servo that holds the walls at the
         target once the pressure reached half of it: maximum servo speed
         servo_gain · P*/√(k_n m) [d/τ] (see granet.dem.protocol; keep it well below 1).
@@ -95,6 +106,8 @@ class SimulationParameters:
     wall_speed: float = 2.0
     wall_speed_far: float = 20.0
     far_packing_fraction: float = 0.7
+    wall_motion: str = "together"
+    stopping: str = "servo"
     servo_gain: float = 0.6
     target_pressure: float = 100.0
     pressure_factor: float = 1.0
@@ -162,7 +175,12 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "check_interval": (1, math.inf, True, False),
 }
 
-_CHOICES = {"damping": DAMPING_CONVENTIONS, "cell": CELLS}
+_CHOICES = {
+    "damping": DAMPING_CONVENTIONS,
+    "cell": CELLS,
+    "wall_motion": WALL_MOTIONS,
+    "stopping": STOPPING_RULES,
+}
 
 
 def _check_value(name: str, value: Any) -> None:
@@ -201,6 +219,13 @@ def _validate(params: SimulationParameters) -> None:
         raise ValueError(
             f"parameter 'diameter_small' = {params.diameter_small} exceeds 'diameter_large' = "
             f"{params.diameter_large}"
+        )
+    if params.stopping == "threshold" and params.wall_motion != "together":
+        # the threshold is one number for the cell: walls that stop one by one would be another
+        # protocol, which nobody asked for
+        raise ValueError(
+            "parameter 'stopping' = 'threshold' needs 'wall_motion' = 'together' (the walls stop "
+            "when the mean pressure on them reaches the target)"
         )
 
 

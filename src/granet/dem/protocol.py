@@ -8,26 +8,40 @@
 2. Walls made of grains of the same sizes (same mixture) as the bulk, touching each other:
    square cell: four straight walls, each a rigid body that moves along its inward normal, long
    enough (L₀ + 4 d) to overlap at the corners at every stage (walls do not interact with each
-   other); circular cell: a closed ring of grains whose radius shrinks (a radial rigid motion).
+   other), and a corner grain of radius d (:data:`CORNER_RADIUS`) at each corner; circular
+   cell: a closed ring of grains whose radius shrinks (a radial rigid motion).
    Wall grains are fixed grains: they feel the bulk but move only with their wall.
 3. Compression: while the bulk packing fraction of the cell is below far_packing_fraction, every
    wall moves inward at wall_speed_far (walls fast while far from a dense state), then at
    wall_speed. When the wall pressure first reaches half the target P* = target_pressure ·
    pressure_factor while the packing is quasi-static (kinetic pressure n·E_k < 0.01 P*; a gas
-   just swept by fast walls is hot), a pressure servo takes over: each wall moves at
-   v = v_s · clip(1 − P_wall/P*, −1, 1) (inward when below the target, outward above), with
+   just swept by fast walls is hot), a pressure servo takes over: the walls move at
+   v = v_s · clip(1 − P/P*, −1, 1) (inward when below the target, outward above), where P is
+   the mean pressure on the four walls (``wall_motion = "together"``: one speed for all four,
+   so the square cell stays square) or each wall's own pressure (``"independent"``, the
+   protocol of granet 0.1: its cells ended up to 15 % longer one way than the other), with
    v_s = servo_gain · P*/√(k_n m). If the jam gives way and the pressure falls below 0.1 P*, the
-   walls go back to wall_speed until the next hand-over. A wall whose pressure is above P* is
-   always driven by the servo (it never pushes on past the target). Why the servo is slow: the
+   walls go back to wall_speed until the next hand-over. Under the servo rule a wall whose
+   pressure is above P* is always driven by the servo (it never pushes on past the target).
+   Why the servo is slow: the
    wall feels the packing's answer to its motion only after a sound crossing time T = L/c
    (c ≈ d √(k_n/m)); with the packing's stiffness E ≈ k_n the loop gain of the servo is
    λT ≈ E v_s/(P* c) = servo_gain, and a delayed loop oscillates (pumping kinetic energy into
    the packing for ever) when λT approaches π/2. The servo stays on during relaxation, so the
-   pressure is held while the grains settle.
+   pressure is held while the grains settle (``stopping = "servo"``).
+   The paper's rule instead (``stopping = "threshold"``): the walls advance (together) until the
+   mean wall pressure first reaches P* in a dense, quasi-static cell (the servo's hand-over
+   test: packing fraction at least far_packing_fraction and kinetic pressure below 0.01 P*,
+   counting every moving grain;
+   walls sweeping a hot gas feel a dynamic pressure above most targets and would stop in a
+   gas), then stop for good at that step; the packing relaxes in the fixed cell, and
+   its final pressure is whatever the relaxation leaves (below P*: the target was reached while
+   the walls still pushed).
 4. Relaxation ends when, at a check (every check_interval steps), the kinetic energy per bulk grain
    (of the grains touching something, rattlers left out: see
-   :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and the wall pressure is
-   within pressure_tolerance of P*. More than max_steps steps is an error, and so is a
+   :func:`kinetic_energy_per_grain`) is below kinetic_energy_tolerance and (servo rule) the wall
+   pressure is within pressure_tolerance of P*, or (threshold rule) the walls have stopped.
+   More than max_steps steps is an error, and so is a
    relaxation whose kinetic energy has not fallen by 10 % in ``stall_steps`` (an argument of
    :func:`simulate_packing`, 200000 by default) steps under the servo
    (a time step too large for the dashpots heats the packing for ever).
@@ -95,6 +109,18 @@ STALLED = 4
 
 _PLACEMENT_ATTEMPTS = 2000
 
+#: radius of the corner grains [d_large]. A corner grain of a large grain's radius leaves a
+#: pocket between the grains of the two walls where a bulk grain, wedged by the two walls closing
+#: on it, is pinched with friction (measured: 4300 m g on one grain, a mean wall pressure of
+#: 100 m g/d in a cell of loose grains; the threshold rule stopped in a gas). From this radius on
+#: no bulk grain can touch the grains of both walls near a corner, and no notch between a
+#: corner grain and the next grain of a wall is wider than a bulk grain
+CORNER_RADIUS = 1.0
+
+#: control[0] under the threshold rule once the walls have stopped (0: walls move freely,
+#: 1: the pressure servo drives them)
+WALLS_STOPPED = 2
+
 #: the servo takes over when the wall pressure first reaches this fraction of the target ...
 SERVO_SWITCH = 0.5
 #: and gives the walls back to wall_speed when the pressure falls below this fraction
@@ -102,6 +128,21 @@ SERVO_RELEASE = 0.1
 #: ... while the kinetic pressure (grains per area × kinetic energy per grain) is below this
 #: fraction of the target (the packing is then quasi-static)
 QUASI_STATIC = 0.01
+
+
+def virial_pressure(position, contact_i, contact_j, normal_force, area) -> float:
+    """2D pressure of the grains from their contacts, P = Σ_c F_c ℓ_c / (2 A) [m g / d].
+
+    The trace of the mean stress σ = (1/A) Σ_c f_c ⊗ ℓ_c of contacts c (force f_c, branch
+    vector ℓ_c between the two centres; the tangential force is normal to ℓ_c and drops out of
+    the trace) halved (2D). Unlike the wall pressure, it does not count what a single pinched
+    grain does to two walls.
+    """
+    if len(contact_i) == 0:
+        return 0.0
+    branch = position[contact_i] - position[contact_j]
+    length = np.sqrt(np.sum(branch * branch, axis=1))
+    return float(np.sum(normal_force * length) / (2.0 * area))
 
 
 class PlacementError(SimulationError):
@@ -230,7 +271,7 @@ def build_walls(params: SimulationParameters, half_size: float, rng: np.random.G
         for horizontal, vertical in ((0, 2), (0, 3), (1, 2), (1, 3)):
             corner = -line * (normals[horizontal] + normals[vertical])
             positions.append(corner[None, :])
-            radii.append(np.array([r_max]))
+            radii.append(np.array([CORNER_RADIUS * params.diameter_large]))
             walls.append(np.array([[horizontal, vertical]]))
             directions.append(np.stack([normals[horizontal], normals[vertical]])[None])
         return (
@@ -367,6 +408,18 @@ def kinetic_energy_per_grain(velocity, omega, mass, omega_kick, time_step, movin
 
 
 @njit(cache=True)
+def mean_kinetic_energy(velocity, omega, mass, omega_kick, time_step, moving, rotate):
+    """Kinetic energy per moving grain, every moving grain counted [m g d]."""
+    energy = 0.0
+    for k in range(moving.shape[0]):
+        i = moving[k]
+        energy += 0.5 * mass[i] * (velocity[i, 0] ** 2 + velocity[i, 1] ** 2)
+        if rotate:
+            energy += 0.5 * (0.5 * time_step / omega_kick[i]) * omega[i] ** 2
+    return energy / max(moving.shape[0], 1)
+
+
+@njit(cache=True)
 def _protocol_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
     wall_grains, wall_of, wall_base, wall_direction, offset, speed,
@@ -375,17 +428,22 @@ def _protocol_kernel(
     pair_mass, force, torque, reference,
     circle, line0, face, bulk_area, target, wall_speed, wall_speed_far, far_fraction,
     servo_speed, control, best_energy, stall_steps, tolerance_energy, tolerance_pressure, n_bulk,
-    energy, hold_walls,
+    energy, hold_walls, together, threshold_rule, first_step,
 ):  # fmt: skip
     """Run up to max_chunk protocol steps: each is the walls' motion, then
     :func:`granet.dem.integrate.verlet_step` (the step of :func:`granet.dem.advance`), then the
     wall control (pressure, servo, phase, energy checks). With ``hold_walls`` the wall speeds
-    are left as they are (zero: the walls stay where they are).
+    are left as they are (zero: the walls stay where they are). With ``together`` every wall is
+    driven by the mean pressure (one speed for all); with ``threshold_rule`` the walls stop for
+    good (``control[0]`` = :data:`WALLS_STOPPED`) at the first step whose mean pressure reaches
+    the target in a dense cell, and the run ends when the kinetic energy is below tolerance.
 
     Returns (status, where, steps, phase, pressure, kinetic energy per grain, packing fraction,
     pair arrays...): status :data:`STEPPED` (the chunk ended), :data:`JAMMED` (done),
     :data:`NONFINITE_GRAIN` / :data:`OVERLAP_BLOW_UP` (blow-up at grain / pair ``where``),
-    :data:`STALLED` (relaxation stalled); phase one of :data:`COMPRESS_FAST` ... :data:`DONE`."""
+    :data:`STALLED` (relaxation stalled); phase one of :data:`COMPRESS_FAST` ... :data:`DONE`.
+    The checks fall on the steps of the run (``first_step`` before this chunk) that are multiples
+    of ``check_interval``, so that chunks of any length give the same run."""
     rotate = coefficients[7] != 0.0
     touched = np.zeros(position.shape[0], np.bool_)
     n_walls = offset.shape[0]
@@ -410,7 +468,7 @@ def _protocol_kernel(
             circle, line0,
         )  # fmt: skip
         # the pair forces and the velocities are read at the energy checks and at a chunk's end
-        close = step % check_interval == 0 or step == max_chunk
+        close = (first_step + step) % check_interval == 0 or step == max_chunk
         (
             status, where, pair_i, pair_j, row_start, n_pairs, history,
             pair_normal_force, pair_tangential_force, pair_mass,
@@ -436,7 +494,20 @@ def _protocol_kernel(
         pressure = total_force / total_length
         # a hot gas (just swept by fast walls) has a large kinetic pressure: hand over to the
         # servo only once the cell is dense and the kinetic pressure n·E_k is far below P*
-        if (
+        if threshold_rule:
+            # the paper's rule: stop at the threshold, for good. Only in a dense, quasi-static
+            # cell (the servo's hand-over test): walls sweeping a hot gas feel a dynamic
+            # pressure above most targets, and would stop in a gas
+            if (
+                control[0] == 0
+                and fraction >= far_fraction
+                and pressure >= target
+                and n_bulk / area * best_energy[1] < QUASI_STATIC * target
+            ):
+                control[0] = WALLS_STOPPED
+                control[4] = 0
+                best_energy[0] = np.inf
+        elif (
             control[0] == 0
             and fraction >= far_fraction
             and pressure >= SERVO_SWITCH * target
@@ -447,7 +518,12 @@ def _protocol_kernel(
             best_energy[0] = np.inf
         elif control[0] != 0 and pressure < SERVO_RELEASE * target:
             control[0] = 0  # it was a transient jam that gave way: compress at wall_speed again
-        phase = COMPRESS_FAST if control[0] == 0 and fraction < far_fraction else COMPRESS
+        if control[0] == WALLS_STOPPED:
+            phase = RELAX
+        elif control[0] == 0 and fraction < far_fraction:
+            phase = COMPRESS_FAST
+        else:
+            phase = COMPRESS
         # steps spent under the servo (control[3]), fast (control[1]), at wall_speed (control[2])
         if control[0] != 0:
             control[3] += 1
@@ -456,21 +532,38 @@ def _protocol_kernel(
         else:
             control[2] += 1
         free_speed = wall_speed_far if phase == COMPRESS_FAST else wall_speed
-        if not hold_walls:
+        if control[0] == WALLS_STOPPED:
             for g in range(n_walls):
-                ratio = 1.0 - wall_force[g] / (length[g] * target)
-                if control[0] != 0 or ratio < 0.0:
+                speed[g] = 0.0
+        elif not hold_walls:
+            for g in range(n_walls):
+                if together:
+                    ratio = 1.0 - pressure / target
+                else:
+                    ratio = 1.0 - wall_force[g] / (length[g] * target)
+                if control[0] != 0 or (ratio < 0.0 and not threshold_rule):
                     # the servo; also, never push a wall on while its pressure is above target
                     speed[g] = servo_speed * min(max(ratio, -1.0), 1.0)
                 else:
                     speed[g] = free_speed
-        if step % check_interval == 0:
+        if (first_step + step) % check_interval == 0:
             energy = kinetic_energy_per_grain(
                 velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
                 pair_normal_force, touched, rotate,
             )  # fmt: skip
+            if threshold_rule and control[0] == 0:
+                # the agitation of every moving grain, rattlers and gas included (the energy
+                # above leaves out the grains that touch nothing: in a gas, nearly all)
+                best_energy[1] = mean_kinetic_energy(velocity, omega, mass, omega_kick,
+                                                     time_step, moving, rotate)  # fmt: skip
+            if threshold_rule:
+                # walls stopped: done when the grains are still, whatever the pressure now
+                if control[0] == WALLS_STOPPED and energy < tolerance_energy:
+                    phase = DONE
+                    status = JAMMED
+                    break
             # (any phase: a tiny cell may jam below far_packing_fraction)
-            if abs(pressure / target - 1.0) < tolerance_pressure:
+            elif abs(pressure / target - 1.0) < tolerance_pressure:
                 phase = RELAX
                 if energy < tolerance_energy:
                     phase = DONE
@@ -565,7 +658,8 @@ class ProtocolRun:
     stall_steps : see :func:`simulate_packing`.
     control : where the wall control stands, as :meth:`wall_control` returns it: (the counters
         [servo on, steps with the walls fast, at wall_speed, under the servo, steps since the
-        kinetic energy last fell by 10 %], the lowest energy since the hand-over as a 1-array,
+        kinetic energy last fell by 10 %], a 2-array: the lowest energy since the hand-over
+        and the kinetic energy of every moving grain at the last check (threshold rule),
         the kinetic energy of the last check); None at the start of a protocol.
     hold_walls : set the wall speeds to zero and keep them there: the walls stay still, and
         :meth:`run` advances the grains as :func:`granet.dem.advance` would (the same step).
@@ -605,7 +699,7 @@ class ProtocolRun:
         self._place_walls()
         self.servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
         if control is None:
-            control = (np.zeros(5, np.int64), np.full(1, np.inf), math.inf)
+            control = (np.zeros(5, np.int64), np.full(2, np.inf), math.inf)
         self.control = np.array(control[0], np.int64)
         self.best_energy = np.array(control[1], np.float64)
         self.energy = float(control[2])
@@ -676,6 +770,7 @@ class ProtocolRun:
             self.servo_speed, self.control, self.best_energy, self.stall_steps,
             params.kinetic_energy_tolerance, params.pressure_tolerance,
             float(self.moving.size), self.energy, self.hold_walls,
+            params.wall_motion == "together", params.stopping == "threshold", self.steps,
         )  # fmt: skip
         self.steps += done
         return int(status), int(where)
@@ -683,7 +778,30 @@ class ProtocolRun:
     @property
     def servo(self) -> bool:
         """Whether the pressure servo drives the walls."""
-        return bool(self.control[0])
+        return bool(self.control[0] == 1)
+
+    @property
+    def walls_stopped(self) -> bool:
+        """Whether the walls have stopped for good (``stopping = "threshold"``)."""
+        return bool(self.control[0] == WALLS_STOPPED)
+
+    def wall_pressures(self) -> np.ndarray:
+        """The pressure on each wall now: its force along the outward normal over its length
+        [m g / d]."""
+        cell = self.cell
+        wall_force = np.zeros(cell.offset.shape[0])
+        _wall_forces(self.force, cell.grains, cell.wall_of, cell.direction, wall_force)
+        length, _ = _cell_geometry(cell.offset, cell.circle, cell.line0, cell.face)
+        return wall_force / length
+
+    def cell_size(self) -> tuple[float, float]:
+        """(width, height) of the cell inside the wall grains' faces [d] (the diameter twice
+        for the circular cell)."""
+        cell = self.cell
+        length, _ = _cell_geometry(cell.offset, cell.circle, cell.line0, cell.face)
+        if cell.circle:
+            return float(length[0] / math.pi), float(length[0] / math.pi)
+        return float(length[0]), float(length[2])
 
     def wall_control(self) -> tuple:
         """Where the wall control stands: the ``control`` argument of a run that goes on from
@@ -888,6 +1006,8 @@ def simulate_packing(
         contacts.j[contacts.j < n], minlength=n
     )
     seconds = time.perf_counter() - started
+    width, height = run.cell_size()
+    cell_area = math.pi * width * width / 4.0 if run.cell.circle else width * height
     attrs = params.to_attrs()
     attrs.update(
         seed=int(seed),
@@ -902,7 +1022,12 @@ def simulate_packing(
         steps=int(steps),
         steps_fast_walls=int(control[1]),
         steps_wall_speed=int(control[2]),
-        steps_servo=int(control[3]),
+        # the steps after the hand-over: under the servo, or with the walls stopped
+        steps_servo=int(control[3]) if params.stopping == "servo" else 0,
+        steps_walls_stopped=int(control[3]) if params.stopping == "threshold" else 0,
+        cell_width=width,
+        cell_height=height,
+        virial_pressure=virial_pressure(position, contacts.i, contacts.j, normal_force, cell_area),
         simulated_time=float(steps * params.time_step),
         wall_seconds=float(seconds),
         cpu_seconds=float(time.process_time() - started_cpu),
