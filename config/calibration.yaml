@@ -1,11 +1,12 @@
 # The protocol calibration (snakemake --cores 2 calibration; docs/calibration.md,
 # granet.study.calibration). Sample A of config.yaml at N = 1024 and 2048, 10 seeds, over the
-# target wall pressure P* (mean overlap ~1e-5 .. 1e-2 d at k_n = 1e5) for both stopping rules,
-# plus a wall-speed line at P* = 100, N = 1024.
+# target wall pressure P* for both stopping rules, plus a wall-speed line at P* = 100, N = 1024.
+# Mean overlap ~1e-5 .. 7e-2 d at k_n = 1e5: the nodes/N slope rises with P*, so the scan goes
+# on past 1e-2 d to see where it would reach the paper's 1.9.
 sample: A
 sizes: [1024, 2048]
 seeds: 10
-pressures: [1.0, 10.0, 100.0, 1000.0]   # P* [m g / d]
+pressures: [1.0, 10.0, 100.0, 1000.0, 3000.0, 10000.0]   # P* [m g / d]
 # the kinetic-energy tolerance of config.yaml holds at this pressure and scales as (P*/P_ref)^2
 reference_pressure: 100.0
 rules:

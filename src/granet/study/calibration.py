@@ -36,7 +36,9 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from granet.dem import SimulationParameters
+from granet.dem import ContactLaw, SimulationError, SimulationParameters
+from granet.dem.integrate import check_time_step
+from granet.dem.state import disc_mass
 from granet.io import write_netcdf_atomic
 from granet.network import analyze_packing
 from granet.study import sweep
@@ -226,8 +228,16 @@ def calibration_design(
         }
         name = _setting_name(rule, pressure, wall_speed)
         try:
-            SimulationParameters(**{**base, **values})
-        except (TypeError, ValueError) as exc:
+            params = SimulationParameters(**{**base, **values})
+            # the smallest disc sets the stability limit (refused before any job runs)
+            smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
+            check_time_step(
+                ContactLaw.from_parameters(params),
+                smallest,
+                params.time_step,
+                params.stability_fraction,
+            )
+        except (TypeError, ValueError, SimulationError) as exc:
             raise CalibrationConfigError(f"setting {name}: {exc}") from None
         return CalibrationSetting(
             name=name,
