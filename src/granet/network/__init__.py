@@ -13,6 +13,7 @@ One topic per module (networkx style):
 ``subnetworks``    weak (F <= <F>) and strong (F > <F>) subnetworks
 ``analyze``        :func:`analyze_packing`: everything over a threshold grid, as an xarray Dataset
 ``topology``       persistent homology of the force filtration: β0/β1 diagrams, Betti curves
+``percolation``    exact sweep over every force: cluster statistics and box wrapping (union–find)
 ``synthetic``      packing-like lattice inputs for tests and benchmarks
 =================  ==============================================================================
 

@@ -6,12 +6,19 @@ lattice neighbours (so that the mean degree is close to that of a frictional jam
 ≈ 3.8), a rectangle of wall grains around them, and normal forces drawn from Exp(1). It is *not* a
 mechanically equilibrated packing; it only has the shape and the statistics that matter for the
 network code (local 2D connectivity, rattlers, wall contacts to be excluded).
+
+:func:`square_lattice_bonds` gives the bonds of a square lattice on a torus (the input of
+ordinary bond percolation), :func:`periodic_square_packing` a periodic packing-format dataset on
+it (jittered positions, Exp(1) forces, no walls).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import xarray as xr
+
+from granet.io import packing_from_arrays
+from granet.network.graph import wrap_into_box
 
 
 def lattice_packing(
@@ -116,5 +123,83 @@ def lattice_packing(
             "n_bulk": int(n_bulk),
             "vacancy_fraction": float(vacancy_fraction),
             "target_mean_degree": float(mean_degree),
+        },
+    )
+
+
+def square_lattice_bonds(n_x: int, n_y: int | None = None) -> tuple[np.ndarray, ...]:
+    """The bonds of an ``n_x`` by ``n_y`` square lattice on a torus (periodic in x and y).
+
+    Site ``(i, j)`` (0 <= i < n_x, 0 <= j < n_y) has index ``i n_y + j`` and sits at
+    ``(i + 1/2, j + 1/2)`` in the periodic box ``[0, n_x) x [0, n_y)`` (unit spacing); its bonds
+    go to ``(i + 1 mod n_x, j)`` and ``(i, j + 1 mod n_y)``, so every site has four neighbours
+    and the lattice has ``2 n_x n_y`` bonds, those across the seam joined through their minimum
+    image. Both sides must be >= 3 (with 2 sites a side, the two bonds of a pair would coincide).
+
+    Returns
+    -------
+    (position (n, 2) float64, first (2n,) int64, second (2n,) int64, box (4,) float64
+    = (0, n_x, 0, n_y)), bonds listed as all x bonds then all y bonds, ``first < second`` not
+    guaranteed.
+    """
+    n_y = n_x if n_y is None else n_y
+    if n_x < 3 or n_y < 3:
+        raise ValueError(f"a periodic square lattice needs >= 3 sites a side, got {n_x} x {n_y}")
+    ix, iy = np.meshgrid(np.arange(n_x), np.arange(n_y), indexing="ij")
+    position = np.column_stack([ix.ravel(), iy.ravel()]).astype(np.float64) + 0.5
+    index = (ix * n_y + iy).ravel()
+    right = (((ix + 1) % n_x) * n_y + iy).ravel()
+    up = (ix * n_y + (iy + 1) % n_y).ravel()
+    first = np.concatenate([index, index]).astype(np.int64)
+    second = np.concatenate([right, up]).astype(np.int64)
+    box = np.array([0.0, n_x, 0.0, n_y], dtype=np.float64)
+    return position, first, second, box
+
+
+def periodic_square_packing(
+    n_x: int,
+    n_y: int | None = None,
+    seed: int = 0,
+    bond_fraction: float = 1.0,
+    jitter: float = 0.05,
+) -> xr.Dataset:
+    """A periodic packing-format dataset: discs on a jittered square lattice on a torus.
+
+    Parameters
+    ----------
+    n_x, n_y : lattice sides (sites; n_y defaults to n_x), both >= 3; N = n_x n_y bulk grains
+        and no wall grain
+    seed : seed of the jitter, the bond choice and the forces; same seed, same dataset
+    bond_fraction : fraction of the ``2 N`` lattice bonds kept as contacts (chosen at random)
+    jitter : standard deviation of the position noise [d] (positions wrapped into the box)
+
+    Returns
+    -------
+    xr.Dataset in the format of :mod:`granet.io` with ``periodic_box = (0, n_x, 0, n_y)``,
+    radius 1/2 for every disc, the bonds of :func:`square_lattice_bonds` as contacts and normal
+    forces drawn from Exp(1). Like :func:`lattice_packing`, not a mechanically equilibrated
+    packing: a periodic input with the connectivity of a 2D contact network (about 2 contacts
+    per grain at ``bond_fraction = 1``).
+    """
+    if not 0.0 < bond_fraction <= 1.0:
+        raise ValueError(f"bond_fraction must be in (0, 1], got {bond_fraction}")
+    rng = np.random.default_rng(seed)
+    position, first, second, box = square_lattice_bonds(n_x, n_y)
+    position = position + rng.normal(0.0, jitter, size=position.shape)
+    position = wrap_into_box(position, box)
+    n_kept = int(round(bond_fraction * first.size))
+    kept = np.sort(rng.choice(first.size, size=n_kept, replace=False))
+    normal_force = rng.exponential(1.0, size=n_kept)
+    return packing_from_arrays(
+        position,
+        np.full(position.shape[0], 0.5),
+        first[kept],
+        second[kept],
+        normal_force,
+        box=tuple(box.tolist()),
+        attrs={
+            "generator": "granet.network.synthetic.periodic_square_packing",
+            "seed": int(seed),
+            "bond_fraction": float(bond_fraction),
         },
     )

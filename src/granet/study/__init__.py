@@ -11,6 +11,7 @@ imports none of them, so that each caller pays only for its own imports):
 ``granet.study.blocks``            metric blocks: a seed block's metrics over a threshold batch
 ``granet.study.dataset``           gather blocks into the study dataset, its encoding and file
 ``granet.study.statistics``        seed mean and SEM, deviation from a reference
+``granet.study.scaling``           finite-size scaling: f_c, ν, β/ν, γ/ν, τ, bootstrap over seeds
 ``granet.study.sweep``             the shared sweep: named DEM settings × N × seeds, run, gather
 ``granet.study.tradeoff``          the speed/accuracy trade study, built on the sweep
 ``granet.study.fidelity``          the paper's statements against the dataset (results/fidelity.md)
