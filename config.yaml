@@ -6,10 +6,33 @@
 # DEM settings: presets.<preset> is applied on top of dem:, then each sample's overrides.
 preset: paper
 presets:
+  # A preset is a mapping of DEM parameters, or {overrides, samples, contract}: samples.<s> are
+  # measured per-sample fixes on top of overrides; contract is what the trade study measured
+  # (`snakemake --cores 2 tradeoff`, results/tradeoff.md): a study running a sample or size the
+  # contract does not verify is refused, naming the measured bias (docs/study.md, "Presets").
   paper: {}
-  # fast: measured by the speed/accuracy trade study (results/tradeoff.md, `snakemake tradeoff`):
-  # 2.8x fewer steps and 2.5x less CPU than paper, every headline result within 2 seed SEMs.
-  fast: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
+  fast:
+    overrides: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
+    contract:
+      # PLACEHOLDER until the full trade run: replace this block with the one printed in
+      # results/tradeoff.md. Verified below is only what the 5-seed sample-A trade against paper
+      # (2 SEM rule, an older protocol) found; the refusals record the whole-study comparison
+      # with paper (20 seeds: 23 of 72 sample/N/quantity combinations beyond 2 combined SEMs,
+      # most in C and D); no number here is a measurement against the accurate reference.
+      status: placeholder
+      reference: accurate
+      tolerance: 0.25
+      confidence: 0.95
+      seeds: 5
+      source: "placeholder (results/tradeoff.md after the full trade run)"
+      verified: {A: [512, 1024]}
+      refused:
+        C:
+          {N: 2048, quantity: "several headlines beyond 2 SEMs of paper",
+           bias: .nan, low: .nan, high: .nan, sd: .nan}
+        D:
+          {N: 2048, quantity: "several headlines beyond 2 SEMs of paper",
+           bias: .nan, low: .nan, high: .nan, sd: .nan}
 
 # Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
 # Protocol knobs not listed here (wall speeds, target pressure, tolerances) take the documented

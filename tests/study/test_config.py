@@ -7,7 +7,13 @@ import dataclasses
 import pytest
 import yaml
 
-from granet.study.config import schema_error_message, simulation_parameters
+from granet.study.config import (
+    StudyConfigError,
+    contract_problems,
+    read_preset,
+    schema_error_message,
+    simulation_parameters,
+)
 from granet.study.design import study_design
 from granet.testing.study import small_config
 
@@ -41,3 +47,84 @@ def test_schema_error_message_names_each_bad_key():
     message = schema_error_message(config, SCHEMA, "fallback")
     assert "sizes.A[0]" in message and "minimum" in message
     assert "samples.A.frction: unknown key" in message
+
+
+def _contract_preset(**contract):
+    """A preset in the contract form: fast overrides, a per-sample fix of C, a contract."""
+    return {
+        "overrides": {"time_step": 2e-4, "wall_speed": 5.0},
+        "samples": {"C": {"wall_speed": 2.0}},
+        "contract": {"tolerance": 0.25, "verified": {"A": [40, 60]}, **contract},
+    }
+
+
+def test_a_preset_with_a_contract_reads_like_a_plain_one():
+    config = small_config(preset="fast")
+    config["presets"]["fast"] = _contract_preset()
+    preset = read_preset(config)
+    assert preset.overrides == {"time_step": 2e-4, "wall_speed": 5.0}
+    assert preset.contract.verified == {"A": (40, 60)} and preset.contract.status == "measured"
+    # dem: <- overrides <- the preset's samples.C <- samples.C
+    params = simulation_parameters(config, "C")
+    assert (params.time_step, params.wall_speed, params.friction) == (2e-4, 2.0, 0.25)
+    assert simulation_parameters(config, "A").wall_speed == 5.0
+    # the plain form of granet 0.1 still reads, without a contract
+    plain = read_preset(small_config(), "fast")
+    assert plain.overrides == {"time_step": 2e-4} and plain.contract is None
+    assert simulation_parameters(small_config(preset="fast"), "A").time_step == 2e-4
+
+
+def test_both_preset_forms_pass_the_schema_and_a_bad_contract_is_named():
+    jsonschema = pytest.importorskip("jsonschema")
+    schema = yaml.safe_load(SCHEMA.read_text())
+    validator = jsonschema.Draft202012Validator(schema)
+    config = small_config()
+    config["presets"]["checked"] = _contract_preset()
+    assert list(validator.iter_errors(config)) == []
+    config["presets"]["checked"]["contract"]["verified"] = {"A": "all"}
+    assert list(validator.iter_errors(config))
+    broken = small_config(preset="fast")
+    broken["presets"]["fast"] = _contract_preset(status="guessed")
+    with pytest.raises(StudyConfigError, match=r"presets\.fast\.contract\.status"):
+        read_preset(broken)
+    broken["presets"]["fast"] = _contract_preset(refused={"C": {"N": 60}})
+    with pytest.raises(StudyConfigError, match=r"presets\.fast\.contract\.refused\.C"):
+        read_preset(broken)
+
+
+def test_a_contract_refuses_what_it_does_not_verify_naming_the_bias():
+    refusal = {"N": 60, "quantity": "mean_degree", "bias": 0.051, "low": 0.032, "high": 0.07,
+               "sd": 0.06}  # fmt: skip
+    config = small_config(preset="fast", sizes={"A": [40, 60], "C": [60], "E": [60]})
+    config["presets"]["fast"] = _contract_preset(refused={"C": refusal}, seeds=20)
+    preset = read_preset(config)
+    problems = contract_problems(preset, [("A", 40), ("A", 60), ("C", 60), ("E", 60)])
+    # bias / SD = 0.051 / 0.06 = 0.85
+    assert problems == [
+        "sample C at N = 60: refused at N = 60: mean_degree bias +0.051 from the accurate "
+        "reference (95 % family-wise interval +0.032 to +0.07; +0.85 seed SD, SD = 0.06), "
+        "beyond the contract (|bias| < 0.25 seed SD, or the 95 % family-wise interval "
+        "holding 0)",
+        "sample E at N = 60: not verified (verified: A at N = 40, 60)",
+    ]
+    with pytest.raises(StudyConfigError, match="preset fast is not verified") as refused:
+        study_design(config)
+    assert "mean_degree bias +0.051" in str(refused.value) and "20 seeds" in str(refused.value)
+    # only verified cases: accepted; the time-step key of the new form is named
+    study_design(dict(config, sizes={"A": [40, 60]}))
+    config["presets"]["fast"]["overrides"]["time_step"] = 1.0
+    with pytest.raises(StudyConfigError, match=r"^presets\.fast\.overrides\.time_step = 1\.0"):
+        study_design(dict(config, sizes={"A": [40]}))
+
+
+def test_a_placeholder_contract_says_so():
+    config = small_config(preset="fast", sizes={"C": [60]})
+    nan = float("nan")
+    refusal = {"N": 60, "quantity": "several headlines", "bias": nan, "low": nan, "high": nan,
+               "sd": nan}  # fmt: skip
+    config["presets"]["fast"] = _contract_preset(status="placeholder", refused={"C": refusal})
+    with pytest.raises(StudyConfigError) as refused:
+        study_design(config)
+    message = str(refused.value)
+    assert "several headlines; its bias from the accurate reference is not measured yet" in message
+    assert "PLACEHOLDERS, not measurements" in message

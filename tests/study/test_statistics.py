@@ -3,14 +3,20 @@
 from __future__ import annotations
 
 import math
+from statistics import NormalDist
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from granet.study.statistics import (
     compare_with_reference,
     pooled_cluster_exponent,
+    regularized_incomplete_beta,
     seed_mean_sem,
+    student_t_cdf,
+    student_t_quantile,
+    welch_dof,
 )
 
 
@@ -88,3 +94,53 @@ def test_pooled_cluster_exponent_recovers_a_known_exponent():
     # reproducible: the bootstrap seed is fixed
     again = pooled_cluster_exponent(_power_law_dataset(2.5))
     assert again.equals(pooled)
+
+
+@pytest.mark.parametrize("p", [0.6, 0.9, 0.975, 0.99875])
+def test_student_t_quantile_against_closed_forms(p):
+    # nu = 1: Cauchy; nu = 2: (2p - 1) / sqrt(2 p (1 - p)); nu = 4 (Abramowitz & Stegun): with
+    # a = 4 p (1 - p) and q = cos(arccos(sqrt(a)) / 3) / sqrt(a), t = 2 sqrt(q - 1)
+    assert student_t_quantile(p, 1.0) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-10)
+    assert student_t_quantile(p, 2.0) == pytest.approx(
+        (2 * p - 1) / math.sqrt(2 * p * (1 - p)), rel=1e-10
+    )
+    a = 4 * p * (1 - p)
+    q = math.cos(math.acos(math.sqrt(a)) / 3) / math.sqrt(a)
+    assert student_t_quantile(p, 4.0) == pytest.approx(2 * math.sqrt(q - 1), rel=1e-10)
+    # large nu: the normal quantile; symmetry
+    assert student_t_quantile(p, 1e8) == pytest.approx(NormalDist().inv_cdf(p), rel=1e-6)
+    assert student_t_quantile(1 - p, 4.0) == -student_t_quantile(p, 4.0)
+    assert student_t_cdf(student_t_quantile(p, 7.5), 7.5) == pytest.approx(p, abs=1e-13)
+
+
+def test_incomplete_beta_against_closed_forms():
+    for x in (0.01, 0.3, 0.5, 0.8, 0.999):
+        for a in (0.5, 2.0, 7.0):
+            # I_x(a, 1) = x^a and I_x(1, b) = 1 - (1 - x)^b
+            assert regularized_incomplete_beta(x, a, 1.0) == pytest.approx(x**a, rel=1e-12)
+            assert regularized_incomplete_beta(x, 1.0, a) == pytest.approx(1 - (1 - x) ** a)
+    # I_x(1/2, 1/2) = (2 / pi) arcsin(sqrt(x))
+    assert regularized_incomplete_beta(0.3, 0.5, 0.5) == pytest.approx(
+        2 / math.pi * math.asin(math.sqrt(0.3)), rel=1e-12
+    )
+    with pytest.raises(ValueError, match="0 <= x <= 1"):
+        regularized_incomplete_beta(1.5, 1.0, 1.0)
+
+
+def test_welch_interval_of_two_equal_spreads():
+    # two settings of n = 3 seeds with the same spread: nu = 2 (n - 1) = 4, sigma = sqrt(2) sem,
+    # the 95 % half-width t_{0.975, 4} sigma; an exact copy has half-width 0
+    base = np.array([1.0, 2.0, 4.0])
+    values = xr.DataArray(np.stack([base, base + 0.5, base]), dims=("setting", "seed"))
+    result = compare_with_reference(values, [0, 0, 0])
+    sem = np.std(base, ddof=1) / math.sqrt(3)
+    assert result.dof[1] == pytest.approx(4.0)
+    assert result.dof[0] == pytest.approx(4.0) and result.exact[2]
+    np.testing.assert_allclose(result.sd, np.std(base, ddof=1))
+    half = result.half_width(0.95)
+    assert half[1] == pytest.approx(student_t_quantile(0.975, 4.0) * math.sqrt(2) * sem)
+    assert half[2] == 0.0 and half[0] == 0.0  # the reference against itself is exact
+    # unequal spreads and counts: the Welch-Satterthwaite formula
+    dof = welch_dof(np.array(0.3), np.array(5), np.array(0.1), np.array(9))
+    assert float(dof) == pytest.approx((0.09 + 0.01) ** 2 / (0.09**2 / 4 + 0.01**2 / 8))
+    assert np.isnan(welch_dof(np.array(0.3), np.array(1), np.array(0.1), np.array(9)))

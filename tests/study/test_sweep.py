@@ -13,9 +13,13 @@ from granet.study.config import parameter_record
 from granet.study.sweep import (
     COSTS,
     STATUS,
+    CaseSetting,
+    CaseSweep,
     Sweep,
     SweepSetting,
+    case_label,
     format_value,
+    gather_case_points,
     gather_points,
     load_point,
     point_dataset,
@@ -118,3 +122,42 @@ def test_run_point_measures_each_seed_and_records_a_failed_protocol():
     assert failed[0]["jammed"] == 0.0 and math.isnan(failed[0]["x"])
     assert math.isnan(failed[0]["steps"]) and failed[0]["cpu_seconds"] > 0
     assert len(lines) == 1 and lines[0].startswith("s N=16 seed=0: no valid packing")
+
+
+def test_a_sweep_over_cases_gathers_setting_case_seed():
+    a, c = parameter_record(sample_parameters("A")), parameter_record(sample_parameters("C"))
+    settings = (
+        CaseSetting(name="paper", overrides={}, cases=(("A", 16), ("C", 32)), reference="paper"),
+        CaseSetting(
+            name="fast", overrides={"time_step": 2e-4}, cases=(("C", 32),), reference="paper"
+        ),  # fmt: skip
+    )
+    records = {"paper": {"A": a, "C": c}, "fast": {"C": dict(c, time_step=2e-4)}}
+    sweep = CaseSweep(cases=(("A", 16), ("C", 32)), seeds=(0, 1), settings=settings,
+                      records=records)  # fmt: skip
+    assert sweep.points() == [("paper", "A", 16), ("paper", "C", 32), ("fast", "C", 32)]
+    assert sweep.samples == ("A", "C") and reference_indices(sweep) == [0, 0]
+    assert sweep.parameters("fast", "C").friction == 0.25
+    with pytest.raises(KeyError, match="not run on sample 'A'"):
+        sweep.parameters("fast", "A")
+
+    def point(setting, sample, n, x):
+        records = [dict(x=x + seed, wall_seconds=1.0, cpu_seconds=1.0, steps=10.0, jammed=1.0)
+                   for seed in (0, 1)]  # fmt: skip
+        return point_dataset(records, (0, 1), setting, n, VARIABLES, KIND, sample)
+
+    points = [
+        point("paper", "A", 16, 1.0),
+        point("paper", "C", 32, 2.0),
+        point("fast", "C", 32, 5.0),
+    ]
+    ds = gather_case_points(points, sweep, VARIABLES)
+    assert list(ds["case"].values) == [case_label("A", 16), "C/32"]
+    assert list(ds["sample"].values) == ["A", "C"] and list(ds["N"].values) == [16, 32]
+    assert ds["run"].values.tolist() == [[1, 1], [0, 1]]
+    assert ds["x"].values[1, 1].tolist() == [5.0, 6.0] and np.isnan(ds["x"].values[1, 0]).all()
+    with pytest.raises(ValueError, match="missing"):
+        gather_case_points(points[:2], sweep, VARIABLES)
+    unnamed = point_dataset([{k: 1.0 for k in VARIABLES}] * 2, (0, 1), "paper", 16, VARIABLES, KIND)
+    with pytest.raises(ValueError, match="has no sample"):
+        gather_case_points([unnamed, *points[1:]], sweep, VARIABLES)

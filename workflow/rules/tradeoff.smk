@@ -1,33 +1,43 @@
-# The speed/accuracy trade study (issue 5, results/tradeoff.md):
+# The speed/accuracy trade study (results/tradeoff.md):
 #
 #     snakemake --cores 2 tradeoff
 #
-# Sample A over the grid of config/tradeoff.yaml: one knob at a time around the paper's settings
-# (preset paper of config.yaml), plus named combinations and the engine's reductions. The grid file
-# is read and checked here (workflow/schemas/tradeoff.schema.yaml, then granet.study.tradeoff.grid: unknown
-# knobs, unstable time steps, ... stop the workflow before any job), so the main config and its
-# schema are untouched. Another grid file: environment variable GRANET_TRADEOFF_CONFIG.
+# The settings of config/tradeoff.yaml (an accurate reference, paper, the presets of config.yaml,
+# candidate per-sample fixes, single knobs) at the study's cases (sample, N), each applied to
+# config.yaml the way a preset is. The grid file is read and checked here
+# (workflow/schemas/tradeoff.schema.yaml, then granet.study.tradeoff.grid: unknown knobs or
+# samples, unstable time steps, ... stop the workflow before any job). Another grid file:
+# environment variable GRANET_TRADEOFF_CONFIG. Its cost before running it:
+# workflow/scripts/tradeoff_cost.py.
 #
-# Granularity: one job per (setting, N) running every seed in sequence, so that process start-up
-# (imports, loading the compiled kernels: a few seconds) stays small against the simulations.
+# Granularity: one job per (setting, sample, N) running every seed in sequence, so that process
+# start-up (imports, loading the compiled kernels: a few seconds) stays small against the
+# simulations.
 
 import os
+from functools import partial
 
+from granet.study.config import plain_config
 from granet.study.tradeoff.grid import (
     TradeoffConfigError,
     read_grid,
-    require_design,
+    require_design as require_tradeoff_design,
+    study_parts,
     workflow_design,
 )
 
 
 TRADEOFF_CONFIG_FILE = os.environ.get("GRANET_TRADEOFF_CONFIG", "config/tradeoff.yaml")
-TRADEOFF_POINT = "results/tradeoff/points/{setting}/N{n}.nc"
+TRADEOFF_POINT = "results/tradeoff/points/{setting}/{sample}/N{n}.nc"
 TRADEOFF_FIGURES = ["results/figures/tradeoff.png", "results/figures/tradeoff.pdf"]
 TRADEOFF_CODE = source_files("dem", "network", "study", "thresholds.py", "io.py")
 
+# the grid's form is checked at once; its settings against the study config (its samples,
+# presets) only when a trade-study target is asked for, so that a study config the grid is not
+# made for (config/test.yaml) still runs its own targets
 TRADEOFF_GRID = read_grid(TRADEOFF_CONFIG_FILE)
 TRADEOFF_DESIGN = None
+TRADEOFF_ERROR = None
 if TRADEOFF_GRID is not None:
     try:
         validate(TRADEOFF_GRID, "../schemas/tradeoff.schema.yaml")
@@ -39,7 +49,13 @@ if TRADEOFF_GRID is not None:
     try:
         TRADEOFF_DESIGN = workflow_design(TRADEOFF_GRID, config)
     except TradeoffConfigError as exc:
-        raise WorkflowError(f"invalid trade-study grid {TRADEOFF_CONFIG_FILE}: {exc}")
+        TRADEOFF_ERROR = f"invalid trade-study grid {TRADEOFF_CONFIG_FILE}: {exc}"
+
+# the trade design, or the error that stops a trade-study target (no grid, a bad grid); the rule
+# files share one namespace, and calibration.smk has a require_design of its own
+tradeoff_design = partial(
+    require_tradeoff_design, TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE, TRADEOFF_ERROR
+)
 
 
 rule tradeoff_point:
@@ -48,19 +64,17 @@ rule tradeoff_point:
     output:
         TRADEOFF_POINT,
     params:
-        parameters=lambda w: require_design(
-            TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
-        ).parameter_record(w.setting),
-        seeds=lambda w: list(require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).seeds),
+        parameters=lambda w: tradeoff_design().parameter_record(w.setting, w.sample),
+        seeds=lambda w: list(tradeoff_design().seeds),
         thresholds=lambda w: list(
-            require_design(TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE).thresholds
+            tradeoff_design().thresholds
         ),
     wildcard_constraints:
         setting=r"[A-Za-z0-9_.+\-]+",
     log:
-        "results/logs/tradeoff/{setting}/N{n}.log",
+        "results/logs/tradeoff/{setting}/{sample}/N{n}.log",
     benchmark:
-        "results/benchmarks/tradeoff/{setting}/N{n}.tsv"
+        "results/benchmarks/tradeoff/{setting}/{sample}/N{n}.tsv"
     threads: 1
     script:
         "../scripts/tradeoff_point.py"
@@ -69,19 +83,16 @@ rule tradeoff_point:
 rule tradeoff_gather:
     input:
         points=lambda w: [
-            TRADEOFF_POINT.format(setting=setting, n=n)
-            for setting, n in require_design(
-                TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
-            ).points()
+            TRADEOFF_POINT.format(setting=setting, sample=sample, n=n)
+            for setting, sample, n in tradeoff_design().points()
         ],
         code=TRADEOFF_CODE,
     output:
         "results/tradeoff.nc",
     params:
         grid=TRADEOFF_GRID,
-        reference=lambda w: require_design(
-            TRADEOFF_DESIGN, TRADEOFF_CONFIG_FILE
-        ).reference_parameters,
+        # the blocks of config.yaml the settings are resolved from (dem, samples, presets)
+        study=plain_config(study_parts(config)),
     log:
         "results/logs/tradeoff/gather.log",
     benchmark:
@@ -93,7 +104,9 @@ rule tradeoff_gather:
 rule tradeoff_report:
     input:
         "results/tradeoff.nc",
-        code=source_files("study/tradeoff", "study/sweep.py", "figures.py"),
+        code=source_files(
+            "study/tradeoff", "study/sweep.py", "study/statistics.py", "study/config.py", "figures.py"
+        ),
         # the same-moment paper/fast timing, when it was measured (a declared input, so that a
         # new measurement rewrites the document)
         timing=lambda wildcards: (

@@ -17,9 +17,14 @@ properties:
     default: paper
   presets:
     type: object
-    description: "preset name -> DEM overrides applied on top of dem: (before each sample's overrides)"
+    description: >-
+      preset name -> DEM overrides applied on top of dem: (before each sample's overrides), or
+      {overrides, samples, contract}: a preset with the contract the trade study measured
     default: {paper: {}}
-    additionalProperties: {$ref: "#/$defs/dem_parameters"}
+    additionalProperties:
+      oneOf:
+        - $ref: "#/$defs/dem_parameters"
+        - $ref: "#/$defs/preset"
   dem:
     $ref: "#/$defs/dem_parameters"
     description: "base DEM parameters (granet.dem.SimulationParameters field names)"
@@ -124,6 +129,62 @@ properties:
         default: 100000
         description: "the most jobs: simulations plus metric jobs (sizes x seed blocks x batches)"
 $defs:
+  preset:
+    type: object
+    description: >-
+      a preset with a stated contract: overrides (on top of dem:), samples (sample -> overrides on
+      top of those, a measured per-sample fix), contract (what the trade study measured; a study
+      running a sample or N the contract does not verify is refused)
+    additionalProperties: false
+    required: [overrides]
+    properties:
+      overrides: {$ref: "#/$defs/dem_parameters"}
+      samples:
+        type: object
+        description: "sample -> DEM overrides of the preset for that sample only"
+        additionalProperties: {$ref: "#/$defs/dem_parameters"}
+      contract: {$ref: "#/$defs/contract"}
+  contract:
+    type: object
+    description: >-
+      the preset's measured contract (granet.study.config.PresetContract): every headline bias
+      within tolerance seed SDs of the reference, or its confidence interval holding 0, at the
+      verified samples and sizes
+    additionalProperties: false
+    required: [tolerance, verified]
+    properties:
+      status:
+        type: string
+        enum: [measured, placeholder]
+        default: measured
+        description: "placeholder: the numbers are not measurements yet"
+      reference: {type: string, description: "the trade study's reference setting, e.g. accurate"}
+      tolerance: {type: number, exclusiveMinimum: 0, description: "bound on |bias| in seed SDs"}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95}
+      seeds: {type: integer, minimum: 2, description: "seeds per point of the measurement"}
+      source: {type: string, description: "where the numbers come from"}
+      verified:
+        type: object
+        description: "sample -> the N at which the contract was verified"
+        additionalProperties:
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: integer, minimum: 1}
+      refused:
+        type: object
+        description: "sample -> its worst measured headline bias (the contract does not hold)"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [N, quantity, bias, low, high, sd]
+          properties:
+            N: {type: integer, minimum: 1}
+            quantity: {type: string}
+            bias: {type: number}
+            low: {type: number}
+            high: {type: number}
+            sd: {type: number}
   dem_parameters:
     type: object
     description: "granet.dem.SimulationParameters fields (units: m, d, tau = sqrt(d/g))"

@@ -2,24 +2,27 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 $id: "https://granet.invalid/schemas/tradeoff.schema.yaml"
 title: granet speed/accuracy trade-study grid (config/tradeoff.yaml)
 description: >
-  One sample at a few sizes and seeds, the reference (the paper's settings of config.yaml, preset
-  paper) and the settings compared with it: one knob at a time (vary) and named settings
-  (combinations, reductions). Checked with snakemake.utils.validate by workflow/rules/tradeoff.smk;
-  granet.study.tradeoff.grid.expand_grid adds the semantic checks (knob names, stability of the time step).
+  The study's cases (sample, N), seeds, the reference setting and the contract, and the settings
+  compared with it: named settings (an accurate reference, presets of config.yaml, per-sample
+  fixes, combinations, convergence checks, reductions) and one knob at a time around paper (vary).
+  Every setting is applied to config.yaml as a preset is. Checked with snakemake.utils.validate by
+  workflow/rules/tradeoff.smk; granet.study.tradeoff.grid.expand_grid adds the semantic checks
+  (samples, knob names, presets, stability of the time step).
 type: object
 additionalProperties: false
-required: [sizes, thresholds]
+required: [thresholds]
 properties:
+  cases:
+    type: object
+    description: "sample of config.yaml -> list of N, e.g. {A: [512, 1024, 2048], C: [2048]}"
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/sizes"}
   sample:
     type: string
-    description: "the sample of config.yaml the study varies, e.g. A"
-    default: A
+    description: "the one sample of a grid without cases (the form of granet 0.1), e.g. A"
   sizes:
-    type: array
-    description: "N (bulk grains) of every setting unless it lists its own sizes, e.g. [512, 1024]"
-    minItems: 1
-    uniqueItems: true
-    items: {type: integer, minimum: 1}
+    $ref: "#/$defs/sizes"
+    description: "the N of the one sample of a grid without cases (the form of granet 0.1)"
   seeds:
     description: "number of seeds (0 .. n-1, n >= 2) or an explicit list of >= 2 distinct seeds"
     default: 5
@@ -29,9 +32,20 @@ properties:
         minItems: 2
         uniqueItems: true
         items: {type: integer, minimum: 0}
+  reference:
+    type: string
+    description: "the setting every other is compared with (a named setting, or paper)"
+    default: paper
+  contract:
+    type: object
+    description: "tolerance (bound on |bias| in seed SDs) and family-wise confidence"
+    additionalProperties: false
+    properties:
+      tolerance: {type: number, exclusiveMinimum: 0, default: 0.25}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95}
   thresholds:
     type: object
-    description: "f/<F> grid (exact thousandths, must contain 0): ranges (inclusive) and values"
+    description: "f/<F> grid (exact thousandths, must contain 0, 0.5 and 1): ranges and values"
     additionalProperties: false
     properties:
       ranges:
@@ -58,8 +72,8 @@ properties:
   vary:
     type: object
     description: >-
-      DEM parameter -> list of values, {values: [...], sizes: [...]}, or a list of such groups;
-      one knob at a time
+      DEM parameter -> list of values, {values: [...], cases: {...}, sizes: [...]}, or a list of
+      such groups; one knob at a time around paper
     default: {}
     additionalProperties:
       oneOf:
@@ -68,37 +82,43 @@ properties:
         - {type: array, minItems: 1, items: {$ref: "#/$defs/value_group"}}
   settings:
     type: object
-    description: "name -> {overrides: {...}, kind: combination | reduction, reference, sizes}"
+    description: >-
+      name -> {overrides: {...}, preset: a preset of config.yaml, kind: combination | convergence
+      | reduction, reference, cases, sizes}
     default: {}
-    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_.+-]*$"}
     additionalProperties:
       type: object
       additionalProperties: false
-      required: [overrides]
       properties:
         overrides:
           type: object
-          minProperties: 1
           description: "DEM parameters (granet.dem.SimulationParameters field names)"
-        kind: {type: string, enum: [combination, reduction], default: combination}
+        preset:
+          type: string
+          description: "the preset of config.yaml the setting starts from (default paper)"
+        kind: {type: string, enum: [combination, convergence, reduction]}
         reference:
           type: string
-          description: "the setting it is compared with (default paper)"
-          default: paper
-        sizes:
-          type: array
-          minItems: 1
-          uniqueItems: true
-          items: {type: integer, minimum: 1}
+          description: "the setting it is compared with (default: the grid's reference)"
+        cases: {$ref: "#/$defs/cases"}
+        sizes: {$ref: "#/$defs/sizes"}
 $defs:
+  sizes:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 1}
+  cases:
+    type: object
+    description: "sample -> list of N: the grid's cases the setting is run at"
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/sizes"}
   value_group:
     type: object
     additionalProperties: false
     required: [values]
     properties:
       values: {type: array, minItems: 1, items: {type: [number, boolean, string]}}
-      sizes:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: integer, minimum: 1}
+      cases: {$ref: "#/$defs/cases"}
+      sizes: {$ref: "#/$defs/sizes"}

@@ -1,16 +1,16 @@
-"""Rule tradeoff_gather: every (setting, N) point into results/tradeoff.nc."""
+"""Rule tradeoff_gather: every (setting, sample, N) point into results/tradeoff.nc."""
 
 import sys
 import traceback
 
 from granet.study.tradeoff.dataset import gather, write_tradeoff
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.grid import workflow_design
 from granet.study.tradeoff.measure import load_point
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     sys.stderr = log
     try:
-        design = expand_grid(snakemake.params.grid, snakemake.params.reference)  # noqa: F821
+        design = workflow_design(snakemake.params.grid, snakemake.params.study)  # noqa: F821
         points = [load_point(path) for path in snakemake.input.points]  # noqa: F821
         dataset = gather(points, design)
         write_tradeoff(dataset, snakemake.output[0])  # noqa: F821

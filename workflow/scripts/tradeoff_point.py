@@ -1,4 +1,5 @@
-"""Rule tradeoff_point: simulate and analyse one (setting, N) of the trade study, every seed."""
+"""Rule tradeoff_point: simulate and analyse one (setting, sample, N) of the trade study, every
+seed."""
 
 import os
 import sys
@@ -18,6 +19,7 @@ with open(snakemake.log[0], "w") as log:  # noqa: F821
             snakemake.params.seeds,  # noqa: F821
             snakemake.params.thresholds,  # noqa: F821
             setting=snakemake.wildcards.setting,  # noqa: F821
+            sample=snakemake.wildcards.sample,  # noqa: F821
             log=lambda line: print(line, file=log, flush=True),
         )
         write_point(point, snakemake.output[0])  # noqa: F821

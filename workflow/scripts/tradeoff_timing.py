@@ -1,11 +1,12 @@
 """Same-moment timing of two trade-study settings (not a rule: the machine is shared, so the
 times of the grid's jobs, run at different moments, carry different loads).
 
-    .venv/bin/python workflow/scripts/tradeoff_timing.py paper fast_c \
+    .venv/bin/python workflow/scripts/tradeoff_timing.py paper fast --sample A \
         --out results/tradeoff_timing.txt
 
-Simulates each setting of config/tradeoff.yaml at each size and seed, interleaved and repeated,
-and prints the summed wall time, CPU time and steps and their ratios (first / second).
+Simulates each setting of config/tradeoff.yaml on one sample at each size and seed, interleaved
+and repeated, and prints the summed wall time, CPU time and steps and their ratios (first /
+second).
 """
 
 import argparse
@@ -19,6 +20,7 @@ from granet.study.tradeoff.grid import read_grid, workflow_design
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("reference")
 parser.add_argument("setting")
+parser.add_argument("--sample", default="A")
 parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024])
 parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
 parser.add_argument("--repeats", type=int, default=2)
@@ -34,7 +36,7 @@ for _ in range(args.repeats):
     for n in args.sizes:
         for seed in args.seeds:
             for name in names:  # interleaved: both see the same load
-                packing = simulate_packing(design.parameters(name), n, seed)
+                packing = simulate_packing(design.parameters(name, args.sample), n, seed)
                 total = totals[(name, n)]
                 total[0] += packing.attrs["wall_seconds"]
                 total[1] += packing.attrs["cpu_seconds"]
@@ -51,7 +53,8 @@ for n in [*args.sizes, "all"]:
 print("\n".join(lines))
 if args.out:
     header = (
-        f"# tradeoff_timing.py {names[0]} {names[1]} --sizes {' '.join(map(str, args.sizes))} "
+        f"# tradeoff_timing.py {names[0]} {names[1]} --sample {args.sample} "
+        f"--sizes {' '.join(map(str, args.sizes))} "
         f"--seeds {' '.join(map(str, args.seeds))} --repeats {args.repeats}\n"
     )
     write_text_atomic(header + "\n".join(lines) + "\n", args.out)

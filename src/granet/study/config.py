@@ -6,13 +6,21 @@ names the paper's DEM parameters (``dem:``), parameter presets (``presets:``, ch
 (``samples:``), sizes, seeds, the threshold grid (read by
 :func:`granet.thresholds.parse_thresholds`), workflow knobs and the optional size limits
 (``limits:``, :mod:`granet.limits`). This module resolves a sample's parameters (base ``dem:``,
-then the preset, then the sample's overrides), reads the limits, and turns config errors into
-messages naming the key.
+then the preset, then the sample's overrides), reads the presets and their contracts, reads the
+limits, and turns config errors into messages naming the key.
+
+A preset is either a mapping of DEM parameters (``fast: {time_step: 2.0e-4}``) or, with a
+stated contract, ``{overrides: {...}, samples: {C: {...}}, contract: {...}}``: ``overrides`` are
+applied on top of ``dem:``, ``samples.<sample>`` on top of them for that sample (a measured
+per-sample fix), then the sample's own overrides. The ``contract`` states what the speed/accuracy
+trade study measured (:class:`PresetContract`); :func:`contract_problems` lists the (sample, N)
+of a study it does not cover, and ``granet.study.design.study_design`` refuses them.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -35,9 +43,14 @@ __all__ = [
     "check_top_level_keys",
     "coerce_config_parameters",
     "config_record",
+    "PRESET_KEYS",
+    "Preset",
+    "PresetContract",
+    "contract_problems",
     "parameter_record",
     "plain_config",
     "preset_overrides",
+    "read_preset",
     "require_int",
     "require_mapping",
     "schema_error_message",
@@ -131,40 +144,283 @@ def coerce_config_parameters(config: dict[str, Any]) -> None:
     or a numeric string such as "1e5", which YAML 1.1 reads as a string, becomes a float where
     the parameter is a float).
 
+    A preset in the contract form has its ``overrides`` and each ``samples.<sample>`` coerced.
     The workflow calls this before its JSON schema, so that the schema sees the values the
     simulation will use and a config gives the same parameters to ``granet simulate --config`` and
     to the workflow. Blocks of the wrong form are left for the schema to refuse.
     """
     if isinstance(config.get("dem"), Mapping):
         config["dem"] = coerce_parameters(config["dem"])
-    for block in ("presets", "samples"):
-        table = config.get(block)
-        if isinstance(table, Mapping):
-            for name, values in table.items():
-                if isinstance(values, Mapping):
-                    table[name] = coerce_parameters(values)
+    samples = config.get("samples")
+    if isinstance(samples, Mapping):
+        _coerce_table(samples)
+    presets = config.get("presets")
+    if isinstance(presets, Mapping):
+        for name, preset in presets.items():
+            if not isinstance(preset, Mapping):
+                continue
+            if not _contract_form(preset):
+                presets[name] = coerce_parameters(preset)
+                continue
+            if isinstance(preset.get("overrides"), Mapping):
+                preset["overrides"] = coerce_parameters(preset["overrides"])
+            if isinstance(preset.get("samples"), Mapping):
+                _coerce_table(preset["samples"])
 
 
-def preset_overrides(config: Mapping[str, Any]) -> Mapping[str, Any]:
-    """The DEM parameters of the chosen preset (``presets[preset]``, default preset paper)."""
-    presets = require_mapping(config, "presets")
-    preset = config.get("preset", "paper")
-    if preset not in presets:
+def _coerce_table(table: dict[str, Any]) -> None:
+    """Coerce each mapping of a name -> DEM parameters table in place."""
+    for name, values in table.items():
+        if isinstance(values, Mapping):
+            table[name] = coerce_parameters(values)
+
+
+#: the keys of a preset in the contract form (a preset without any of them is a mapping of DEM
+#: parameters, the form of granet 0.1)
+PRESET_KEYS = ("overrides", "samples", "contract")
+
+#: the keys of a preset's contract
+CONTRACT_KEYS = (
+    "status",
+    "reference",
+    "tolerance",
+    "confidence",
+    "seeds",
+    "source",
+    "verified",
+    "refused",
+)
+
+#: the keys of one refusal of a contract (the worst measured headline bias of a sample)
+REFUSAL_KEYS = ("N", "quantity", "bias", "low", "high", "sd")
+
+#: contract status: measured by the trade study, or a placeholder until it has run
+CONTRACT_STATUSES = ("measured", "placeholder")
+
+
+def _contract_form(preset: Mapping[str, Any]) -> bool:
+    """True for a preset written as {overrides, samples, contract} (not a plain DEM mapping)."""
+    return any(key in preset for key in PRESET_KEYS)
+
+
+@dataclasses.dataclass(frozen=True)
+class PresetContract:
+    """What the speed/accuracy trade study measured for a preset (``presets.<name>.contract``).
+
+    The contract holds for a (sample, N) when every headline quantity's bias b (the preset's seed
+    mean minus the reference's) meets |b| < ``tolerance`` · SD (SD: the reference's seed-to-seed
+    standard deviation of that quantity) or its ``confidence`` interval holds 0
+    (:mod:`granet.study.tradeoff`, results/tradeoff.md).
+
+    Attributes
+    ----------
+    status : ``measured`` or ``placeholder`` (numbers not measured yet; said in every refusal)
+    reference : the setting the biases are measured from, e.g. ``accurate``
+    tolerance : the bound on |bias| in seed standard deviations of the reference
+    confidence : the family-wise confidence of the intervals over the headlines of a case
+    seeds : the seeds per point of the measurement
+    source : where the numbers come from (e.g. results/tradeoff.md at a commit)
+    verified : sample -> the N at which the contract holds
+    refused : sample -> its worst measured headline bias where it does not hold: N, quantity,
+        bias, low and high (the interval), sd (the reference's seed SD)
+    """
+
+    status: str
+    reference: str
+    tolerance: float
+    confidence: float
+    seeds: int
+    source: str
+    verified: dict[str, tuple[int, ...]]
+    refused: dict[str, dict[str, Any]]
+
+
+@dataclasses.dataclass(frozen=True)
+class Preset:
+    """A preset of the study config, in either form (:func:`read_preset`).
+
+    Attributes
+    ----------
+    name : its key under ``presets:``
+    overrides : the DEM parameters it sets on top of ``dem:``
+    samples : sample -> DEM parameters set on top of ``overrides`` for that sample
+    contract : the measured contract, or None (a preset without one is not checked)
+    """
+
+    name: str
+    overrides: dict[str, Any]
+    samples: dict[str, dict[str, Any]]
+    contract: PresetContract | None
+
+    def sample_overrides(self, sample: str) -> dict[str, Any]:
+        """The DEM parameters the preset sets for ``sample``: overrides, then samples[sample]."""
+        return {**self.overrides, **self.samples.get(sample, {})}
+
+
+def _number(value: Any, key: str) -> float:
+    """A number of a contract (a float, an int or a numeric string such as YAML 1.1's 1e-3)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise StudyConfigError(f"{key}: expected a number, got {value!r}")
+    try:
+        return float(value)
+    except ValueError:
+        raise StudyConfigError(f"{key}: expected a number, got {value!r}") from None
+
+
+def _read_contract(spec: Any, key: str) -> PresetContract:
+    """The contract at ``key``, checked for form (the schema checks it too, with less detail)."""
+    if not isinstance(spec, Mapping):
+        raise StudyConfigError(f"{key}: expected a mapping {{status, tolerance, verified, ...}}")
+    check_top_level_keys(spec, CONTRACT_KEYS, key)
+    status = spec.get("status", "measured")
+    if status not in CONTRACT_STATUSES:
+        raise StudyConfigError(f"{key}.status: expected measured or placeholder, got {status!r}")
+    tolerance = _number(spec.get("tolerance"), f"{key}.tolerance")
+    confidence = _number(spec.get("confidence", 0.95), f"{key}.confidence")
+    if not tolerance > 0 or not 0 < confidence < 1:
         raise StudyConfigError(
-            f"preset: unknown preset {preset!r} (expected one of the keys of presets: "
+            f"{key}: expected tolerance > 0 and 0 < confidence < 1, got {tolerance}, {confidence}"
+        )
+    verified: dict[str, tuple[int, ...]] = {}
+    for sample, sizes in require_mapping(spec, "verified").items():
+        where = f"{key}.verified.{sample}"
+        if not isinstance(sizes, list) or not sizes:
+            raise StudyConfigError(f"{where}: expected a non-empty list of N")
+        verified[str(sample)] = tuple(
+            sorted(require_int(n, f"{where}[{i}]", 1) for i, n in enumerate(sizes))
+        )
+    refused: dict[str, dict[str, Any]] = {}
+    for sample, entry in require_mapping(spec, "refused").items():
+        where = f"{key}.refused.{sample}"
+        if not isinstance(entry, Mapping) or set(entry) != set(REFUSAL_KEYS):
+            raise StudyConfigError(f"{where}: expected the keys {', '.join(REFUSAL_KEYS)}")
+        refused[str(sample)] = {
+            "N": require_int(entry["N"], f"{where}.N", 1),
+            "quantity": str(entry["quantity"]),
+            **{k: _number(entry[k], f"{where}.{k}") for k in ("bias", "low", "high", "sd")},
+        }
+    return PresetContract(
+        status=str(status),
+        reference=str(spec.get("reference", "accurate")),
+        tolerance=tolerance,
+        confidence=confidence,
+        seeds=require_int(spec.get("seeds", 2), f"{key}.seeds", 2),
+        source=str(spec.get("source", "results/tradeoff.md")),
+        verified=verified,
+        refused=refused,
+    )
+
+
+def read_preset(config: Mapping[str, Any], name: str | None = None) -> Preset:
+    """The preset ``name`` (default: the chosen one, ``preset:``, default paper) of a config.
+
+    Either form is read: a mapping of DEM parameters, or ``{overrides: {...}, samples: {sample:
+    {...}}, contract: {...}}`` (any of the three keys marks the second form).
+
+    Raises
+    ------
+    StudyConfigError naming the key: an unknown preset, a value of the wrong form.
+    """
+    presets = require_mapping(config, "presets")
+    if name is None:
+        name = config.get("preset", "paper")
+    if name not in presets:
+        raise StudyConfigError(
+            f"preset: unknown preset {name!r} (expected one of the keys of presets: "
             f"{', '.join(map(str, presets)) or 'none defined'})"
         )
-    overrides = presets[preset] or {}
-    if not isinstance(overrides, Mapping):
-        raise StudyConfigError(f"presets.{preset}: expected a mapping of DEM parameters")
-    return overrides
+    spec = presets[name] or {}
+    key = f"presets.{name}"
+    if not isinstance(spec, Mapping):
+        raise StudyConfigError(f"{key}: expected a mapping of DEM parameters")
+    if not _contract_form(spec):
+        return Preset(name=str(name), overrides=dict(spec), samples={}, contract=None)
+    check_top_level_keys(spec, PRESET_KEYS, key)
+    samples = {}
+    for sample, values in require_mapping(spec, "samples").items():
+        if not isinstance(values, Mapping):
+            raise StudyConfigError(f"{key}.samples.{sample}: expected a mapping of DEM parameters")
+        samples[str(sample)] = dict(values)
+    contract = spec.get("contract")
+    return Preset(
+        name=str(name),
+        overrides=dict(require_mapping(spec, "overrides")),
+        samples=samples,
+        contract=None if contract is None else _read_contract(contract, f"{key}.contract"),
+    )
+
+
+def preset_overrides(config: Mapping[str, Any], sample: str | None = None) -> Mapping[str, Any]:
+    """The DEM parameters of the chosen preset (``presets[preset]``, default preset paper): its
+    overrides, and with ``sample`` also its ``samples[sample]`` on top (:func:`read_preset`)."""
+    preset = read_preset(config)
+    return preset.overrides if sample is None else preset.sample_overrides(sample)
+
+
+def _signed(value: float) -> str:
+    return f"{value:+.3g}" if math.isfinite(value) else "nan"
+
+
+def _refusal_text(contract: PresetContract, entry: Mapping[str, Any]) -> str:
+    """One refusal in words: the measured bias, its interval, in seed SDs, against the rule."""
+    bias, low, high, sd = (float(entry[k]) for k in ("bias", "low", "high", "sd"))
+    level = f"{100 * contract.confidence:g} % family-wise"
+    if all(math.isfinite(v) for v in (bias, low, high, sd)) and sd > 0:
+        measured = (
+            f"{entry['quantity']} bias {_signed(bias)} from the {contract.reference} reference "
+            f"({level} interval {_signed(low)} to {_signed(high)}; {bias / sd:+.2f} seed SD, "
+            f"SD = {sd:.3g})"
+        )
+    else:
+        return (
+            f"refused at N = {entry['N']}: {entry['quantity']}; its bias from the "
+            f"{contract.reference} reference is not measured yet"
+        )
+    return (
+        f"refused at N = {entry['N']}: {measured}, beyond the contract (|bias| < "
+        f"{contract.tolerance:g} seed SD, or the {level} interval holding 0)"
+    )
+
+
+def contract_problems(preset: Preset, cases: Sequence[tuple[str, int]]) -> list[str]:
+    """The (sample, N) of ``cases`` that ``preset``'s contract does not cover, in words.
+
+    A preset without a contract covers everything (nothing is checked). Otherwise a case is
+    covered when its N is among ``contract.verified[sample]``; each sample with an uncovered N
+    gives one line: its measured refusal (``contract.refused[sample]``: the quantity, its bias,
+    interval and size in seed SDs) or that it was not verified, and what was.
+
+    Returns
+    -------
+    list of lines such as ``sample C at N = 2048: refused at N = 2048: mean_degree bias +0.051
+    from the accurate reference (95 % interval ...)``; empty when every case is covered.
+    """
+    contract = preset.contract
+    if contract is None:
+        return []
+    missing: dict[str, list[int]] = {}
+    for sample, n in cases:
+        if int(n) not in contract.verified.get(sample, ()):
+            missing.setdefault(sample, []).append(int(n))
+    lines = []
+    for sample, sizes in missing.items():
+        where = f"sample {sample} at N = {', '.join(map(str, sorted(sizes)))}"
+        if sample in contract.refused:
+            lines.append(f"{where}: {_refusal_text(contract, contract.refused[sample])}")
+        else:
+            verified = "; ".join(
+                f"{s} at N = {', '.join(map(str, ns))}" for s, ns in contract.verified.items()
+            )
+            lines.append(f"{where}: not verified (verified: {verified or 'nothing'})")
+    return lines
 
 
 def simulation_overrides(config: Mapping[str, Any], sample: str) -> tuple[dict, dict]:
     """The (base, overrides) pair that defines the DEM parameters of ``sample``.
 
-    base = ``dem:`` updated by ``presets[preset]`` (presets override the paper's values before the
-    sample's own overrides); overrides = ``samples[sample]``.
+    base = ``dem:`` updated by the preset's parameters for ``sample`` (its overrides, then its
+    ``samples[sample]``: presets override the paper's values before the sample's own overrides);
+    overrides = ``samples[sample]``.
 
     Returns
     -------
@@ -177,7 +433,7 @@ def simulation_overrides(config: Mapping[str, Any], sample: str) -> tuple[dict, 
             f"samples: unknown sample {sample!r} (defined samples: {', '.join(map(str, samples))})"
         )
     base = dict(require_mapping(config, "dem"))
-    base.update(preset_overrides(config))
+    base.update(preset_overrides(config, sample))
     overrides = samples[sample] or {}
     if not isinstance(overrides, Mapping):
         raise StudyConfigError(f"samples.{sample}: expected a mapping of DEM parameters")

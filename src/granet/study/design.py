@@ -22,7 +22,8 @@ from granet.study.config import (
     WORKFLOW_DEFAULTS,
     StudyConfigError,
     check_top_level_keys,
-    preset_overrides,
+    contract_problems,
+    read_preset,
     require_int,
     require_mapping,
     simulation_overrides,
@@ -42,6 +43,7 @@ __all__ = [
     "batch_index",
     "batch_label",
     "bulk_radii",
+    "check_preset_contract",
     "check_stable_time_step",
     "figure_packing",
     "study_design",
@@ -134,7 +136,9 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
 
     The semantic check that complements the JSON schema: every sample in ``sizes`` is defined in
     ``samples``; sizes are positive integers; seeds are non-negative integers (or a count);
-    thresholds are exact thousandths in order; the preset exists; the workflow knobs are valid;
+    thresholds are exact thousandths in order; the preset exists and, where it states a
+    contract, covers every (sample, N) that is run (:func:`check_preset_contract`); the workflow
+    knobs are valid;
     sizes, seeds, thresholds and the number of jobs are within the limits (``limits:``,
     :mod:`granet.limits`; counted before anything is generated); and, with ``check_parameters``,
     ``granet.dem.sample_parameters`` accepts every sample that is run and its time step is within
@@ -231,11 +235,46 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     jobs = runs * (len(design.seeds) + len(design.seed_blocks()) * len(design.batches()))
     _within(jobs, limits, "max_jobs", "the number of jobs (simulations and metric jobs)")
     figure_packing(config, design)  # checks workflow.figure_packing
-    preset_overrides(config)  # the preset is checked even when no parameters are resolved
+    # the preset is checked even when no parameters are resolved
+    check_preset_contract(config, design)
     if check_parameters:
         for sample in design.samples:
             check_stable_time_step(config, sample, design.sizes[sample])
     return design
+
+
+def check_preset_contract(config: Mapping[str, Any], design: StudyDesign) -> None:
+    """Refuse a study whose preset's contract does not cover a (sample, N) it runs.
+
+    A preset with a ``contract`` (``presets.<name>.contract``, granet.study.config.PresetContract)
+    was verified by the speed/accuracy trade study at the samples and sizes it lists; run
+    elsewhere it would give results whose error nobody measured, or measured too large. A preset
+    without a contract (``paper``, or a plain mapping of DEM parameters) is not checked.
+
+    Raises
+    ------
+    StudyConfigError listing, per sample, the sizes not covered and why: the measured bias of
+    the refusal (quantity, bias, its interval, in seed SDs of the reference) or "not verified",
+    and what to do instead.
+    """
+    preset = read_preset(config)
+    cases = [(sample, n) for sample in design.samples for n in design.sizes[sample]]
+    problems = contract_problems(preset, cases)
+    if not problems:
+        return
+    contract = preset.contract
+    placeholder = ""
+    if contract.status == "placeholder":
+        placeholder = (
+            " Its numbers are PLACEHOLDERS, not measurements, until the trade study has run "
+            "(snakemake --cores 2 tradeoff; results/tradeoff.md prints the contract to paste)."
+        )
+    lines = "\n".join(f"  - {line}" for line in problems)
+    raise StudyConfigError(
+        f"preset {preset.name} is not verified for every sample and size this config runs "
+        f"(presets.{preset.name}.contract, from {contract.source}, {contract.seeds} seeds):\n"
+        f"{lines}\nRun these samples with preset paper, or remove them from sizes.{placeholder}"
+    )
 
 
 def check_stable_time_step(config: Mapping[str, Any], sample: str, sizes: Sequence[int]) -> None:
@@ -298,13 +337,18 @@ def bulk_radii(params: Any, n: int) -> np.ndarray:
 
 def _time_step_key(config: Mapping[str, Any], sample: str) -> str:
     """The config key that sets the time step of ``sample`` (the last of dem:, the preset, the
-    sample's overrides that has one), e.g. ``presets.quick.time_step``."""
+    preset's per-sample overrides, the sample's overrides that has one), e.g.
+    ``presets.quick.time_step`` or ``presets.fast.overrides.time_step``."""
     base, overrides = simulation_overrides(config, sample)
     if "time_step" in overrides:
         return f"samples.{sample}.time_step"
-    preset = config.get("preset", "paper")
-    if "time_step" in (require_mapping(config, "presets").get(preset) or {}):
-        return f"presets.{preset}.time_step"
+    preset = read_preset(config)
+    spec = require_mapping(config, "presets").get(preset.name) or {}
+    if "time_step" in preset.samples.get(sample, {}):
+        return f"presets.{preset.name}.samples.{sample}.time_step"
+    if "time_step" in preset.overrides:
+        inner = ".overrides" if "overrides" in spec else ""
+        return f"presets.{preset.name}{inner}.time_step"
     if "time_step" in base:
         return "dem.time_step"
     return "time_step (the default of granet.dem.SimulationParameters)"

@@ -24,7 +24,11 @@ __all__ = [
     "CLUSTER_LEVEL",
     "crossing_threshold",
     "pooled_cluster_exponent",
+    "regularized_incomplete_beta",
     "seed_mean_sem",
+    "student_t_cdf",
+    "student_t_quantile",
+    "welch_dof",
 ]
 
 
@@ -50,8 +54,11 @@ class ReferenceComparison:
     Attributes
     ----------
     mean, sem : seed mean and its standard error (:func:`seed_mean_sem`)
-    deviation : Δ = mean − mean[reference], set to 0 where ``exact``
+    sd : seed-to-seed standard deviation (ddof = 1; NaN with fewer than two seeds)
+    count : number of seeds with a finite value
+    deviation : the bias Δ = mean − mean[reference], set to 0 where ``exact``
     sigma : σ_Δ = √(sem² + sem[reference]²), the standard error of Δ for independent seeds
+    dof : Welch–Satterthwaite degrees of freedom of σ_Δ (:func:`welch_dof`)
     exact : True where every seed reproduces its reference's value (NaN equal to NaN)
     paired_max : max over seeds of |x − x[reference]| at the same seed (0 where ``exact``, NaN
         where no seed has both values finite)
@@ -59,8 +66,11 @@ class ReferenceComparison:
 
     mean: np.ndarray
     sem: np.ndarray
+    sd: np.ndarray
+    count: np.ndarray
     deviation: np.ndarray
     sigma: np.ndarray
+    dof: np.ndarray
     exact: np.ndarray
     paired_max: np.ndarray
 
@@ -68,6 +78,25 @@ class ReferenceComparison:
         """True where |Δ| > factor σ_Δ and the setting does not reproduce its reference."""
         with np.errstate(invalid="ignore"):
             return (np.abs(self.deviation) > factor * self.sigma) & ~self.exact
+
+    def half_width(self, confidence: float) -> np.ndarray:
+        """Half-width h of the two-sided ``confidence`` interval Δ ± h of the bias (Welch):
+        h = t_{(1 + confidence)/2, ν} σ_Δ with ν = :attr:`dof`; 0 where ``exact`` (the setting
+        reproduces its reference seed by seed), NaN where σ_Δ or ν is undefined."""
+        if not 0.0 < confidence < 1.0:
+            raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
+        probability = 0.5 * (1.0 + confidence)
+        width = np.full(np.shape(self.sigma), np.nan)
+        quantiles: dict[float, float] = {}
+        for index in np.ndindex(width.shape):
+            sigma, dof = float(self.sigma[index]), float(self.dof[index])
+            if self.exact[index]:
+                width[index] = 0.0
+            elif math.isfinite(sigma) and math.isfinite(dof) and dof > 0:
+                if dof not in quantiles:
+                    quantiles[dof] = student_t_quantile(probability, dof)
+                width[index] = quantiles[dof] * sigma
+        return width
 
 
 def compare_with_reference(values: xr.DataArray, reference: Sequence[int]) -> ReferenceComparison:
@@ -81,16 +110,19 @@ def compare_with_reference(values: xr.DataArray, reference: Sequence[int]) -> Re
 
     Returns
     -------
-    ReferenceComparison with arrays of shape ``values.shape[:-1]``: the bias Δ of the seed mean
-    and its combined standard error σ_Δ = √(SEM² + SEM_ref²).
+    ReferenceComparison with arrays of shape ``values.shape[:-1]``: the bias Δ of the seed mean,
+    its combined standard error σ_Δ = √(SEM² + SEM_ref²) and the Welch degrees of freedom.
     """
     if values.dims[-1] != "seed":
         raise ValueError(f"compare_with_reference: the last dim must be seed, got {values.dims}")
     reference = list(reference)
     per_seed = values.values
     mean, sem = (v.values for v in seed_mean_sem(values))
+    count = np.isfinite(per_seed).sum(axis=-1)
+    sd = sem * np.sqrt(count)
     deviation = mean - mean[reference]
     sigma = np.sqrt(sem**2 + sem[reference] ** 2)
+    dof = welch_dof(sem, count, sem[reference], count[reference])
     # same seed, same value (NaN == NaN counts as equal: both undefined the same way)
     same = (per_seed == per_seed[reference]) | (np.isnan(per_seed) & np.isnan(per_seed[reference]))
     exact = np.all(same, axis=-1)
@@ -103,11 +135,117 @@ def compare_with_reference(values: xr.DataArray, reference: Sequence[int]) -> Re
     return ReferenceComparison(
         mean=mean,
         sem=sem,
+        sd=sd,
+        count=count,
         deviation=np.where(exact, 0.0, deviation),
         sigma=sigma,
+        dof=dof,
         exact=exact,
         paired_max=np.where(exact, 0.0, paired),
     )
+
+
+def welch_dof(sem_a, count_a, sem_b, count_b) -> np.ndarray:
+    """Welch–Satterthwaite degrees of freedom of the difference of two independent means.
+
+    ν = (s_a² + s_b²)² / (s_a⁴ / (n_a − 1) + s_b⁴ / (n_b − 1)), s the standard errors of the
+    means and n the sample sizes (Welch, Biometrika 34, 28, 1947). NaN where a sample has fewer
+    than two values or both standard errors are 0 (the difference has no spread to estimate).
+    """
+    sem_a, sem_b = np.asarray(sem_a, dtype=float), np.asarray(sem_b, dtype=float)
+    count_a, count_b = np.asarray(count_a, dtype=float), np.asarray(count_b, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a, b = sem_a**2, sem_b**2
+        dof = (a + b) ** 2 / (a**2 / (count_a - 1.0) + b**2 / (count_b - 1.0))
+    valid = (count_a >= 2) & (count_b >= 2) & np.isfinite(dof) & (a + b > 0)
+    return np.where(valid, dof, np.nan)
+
+
+def regularized_incomplete_beta(x: float, a: float, b: float) -> float:
+    """I_x(a, b) = B(x; a, b) / B(a, b), the regularized incomplete beta function.
+
+    Evaluated by its continued fraction (DLMF 8.17.22) with the modified Lentz method, on the
+    side x < (a + 1)/(a + b + 2) where it converges fast, and the symmetry
+    I_x(a, b) = 1 − I_{1−x}(b, a) on the other.
+
+    Parameters
+    ----------
+    x : in [0, 1]
+    a, b : > 0
+    """
+    if not 0.0 <= x <= 1.0 or not (a > 0 and b > 0):
+        raise ValueError(f"regularized_incomplete_beta: need 0 <= x <= 1, a, b > 0: {x, a, b}")
+    if x == 0.0 or x == 1.0:
+        return float(x)
+    if x > (a + 1.0) / (a + b + 2.0):
+        return 1.0 - regularized_incomplete_beta(1.0 - x, b, a)
+    log_front = a * math.log(x) + b * math.log1p(-x) - math.log(a)
+    log_front -= math.lgamma(a) + math.lgamma(b) - math.lgamma(a + b)
+    tiny = 1e-300
+    # continued fraction 1 / (1 + d1 / (1 + d2 / (1 + ...))) by modified Lentz
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    result = d
+    for m in range(1, 10_000):
+        # even term d_{2m} = m (b − m) x / ((a + 2m − 1)(a + 2m))
+        term = m * (b - m) * x / ((a + 2 * m - 1.0) * (a + 2 * m))
+        d = 1.0 + term * d
+        d = 1.0 / (d if abs(d) > tiny else tiny)
+        c = 1.0 + term / c
+        c = c if abs(c) > tiny else tiny
+        result *= d * c
+        # odd term d_{2m+1} = −(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1))
+        term = -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1.0))
+        d = 1.0 + term * d
+        d = 1.0 / (d if abs(d) > tiny else tiny)
+        c = 1.0 + term / c
+        c = c if abs(c) > tiny else tiny
+        step = d * c
+        result *= step
+        if abs(step - 1.0) < 1e-15:
+            break
+    return float(math.exp(log_front) * result)
+
+
+def student_t_cdf(t: float, dof: float) -> float:
+    """P(T <= t) for Student's t distribution with ``dof`` = ν > 0 degrees of freedom.
+
+    F(t) = 1 − ½ I_{ν/(ν + t²)}(ν/2, ½) for t >= 0 and F(−t) = 1 − F(t)
+    (:func:`regularized_incomplete_beta`; Abramowitz & Stegun 26.7.1).
+    """
+    if not dof > 0:
+        raise ValueError(f"student_t_cdf: dof must be > 0, got {dof!r}")
+    tail = 0.5 * regularized_incomplete_beta(dof / (dof + t * t), 0.5 * dof, 0.5)
+    return 1.0 - tail if t >= 0 else tail
+
+
+def student_t_quantile(probability: float, dof: float) -> float:
+    """The ``probability`` quantile t_p of Student's t distribution with ν = ``dof`` > 0.
+
+    The root of :func:`student_t_cdf`(t, ν) = p, found by bisection (the CDF is monotone), to
+    double precision; t_{1−p} = −t_p. For ν = 1 it is tan(π (p − ½)) (Cauchy), and it tends to
+    the normal quantile as ν → ∞.
+    """
+    if not 0.0 < probability < 1.0:
+        raise ValueError(f"student_t_quantile: probability must lie in (0, 1), got {probability!r}")
+    if not dof > 0:
+        raise ValueError(f"student_t_quantile: dof must be > 0, got {dof!r}")
+    if probability < 0.5:
+        return -student_t_quantile(1.0 - probability, dof)
+    if probability == 0.5:
+        return 0.0
+    low, high = 0.0, 1.0
+    while student_t_cdf(high, dof) < probability:
+        low, high = high, 2.0 * high
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        if middle in (low, high):
+            break
+        if student_t_cdf(middle, dof) < probability:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high)
 
 
 #: the pooled cluster-exponent variables of :func:`pooled_cluster_exponent`, with their meaning

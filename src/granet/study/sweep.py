@@ -17,6 +17,12 @@ study measures. The pieces, in the order a workflow uses them:
 * :func:`reference_indices` and :func:`granet.study.statistics.compare_with_reference`: each
   setting against its reference (bias Δ of the seed mean and σ_Δ = √(SEM² + SEM_ref²)).
 
+A sweep over *cases* runs each setting on several samples: a case is a (sample, N) pair and a
+point a (setting, sample, N). :class:`CaseSweep` holds one parameter record per (setting,
+sample), resolved by the study (e.g. with a sample's overrides, as the study config does),
+:func:`case_label` names a case, :func:`point_dataset` takes the sample too, and
+:func:`gather_case_points` builds the (setting, case, seed) dataset.
+
 The trade study (:mod:`granet.study.tradeoff`) is built on it.
 """
 
@@ -40,9 +46,13 @@ from granet.io import open_checked, write_netcdf_atomic
 __all__ = [
     "COSTS",
     "STATUS",
+    "CaseSetting",
+    "CaseSweep",
     "Sweep",
     "SweepSetting",
+    "case_label",
     "format_value",
+    "gather_case_points",
     "gather_points",
     "load_point",
     "point_dataset",
@@ -183,7 +193,82 @@ class Sweep:
         return [(s.name, n) for s in self.settings for n in s.sizes]
 
 
-def reference_indices(sweep: Sweep) -> list[int]:
+def case_label(sample: str, n: int) -> str:
+    """The name of the case (sample, N) in a dataset: ``"A/2048"``."""
+    return f"{sample}/{int(n)}"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class CaseSetting:
+    """One setting of a sweep over cases.
+
+    Attributes
+    ----------
+    name : unique name (letters, digits, ``_ - . +``: it is a file-name wildcard)
+    overrides : the DEM parameters the setting changes (before the resolution per sample)
+    cases : the (sample, N) it is run at, in the sweep's case order
+    reference : name of the setting it is compared with (its own name for the reference)
+    """
+
+    name: str
+    overrides: dict[str, Any]
+    cases: tuple[tuple[str, int], ...]
+    reference: str
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class CaseSweep:
+    """An expanded sweep over cases: the cases, seeds, settings and their parameter records.
+
+    Attributes
+    ----------
+    cases : every (sample, N) of the sweep, in order
+    seeds : the seeds every point is run with, ascending
+    settings : the settings (:class:`CaseSetting` or a subclass), the reference first
+    records : setting name -> sample -> the full parameter record (plain dict) of that setting
+        on that sample
+    """
+
+    cases: tuple[tuple[str, int], ...]
+    seeds: tuple[int, ...]
+    settings: tuple[CaseSetting, ...]
+    records: Mapping[str, Mapping[str, dict[str, Any]]]
+
+    def setting(self, name: str) -> CaseSetting:
+        """The setting called ``name`` (KeyError naming the known ones otherwise)."""
+        for setting in self.settings:
+            if setting.name == name:
+                return setting
+        raise KeyError(f"unknown setting {name!r} (known: {', '.join(self.names)})")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Setting names in design order."""
+        return tuple(s.name for s in self.settings)
+
+    @property
+    def samples(self) -> tuple[str, ...]:
+        """The samples of the cases, in case order."""
+        return tuple(dict.fromkeys(sample for sample, _ in self.cases))
+
+    def parameter_record(self, name: str, sample: str) -> dict[str, Any]:
+        """The plain parameter dict of setting ``name`` on ``sample`` (sorted keys)."""
+        self.setting(name)
+        if sample not in self.records[name]:
+            raise KeyError(f"setting {name!r} is not run on sample {sample!r}")
+        record = self.records[name][sample]
+        return {key: record[key] for key in sorted(record)}
+
+    def parameters(self, name: str, sample: str) -> SimulationParameters:
+        """The :class:`granet.dem.SimulationParameters` of setting ``name`` on ``sample``."""
+        return SimulationParameters(**self.parameter_record(name, sample))
+
+    def points(self) -> list[tuple[str, str, int]]:
+        """Every (setting, sample, N) that is run."""
+        return [(s.name, sample, n) for s in self.settings for sample, n in s.cases]
+
+
+def reference_indices(sweep: Sweep | CaseSweep) -> list[int]:
     """For each setting (design order), the index of its reference setting."""
     names = list(sweep.names)
     return [names.index(s.reference) for s in sweep.settings]
@@ -266,8 +351,9 @@ def point_dataset(
     n: int,
     variables: Mapping[str, tuple[str, str]],
     kind: str,
+    sample: str | None = None,
 ) -> xr.Dataset:
-    """Per-seed values of one (setting, N) as a dataset along ``seed``.
+    """Per-seed values of one (setting, N) or (setting, sample, N) as a dataset along ``seed``.
 
     Parameters
     ----------
@@ -276,6 +362,7 @@ def point_dataset(
     setting, n : the point (stored as attributes ``setting`` and ``N``)
     variables : name -> (long name, units), in the order of the file
     kind : the file's ``granet_kind``
+    sample : the sample of a point of a sweep over cases (attribute ``sample``), or None
     """
     if len(records) != len(seeds) or not records:
         raise ValueError("point_dataset: expected one record per seed (at least one)")
@@ -285,6 +372,8 @@ def point_dataset(
         data[name] = ("seed", values, {"long_name": long_name, "units": units, "allow_nan": 1})
     ds = xr.Dataset(data, coords={"seed": np.asarray(seeds, dtype=np.int32)})
     ds.attrs = {"setting": str(setting), "N": int(n), "granet_kind": kind}
+    if sample is not None:
+        ds.attrs["sample"] = str(sample)
     return ds
 
 
@@ -374,6 +463,91 @@ def gather_points(
     }
     gathered["run"] = variable(
         ("setting", "N"), run, "1 where the setting is run at this N, else 0", "1"
+    )
+    gathered.update(setting_variables or {})
+    return xr.Dataset(gathered, coords=coords)
+
+
+def gather_case_points(
+    points: Sequence[xr.Dataset],
+    sweep: CaseSweep,
+    variables: Mapping[str, tuple[str, str]],
+    setting_coords: Mapping[str, tuple] | None = None,
+    setting_variables: Mapping[str, tuple] | None = None,
+    label: str = "sweep",
+) -> xr.Dataset:
+    """Every (setting, sample, N) point of a sweep over cases in one dataset over (setting, case,
+    seed).
+
+    Parameters
+    ----------
+    points : one :func:`point_dataset` (with its ``sample``) per point of ``sweep.points()``,
+        each with the sweep's seeds
+    sweep : the design
+    variables : the per-seed quantities to gather, name -> (long name, units)
+    setting_coords, setting_variables : further coordinates and variables along ``setting``
+        (``(dims, values, attrs)`` triples, see :func:`variable`)
+    label : the study's name, for error messages
+
+    Returns
+    -------
+    xr.Dataset with coordinates setting, case (:func:`case_label`), ``sample(case)``,
+    ``N(case)``, seed (and ``setting_coords``), every variable along (setting, case, seed) with
+    NaN where a setting is not run on that case, ``run(setting, case)`` = 1 where it is, and
+    ``setting_variables``.
+    """
+    names = list(sweep.names)
+    cases = list(sweep.cases)
+    seeds = list(sweep.seeds)
+    expected = set(sweep.points())
+    found = {}
+    for point in points:
+        if "sample" not in point.attrs:
+            setting = point.attrs.get("setting")
+            raise ValueError(f"{label} gather: a point of setting {setting} has no sample")
+        key = (str(point.attrs["setting"]), str(point.attrs["sample"]), int(point.attrs["N"]))
+        found[key] = point
+    if set(found) != expected or len(found) != len(points):
+        missing = sorted(expected - set(found))
+        extra = sorted(set(found) - expected)
+        raise ValueError(
+            f"{label} gather: points do not match the design (missing {missing}, unexpected "
+            f"{extra}, or a point given twice)"
+        )
+    shape = (len(names), len(cases), len(seeds))
+    data = {name: np.full(shape, np.nan) for name in variables}
+    run = np.zeros(shape[:2], dtype=np.int8)
+    for (setting, sample, n), point in found.items():
+        point_seeds = [int(s) for s in point["seed"].values]
+        if point_seeds != seeds:
+            raise ValueError(
+                f"{label} gather: {setting} {case_label(sample, n)} has seeds {point_seeds}, "
+                f"the design {seeds}"
+            )
+        i, j = names.index(setting), cases.index((sample, n))
+        run[i, j] = 1
+        for name, values in data.items():
+            values[i, j, :] = point[name].values
+    coords = {
+        "setting": variable("setting", np.array(names, dtype=str), f"{label} setting", None),
+        "case": variable(
+            "case",
+            np.array([case_label(s, n) for s, n in cases], dtype=str),
+            "case: sample/N",
+            None,
+        ),
+        "sample": variable("case", np.array([s for s, _ in cases], dtype=str), "sample", None),
+        "N": variable("case", np.array([n for _, n in cases], dtype=np.int32), "bulk grains", "1"),
+        "seed": variable("seed", np.array(seeds, dtype=np.int32), "simulation seed", "1"),
+        **(setting_coords or {}),
+    }
+    cube = ("setting", "case", "seed")
+    gathered = {
+        name: variable(cube, data[name], long_name, units)
+        for name, (long_name, units) in variables.items()
+    }
+    gathered["run"] = variable(
+        ("setting", "case"), run, "1 where the setting is run on this case, else 0", "1"
     )
     gathered.update(setting_variables or {})
     return xr.Dataset(gathered, coords=coords)

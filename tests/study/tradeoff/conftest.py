@@ -1,4 +1,4 @@
-"""Fixtures of the trade-study tests: the paper's parameters and a synthetic trade dataset."""
+"""Fixtures of the trade-study tests: a synthetic trade dataset over two cases."""
 
 from __future__ import annotations
 
@@ -6,39 +6,53 @@ import math
 
 import pytest
 
-from granet.dem import sample_parameters
 from granet.study.tradeoff.dataset import gather
 from granet.study.tradeoff.grid import expand_grid
 
-from .support import grid, synthetic_point
+from .support import grid, study, synthetic_point
 
-
-@pytest.fixture(scope="module")
-def paper():
-    return sample_parameters("A")
+#: seed SD of a synthetic point of spread 1: the SD of 0.01 (s - 2) over s = 0..4, ddof 1
+SD = 0.01 * math.sqrt(2.5)
 
 
 @pytest.fixture
-def synthetic_trade(paper):
+def synthetic_trade():
+    """A five-seed trade over A/64 and C/64 against an accurate reference: paper and fast hold
+    (biases well inside the interval), fast fails on C where its fix holds, a single knob
+    fails on A, a reduction reproduces paper exactly."""
     config = grid(
-        sizes=[64],
+        cases={"A": [64], "C": [64]},
         seeds=5,
-        vary={"time_step": [2.0e-4, 5.0e-5]},
+        reference="accurate",
         settings={
-            "near": {"overrides": {"time_step": 2.0e-4, "wall_speed": 1.0}},
-            "far": {"overrides": {"time_step": 2.0e-4, "wall_speed": 3.0}},
-            "copy": {"overrides": {"friction": 0.0}, "kind": "reduction"},
-        },
+            "accurate": {"overrides": {"time_step": 5.0e-5}},
+            "fast": {"preset": "fast"},
+            "fast_fix": {
+                "preset": "fast",
+                "overrides": {"wall_speed": 1.0},
+                "cases": {"C": [64]},
+            },
+            "copy": {
+                "overrides": {"friction": 0.0},
+                "kind": "reduction",
+                "reference": "paper",
+                "cases": {"A": [64]},
+            },
+        },  # fmt: skip
+        vary={"wall_speed": [5.0]},
     )
-    design = expand_grid(config, paper)
-    sem = 0.01 * math.sqrt(2.5) / math.sqrt(5)  # of spread 1: std of (s - 2) * 0.01, ddof 1
+    design = expand_grid(config, study())
     points = [
-        synthetic_point("paper", 64, cpu=10.0),
-        # Δ = 1.5 sem (1.06 σ_Δ): noise-sized, and 1.67x cheaper
-        synthetic_point("time_step-0.0002", 64, shift=1.5 * sem, cpu=6.0),
-        synthetic_point("time_step-5e-05", 64, shift=0.0, cpu=20.0),
-        synthetic_point("near", 64, shift=-2.5 * sem, cpu=5.0),  # 1.77 σ_Δ: within error
-        synthetic_point("far", 64, shift=3.0 * sem, cpu=2.0),  # 2.12 σ_Δ: significant, fastest
-        synthetic_point("copy", 64, cpu=9.0),  # same values as paper at every seed
+        synthetic_point("accurate", "A", 64, cpu=20.0),
+        synthetic_point("accurate", "C", 64, cpu=22.0),
+        synthetic_point("paper", "A", 64, shift=0.1 * SD, cpu=10.0),
+        synthetic_point("paper", "C", 64, shift=-0.1 * SD, cpu=11.0),
+        synthetic_point("fast", "A", 64, shift=0.2 * SD, cpu=4.0),
+        # 3 SD: beyond the tolerance and far outside the interval (half-width ~1.8 SD)
+        synthetic_point("fast", "C", 64, shift=3.0 * SD, cpu=4.0),
+        synthetic_point("fast_fix", "C", 64, shift=0.1 * SD, cpu=5.0),
+        synthetic_point("copy", "A", 64, shift=0.1 * SD, cpu=9.0),
+        synthetic_point("wall_speed-5", "A", 64, shift=-4.0 * SD, cpu=6.0),
+        synthetic_point("wall_speed-5", "C", 64, shift=0.0, cpu=6.0),
     ]
-    return gather(points, design), sem
+    return gather(points, design)

@@ -1,4 +1,5 @@
-"""The trade study's Snakemake target: a dry run, a refused grid and a tiny real run."""
+"""The trade study's Snakemake target: a dry run of the shipped grid, refused grids, the preset
+contract refusing a sample, and a tiny real run."""
 
 from __future__ import annotations
 
@@ -13,22 +14,21 @@ import numpy as np
 import yaml
 
 from granet.study.tradeoff.dataset import load_tradeoff
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.grid import workflow_design
 
-from .support import grid
-
-ROOT = Path(__file__).resolve().parents[3]
+from .support import ROOT, THRESHOLDS
 
 
 def copy_workflow(target: Path, grid_config: dict | None = None) -> Path:
-    """The Snakefile, workflow/ and config.yaml in ``target`` (the granet sources come from the
-    installed package), with config/tradeoff.yaml or the given grid."""
+    """The Snakefile, workflow/, config.yaml and config/test.yaml in ``target`` (the granet
+    sources come from the installed package), with config/tradeoff.yaml or the given grid."""
     target.mkdir(parents=True, exist_ok=True)
     shutil.copy(ROOT / "Snakefile", target / "Snakefile")
     shutil.copy(ROOT / "config.yaml", target / "config.yaml")
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(ROOT / "workflow", target / "workflow", ignore=ignore)
     (target / "config").mkdir()
+    shutil.copy(ROOT / "config" / "test.yaml", target / "config" / "test.yaml")
     if grid_config is None:
         shutil.copy(ROOT / "config" / "tradeoff.yaml", target / "config" / "tradeoff.yaml")
     else:
@@ -59,37 +59,73 @@ def job_counts(output: str) -> dict[str, int]:
     return counts
 
 
-def test_dry_run_plans_one_job_per_setting_and_size(tmp_path, paper):
+def test_dry_run_plans_one_job_per_point(tmp_path):
     workdir = copy_workflow(tmp_path / "w")
     code, output = snakemake(workdir, "-n", "tradeoff")
     assert code == 0, output[-3000:]
-    design = expand_grid(yaml.safe_load((ROOT / "config" / "tradeoff.yaml").read_text()), paper)
+    design = workflow_design(
+        yaml.safe_load((ROOT / "config" / "tradeoff.yaml").read_text()),
+        yaml.safe_load((ROOT / "config.yaml").read_text()),
+    )
     counts = job_counts(output)
     assert counts["tradeoff_point"] == len(design.points())
     assert counts["tradeoff_gather"] == 1 and counts["tradeoff_report"] == 1
+    assert "results/tradeoff/points/fast/C/N2048.nc" in output
 
 
-def test_an_unstable_grid_stops_before_any_job(tmp_path):
-    bad = grid(vary={"time_step": [5.0e-3]})
-    code, output = snakemake(copy_workflow(tmp_path / "w", bad), "-n", "tradeoff")
+def test_an_unstable_grid_stops_the_trade_target_before_any_job(tmp_path):
+    bad = {"cases": {"A": [64]}, "seeds": 2, "thresholds": THRESHOLDS,
+           "vary": {"time_step": [5.0e-3]}}  # fmt: skip
+    workdir = copy_workflow(tmp_path / "w", bad)
+    code, output = snakemake(workdir, "-n", "tradeoff")
     assert code != 0
     assert "stability limit" in output and "vary.time_step[0]" in output
     assert "rule tradeoff_point" not in output
 
 
+def test_a_study_config_the_grid_is_not_made_for_runs_its_own_targets(tmp_path):
+    # config/test.yaml has neither samples B-D nor the preset fast of the shipped grid
+    workdir = copy_workflow(tmp_path / "w")
+    code, output = snakemake(workdir, "-n", "--configfile", "config/test.yaml")
+    assert code == 0, output[-3000:]
+    code, output = snakemake(workdir, "-n", "tradeoff", "--configfile", "config/test.yaml")
+    assert code != 0 and "invalid trade-study grid" in output
+    assert "unknown sample 'B'" in output
+
+
+def test_the_fast_preset_refuses_the_samples_its_contract_does_not_verify(tmp_path):
+    workdir = copy_workflow(tmp_path / "w")
+    code, output = snakemake(workdir, "-n", "--config", "preset=fast")
+    assert code != 0
+    assert "preset fast is not verified" in output
+    assert "sample C at N = 2048: refused at N = 2048" in output
+    assert "PLACEHOLDERS" in output  # the shipped contract is not a measurement yet
+    assert "rule simulate" not in output
+    code, output = snakemake(workdir, "-n")  # preset paper: no contract, nothing refused
+    assert code == 0, output[-3000:]
+
+
 def test_tiny_real_run(tmp_path):
-    tiny = grid(sizes=[64], seeds=2, vary={"neighbour_skin": [0.3]})
+    tiny = {
+        "cases": {"A": [64]},
+        "seeds": 2,
+        "thresholds": THRESHOLDS,
+        "reference": "accurate",
+        "settings": {"accurate": {"overrides": {"time_step": 5.0e-5}}},
+        "vary": {"neighbour_skin": [0.3]},
+    }
     workdir = copy_workflow(tmp_path / "w", tiny)
     code, output = snakemake(workdir, "--cores", "2", "tradeoff")
     assert code == 0, output[-3000:]
     ds = load_tradeoff(workdir / "results" / "tradeoff.nc")
-    assert ds.sizes == {"setting": 2, "N": 1, "seed": 2}
+    assert ds.sizes == {"setting": 3, "case": 1, "seed": 2}
+    assert list(ds["setting"].values) == ["accurate", "paper", "neighbour_skin-0.3"]
     assert np.all(ds["jammed"].values == 1)
     k = ds["mean_degree"].values
     assert np.all((k > 2.5) & (k < 4.5)), k  # jammed frictional discs: 3 < <k> < 4
     phi = ds["packing_fraction"].values
     assert np.all((phi > 0.7) & (phi < 0.9)), phi
-    assert np.all(ds["wall_seconds"].values > 0) and np.all(ds["steps"].values > 0)
+    assert np.all(ds["cpu_seconds"].values > 0) and np.all(ds["steps"].values > 0)
     doc = (workdir / "results" / "tradeoff.md").read_text()
-    assert "`neighbour_skin-0.3`" in doc
+    assert "`neighbour_skin-0.3`" in doc and "Reference `accurate`" in doc
     assert (workdir / "results" / "figures" / "tradeoff.pdf").stat().st_size > 0

@@ -1,12 +1,25 @@
-"""The trade dataset: every (setting, N) point gathered, with each setting against its reference.
+"""The trade dataset: every (setting, case) point gathered, each setting against its reference.
 
-Significance (per headline quantity q, setting s, size N): with x̄ the seed mean and
-SEM = std(ddof = 1)/√n over the n seeds,
+Accuracy, per quantity q, setting s and case c (a sample at a size N), over the n seeds:
+x̄ the seed mean, SD the seed-to-seed standard deviation (ddof = 1), SEM = SD/√n,
 
-    Δ = x̄_s − x̄_ref,   σ_Δ = √(SEM_s² + SEM_ref²),   significant  ⇔  |Δ| > 2 σ_Δ.
+    bias b = x̄_s − x̄_ref,   σ_b = √(SEM_s² + SEM_ref²),
+    95 % interval b ± t_{0.975, ν} σ_b,   ν = σ_b⁴ / (SEM_s⁴/(n_s − 1) + SEM_ref⁴/(n_ref − 1))
+    (Welch–Satterthwaite), and the bias in seed SDs b / SD_ref (the user's unit: the bias
+    against the spread of that quantity from one packing to the next).
 
-The cost of a setting is the wall-clock time of its protocol (the packings' ``wall_seconds``),
-the CPU time of the simulating process (robust on a shared machine) and the number of time steps.
+Contract (per case, over the headline quantities H of :data:`granet.study.tradeoff.measure
+.HEADLINES`, with the grid's tolerance τ and confidence 1 − α): a headline is *within* when
+|b| < τ SD_ref, or when its interval at the family-wise level 1 − α/|H| (Bonferroni over the
+headlines of the case) holds 0; the case meets the contract when every seed jammed and every
+headline is within. With |H| = 8 the family-wise level keeps a setting without any bias from
+being refused by noise on more than α of the cases (at 1 − α per quantity it would be about
+1 − (1 − α)^8 ≈ 34 % of them).
+
+Cost per packing: the CPU time of the protocol (packing attribute ``cpu_seconds``) and its number
+of time steps, with the speed-ups over ``paper`` (Σ_seeds cost[paper] / Σ_seeds cost[s]).
+Wall-clock times are kept in the file but not used: on a shared machine they carry the load of
+the moment a job ran.
 """
 
 from __future__ import annotations
@@ -21,65 +34,70 @@ import yaml
 from granet import __version__
 from granet.io import git_commit, open_checked, write_netcdf_atomic
 from granet.study.statistics import compare_with_reference
-from granet.study.sweep import COSTS, gather_points, variable
-from granet.study.tradeoff.grid import REFERENCE, TradeoffDesign, design_record
-from granet.study.tradeoff.measure import CLUSTER_LEVEL, HEADLINES, POINT_VARIABLES
+from granet.study.sweep import COSTS, gather_case_points, variable
+from granet.study.tradeoff.grid import PAPER, TradeoffDesign, design_record
+from granet.study.tradeoff.measure import CLUSTER_LEVEL, HEADLINES, POINT_VARIABLES, QUANTITIES
 
-__all__ = ["SIGNIFICANCE", "TRADEOFF_KIND", "add_statistics", "gather", "load_tradeoff",
-           "write_tradeoff"]  # fmt: skip
+__all__ = [
+    "TRADEOFF_KIND",
+    "add_statistics",
+    "family_confidence",
+    "gather",
+    "load_tradeoff",
+    "write_tradeoff",
+]
 
 TRADEOFF_KIND = "granet-tradeoff"
 
-#: a deviation is significant when |Δ| > SIGNIFICANCE · √(SEM² + SEM_ref²)
-SIGNIFICANCE = 2.0
+
+def family_confidence(confidence: float, count: int) -> float:
+    """The per-quantity level of a family-wise ``confidence`` over ``count`` quantities
+    (Bonferroni): 1 − (1 − confidence) / count."""
+    if count < 1:
+        raise ValueError("family_confidence: count must be >= 1")
+    return 1.0 - (1.0 - confidence) / count
 
 
 def _setting_coords(design: TradeoffDesign) -> dict[str, tuple]:
-    """The trade study's coordinates along ``setting``: kind, knob, value, reference."""
+    """The trade study's coordinates along ``setting``: kind, knob, value, preset, reference."""
     settings = design.settings
-    return {
-        "kind": variable(
-            "setting",
-            np.array([s.kind for s in settings], dtype=str),
-            "reference | single | combination | reduction",
-            None,
-        ),
-        "knob": variable(
-            "setting",
-            np.array([s.knob for s in settings], dtype=str),
-            "the parameter varied (single settings), else the kind",
-            None,
-        ),
-        "value": variable(
-            "setting",
-            np.array([s.value for s in settings], dtype=np.float64),
-            "value of the varied parameter (NaN unless single)",
-            None,
-            allow_nan=False,
-        ),
-        "reference": variable(
-            "setting",
-            np.array([s.reference for s in settings], dtype=str),
-            "setting the deviations are measured from",
-            None,
-        ),
+    text = {
+        "kind": "reference | paper | preset | fix | single | combination | convergence | reduction",
+        "knob": "the parameter varied (single settings), else the kind",
+        "preset": "the preset of the study config the setting starts from",
+        "reference": "setting the biases are measured from",
     }
+    coords = {
+        name: variable(
+            "setting", np.array([getattr(s, name) for s in settings], dtype=str), text[name], None
+        )
+        for name in text
+    }
+    coords["value"] = variable(
+        "setting",
+        np.array([s.value for s in settings], dtype=np.float64),
+        "value of the varied parameter (NaN unless single)",
+        None,
+        allow_nan=False,
+    )
+    return coords
 
 
 def gather(points: Sequence[xr.Dataset], design: TradeoffDesign) -> xr.Dataset:
-    """Combine the (setting, N) points into the trade dataset and add its statistics.
+    """Combine the (setting, sample, N) points into the trade dataset and add its statistics.
 
     Parameters
     ----------
-    points : one point dataset per (setting, N) of ``design.points()``, each with the design's
-        seeds
+    points : one point dataset per (setting, sample, N) of ``design.points()``, each with the
+        design's seeds
     design : the expanded grid
 
     Returns
     -------
-    xr.Dataset with dims (setting, N, seed): per-seed headline and cost variables (NaN where a
-    setting is not run at that N), ``run(setting, N)``, ``overrides(setting)`` and the statistics
-    of :func:`add_statistics`; coordinates kind, knob, value, reference along setting.
+    xr.Dataset with dims (setting, case, seed): per-seed quantity and cost variables (NaN where
+    a setting is not run on that case), ``run(setting, case)``, ``overrides(setting)`` and the
+    statistics of :func:`add_statistics`; coordinates kind, knob, value, preset, reference along
+    setting, sample and N along case.
     """
     overrides = variable(
         "setting",
@@ -90,10 +108,10 @@ def gather(points: Sequence[xr.Dataset], design: TradeoffDesign) -> xr.Dataset:
             ],
             dtype=str,
         ),
-        "DEM parameters that differ from the reference (YAML)",
+        "DEM parameters the setting sets on top of its preset (YAML)",
         None,
     )
-    ds = gather_points(
+    ds = gather_case_points(
         points,
         design,
         POINT_VARIABLES,
@@ -101,101 +119,167 @@ def gather(points: Sequence[xr.Dataset], design: TradeoffDesign) -> xr.Dataset:
         setting_variables={"overrides": overrides},
         label="trade-study",
     )
-    ds = add_statistics(ds)
     ds.attrs = {
         "title": "Speed against accuracy of the DEM settings (trade study)",
-        "sample": design.sample,
-        "reference_setting": REFERENCE,
-        "significance": f"|deviation| > {SIGNIFICANCE:g} sqrt(sem^2 + sem_ref^2)",
+        "reference_setting": design.reference,
+        "tolerance": float(design.contract["tolerance"]),
+        "confidence": float(design.contract["confidence"]),
         "cluster_level": CLUSTER_LEVEL,
         "design": design_record(design),
         "granet_version": __version__,
         "git_commit": git_commit(),
     }
-    return ds
+    return add_statistics(ds)
 
 
-def _headline_statistics(
-    ds: xr.Dataset, name: str, reference: list[int]
+def _quantity_statistics(
+    ds: xr.Dataset, name: str, reference: list[int], confidence: float, family: float
 ) -> tuple[dict, np.ndarray]:
-    """The statistics variables of headline ``name`` and its mask of "within error" cells."""
-    long_name, units, _ = HEADLINES[name]
+    """The statistics variables of quantity ``name`` and its mask of contract-"within" cells."""
+    long_name, units, _ = QUANTITIES[name]
     run = ds["run"].values.astype(bool)
-    dims = ("setting", "N")
+    dims = ("setting", "case")
     comparison = compare_with_reference(ds[name], reference)
-    significant = comparison.significant(SIGNIFICANCE)
-    defined = comparison.exact | (np.isfinite(comparison.deviation) & np.isfinite(comparison.sigma))
+    half = comparison.half_width(confidence)
+    half_family = comparison.half_width(family)
+    reference_sd = comparison.sd[reference]
+    bias = comparison.deviation
+    tolerance = float(ds.attrs["tolerance"])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        in_sd = np.where(comparison.exact, 0.0, bias / reference_sd)
+        within = (
+            comparison.exact
+            | (np.abs(bias) < tolerance * reference_sd)
+            | (np.abs(bias) <= half_family)
+        )
+        resolved = ~comparison.exact & (np.abs(bias) > half)
+    level = f"{100 * confidence:g} %"
+
+    def masked(values):
+        return np.where(run, values, np.nan)
+
     out = {
         f"{name}_mean": variable(dims, comparison.mean, f"{long_name}, seed mean", units),
+        f"{name}_sd": variable(
+            dims, comparison.sd, f"{long_name}, seed-to-seed standard deviation", units
+        ),
         f"{name}_sem": variable(
             dims, comparison.sem, f"{long_name}, standard error of the seed mean", units
         ),
-        f"{name}_deviation": variable(
+        f"{name}_bias": variable(
+            dims, masked(bias), f"{long_name}: seed mean minus the reference's", units
+        ),
+        f"{name}_bias_sigma": variable(
+            dims, masked(comparison.sigma), f"{long_name}: sqrt(sem^2 + sem_ref^2)", units
+        ),
+        f"{name}_bias_dof": variable(
+            dims, masked(comparison.dof), f"{long_name}: Welch degrees of freedom of the bias", "1"
+        ),
+        f"{name}_bias_low": variable(
+            dims, masked(bias - half), f"{long_name}: lower end of the {level} bias interval", units
+        ),
+        f"{name}_bias_high": variable(
+            dims, masked(bias + half), f"{long_name}: upper end of the {level} bias interval", units
+        ),
+        f"{name}_bias_halfwidth_family": variable(
             dims,
-            np.where(run, comparison.deviation, np.nan),
-            f"{long_name}: mean minus the reference's",
+            masked(half_family),
+            f"{long_name}: half-width of the bias interval at the family-wise level",
             units,
         ),
-        f"{name}_deviation_sigma": variable(
-            dims,
-            np.where(run, comparison.sigma, np.nan),
-            f"{long_name}: sqrt(sem^2 + sem_ref^2)",
-            units,
+        f"{name}_bias_sd": variable(
+            dims, masked(in_sd), f"{long_name}: bias / the reference's seed SD", "1"
         ),
-        f"{name}_significant": variable(
+        f"{name}_resolved": variable(
             dims,
-            (significant & run).astype(np.int8),
-            f"{long_name}: 1 if |deviation| > {SIGNIFICANCE:g} deviation_sigma",
+            (resolved & run).astype(np.int8),
+            f"{long_name}: 1 if the {level} bias interval excludes 0",
+            "1",
+        ),
+        f"{name}_within": variable(
+            dims,
+            (within & run).astype(np.int8),
+            f"{long_name}: 1 if |bias| < tolerance SD_ref or the family-wise interval holds 0",
             "1",
         ),
         f"{name}_paired_max": variable(
             dims,
-            np.where(run, comparison.paired_max, np.nan),
+            masked(comparison.paired_max),
             f"{long_name}: largest difference from the reference at the same seed",
             units,
         ),
     }
-    return out, ~significant & defined
+    return out, within & np.isfinite(np.where(comparison.exact, 0.0, bias))
 
 
 def add_statistics(ds: xr.Dataset) -> xr.Dataset:
-    """Seed means, SEMs, deviations from each setting's reference and their significance.
+    """Seed statistics, biases from each setting's reference, the contract verdict and costs.
 
-    For each headline q, over (setting, N): ``q_mean`` and ``q_sem``
-    (:func:`granet.study.statistics.seed_mean_sem`), ``q_deviation`` Δ = q_mean −
-    q_mean[reference], ``q_deviation_sigma`` σ_Δ = √(q_sem² + q_sem[reference]²),
-    ``q_significant`` = 1 where |Δ| > 2 σ_Δ, ``q_paired_max`` = max over seeds |q − q[reference]|
-    at the same seed (0: the setting reproduces its reference exactly; then Δ = 0 and nothing is
-    significant) (:func:`granet.study.statistics.compare_with_reference`).
-    ``within_error`` = 1 where every seed jammed, no headline deviation is significant and each
-    is finite or exactly reproduced. Costs c: ``c_total`` summed over seeds and ``speedup_c`` =
-    c_total[reference] / c_total. Entries of (setting, N) not run are NaN (0 for the flags).
+    For each quantity q of :data:`QUANTITIES`, over (setting, case): ``q_mean``, ``q_sd``,
+    ``q_sem``; ``q_bias`` b = q_mean − q_mean[reference] (0 where the setting reproduces its
+    reference seed by seed), ``q_bias_sigma`` σ_b, ``q_bias_dof`` ν (Welch), ``q_bias_low`` and
+    ``q_bias_high`` b ∓ t_{(1+c)/2, ν} σ_b at the dataset's ``confidence`` c, ``q_bias_sd``
+    b / q_sd[reference], ``q_resolved`` (the interval excludes 0), ``q_bias_halfwidth_family``
+    (the half-width at the family-wise level, :func:`family_confidence` over the headlines),
+    ``q_within`` (|b| < tolerance · SD_ref or |b| <= that half-width) and ``q_paired_max``
+    (:func:`granet.study.statistics.compare_with_reference`).
+
+    Per (setting, case): ``contract_met`` = 1 where every seed jammed and every headline is
+    within; ``worst_quantity`` the headline with the largest |b| / SD_ref among those not within
+    (among all where every one is) and ``worst_bias_sd`` its b / SD_ref. Costs c:
+    ``c_total`` summed over seeds, ``c_per_packing`` its seed mean and ``speedup_c`` =
+    c_total[paper] / c_total. Entries not run are NaN (0 for the flags, "" for the names).
     """
     ds = ds.copy()
     names = list(ds["setting"].values)
     reference = [names.index(str(r)) for r in ds["reference"].values]
     run = ds["run"].values.astype(bool)
-    # a setting with a seed that did not jam cannot be within error
-    within = run & (ds["jammed"].fillna(0).min("seed").values == 1)
-    dims = ("setting", "N")
-    for name in HEADLINES:
-        variables, clear = _headline_statistics(ds, name, reference)
-        within &= clear
+    confidence = float(ds.attrs["confidence"])
+    family = family_confidence(confidence, len(HEADLINES))
+    dims = ("setting", "case")
+    met = run & (ds["jammed"].fillna(0).min("seed").values == 1)
+    for name in QUANTITIES:
+        variables, within = _quantity_statistics(ds, name, reference, confidence, family)
+        if name in HEADLINES:
+            met &= within
         for key, value in variables.items():
             ds[key] = value
-    ds["within_error"] = variable(
-        dims, within.astype(np.int8), "1 if no headline deviation is significant", "1"
+    ds["contract_met"] = variable(
+        dims, met.astype(np.int8), "1 if every seed jammed and every headline is within", "1"
     )
+    worst_name, worst_value = _worst(ds, run)
+    ds["worst_quantity"] = variable(dims, worst_name, "the headline furthest out in seed SDs", None)
+    ds["worst_bias_sd"] = variable(dims, worst_value, "its bias / the reference's seed SD", "1")
+    paper = names.index(PAPER)
     for name, (long_name, units) in COSTS.items():
         total = ds[name].sum("seed", min_count=1).values
+        count = ds[name].notnull().sum("seed").values
         ds[f"{name}_total"] = variable(dims, total, f"{long_name}, summed over seeds", units)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            per_packing = np.where(count > 0, total / np.maximum(count, 1), np.nan)
+            speedup = total[paper][None, :] / total
+        ds[f"{name}_per_packing"] = variable(
+            dims, per_packing, f"{long_name}, seed mean per packing", units
+        )
         ds[f"speedup_{name}"] = variable(
-            dims,
-            total[reference] / total,
-            f"speed-up: {name} of the reference / of the setting (summed over seeds)",
-            "1",
+            dims, speedup, f"speed-up: {name} of paper / of the setting (summed over seeds)", "1"
         )
     return ds
+
+
+def _worst(ds: xr.Dataset, run: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per (setting, case): the headline with the largest |bias| / SD_ref among those not within
+    the contract (or among all when every one is), and that bias / SD_ref."""
+    headlines = list(HEADLINES)
+    ratio = np.stack([ds[f"{q}_bias_sd"].values for q in headlines])
+    within = np.stack([ds[f"{q}_within"].values.astype(bool) for q in headlines])
+    outside = ~within & run[None]
+    size = np.where(np.isfinite(ratio), np.abs(ratio), np.inf)
+    ranked = np.where(outside.any(axis=0)[None] & ~outside, -1.0, size)
+    index = np.argmax(ranked, axis=0)
+    name = np.where(run, np.array(headlines, dtype=str)[index], "")
+    value = np.take_along_axis(ratio, index[None], axis=0)[0]
+    return name.astype(str), np.where(run, value, np.nan)
 
 
 def write_tradeoff(ds: xr.Dataset, path: str | Path) -> Path:

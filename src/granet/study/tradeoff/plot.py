@@ -1,7 +1,9 @@
-"""The trade figure: cost per packing against the deviation of each headline result."""
+"""The trade figure: per sample, the CPU cost of each setting against its error, with the
+Pareto front (:func:`granet.study.tradeoff.choice.sample_tradeoff`)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -9,81 +11,76 @@ import numpy as np
 import xarray as xr
 from matplotlib import colormaps
 from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter
 
 from granet.figures import new_figure, save_figure
-from granet.study.tradeoff.grid import REFERENCE
-from granet.study.tradeoff.measure import HEADLINES
-from granet.study.tradeoff.report import per_packing
+from granet.study.tradeoff.choice import sample_tradeoff
 
 __all__ = ["plot_tradeoff"]
 
 
-def plot_tradeoff(
-    ds: xr.Dataset, paths: Sequence[str | Path], cost: str = "wall_seconds", dpi: int = 150
-):
-    """Wall time per packing against the deviation of each headline result (one panel each).
-
-    One point per (setting, N) except the ``reduction`` settings (a change of scene or a check
-    against its own reference, reported by :func:`reduction_summary`); x error bars ±σ_Δ =
-    √(SEM² + SEM_ref²), the grey band the ±2 SEM of the reference (deviations inside it are
-    noise-sized); filled markers are significant deviations (|Δ| > 2 σ_Δ). Colours: the varied
-    knob; markers: N.
+def plot_tradeoff(ds: xr.Dataset, paths: Sequence[str | Path], dpi: int = 150):
+    """One panel per sample: CPU time per packing relative to paper (x, log) against the error,
+    the largest |bias| / SD_ref over the headlines and the sample's cases (y), with a bar up to
+    the upper end of the family-wise interval; filled markers meet the contract at every case of
+    the sample; the Pareto front is the step line; the dashed line is the contract's tolerance.
 
     Parameters
     ----------
-    ds : the trade dataset (:func:`gather`)
+    ds : the trade dataset (:func:`granet.study.tradeoff.dataset.gather`)
     paths : files to write (the format from the suffix, e.g. .png and .pdf)
-    cost : the cost on the y axis (wall_seconds, cpu_seconds or steps)
     dpi : resolution of raster formats
     """
-    ds = ds.isel(setting=np.flatnonzero(ds["kind"].values != "reduction"))
-    knobs = list(dict.fromkeys(str(k) for k in ds["knob"].values))
-    colours = {knob: colormaps["tab10"](i % 10) for i, knob in enumerate(knobs)}
-    markers = ["o", "s", "^", "D"]
-    y = per_packing(ds, cost)
-    ref_index = list(ds["setting"].values).index(REFERENCE)
-    fig = new_figure(13, 7.5)
-    axes = fig.subplots(2, 3)
-    for ax, (name, (_, units, label)) in zip(axes.flat, HEADLINES.items(), strict=True):
-        deviation = ds[f"{name}_deviation"].values
-        sigma = ds[f"{name}_deviation_sigma"].values
-        significant = ds[f"{name}_significant"].values.astype(bool)
-        for j in range(ds.sizes["N"]):
-            band = 2.0 * float(ds[f"{name}_sem"].values[ref_index, j])
-            if np.isfinite(band) and j == 0:
-                ax.axvspan(-band, band, color="0.9", zorder=0)
-            for i, setting in enumerate(ds["setting"].values):
-                if not ds["run"].values[i, j]:
-                    continue
-                colour = colours[str(ds["knob"].values[i])]
-                ax.errorbar(
-                    deviation[i, j], y[i, j],
-                    xerr=sigma[i, j] if np.isfinite(sigma[i, j]) else None,
-                    fmt=markers[j % len(markers)], color=colour, ms=5, capsize=2, lw=0.8,
-                    mfc=colour if significant[i, j] else "white",
-                )  # fmt: skip
-                if j == 0 or ds["kind"].values[i] != "single":
-                    ax.annotate(
-                        str(setting).replace(f"{ds['knob'].values[i]}-", ""),
-                        (deviation[i, j], y[i, j]), fontsize=5.5, xytext=(3, 2),
-                        textcoords="offset points", color=colour,
-                    )  # fmt: skip
-        ax.axvline(0.0, color="0.5", lw=0.6)
-        ax.set_yscale("log")
-        ax.set_xlabel(f"Δ {label} from the reference" + ("" if units == "1" else f" [{units}]"))
-        ax.set_ylabel({"wall_seconds": "wall time per packing [s]",
-                       "cpu_seconds": "CPU time per packing [s]",
-                       "steps": "steps per packing"}.get(cost, cost))  # fmt: skip
-    handles = [Line2D([], [], color=colours[k], marker="o", ls="", label=k) for k in knobs]
-    handles += [
-        Line2D([], [], color="k", marker=markers[j % len(markers)], ls="", mfc="white",
-                   label=f"N = {n}")
-        for j, n in enumerate(ds["N"].values)
-    ]  # fmt: skip
+    samples = list(dict.fromkeys(str(s) for s in ds["sample"].values))
+    names = [str(s) for s in ds["setting"].values]
+    colours = {name: colormaps["tab10"](i % 10) for i, name in enumerate(names)}
+    columns = min(3, len(samples))
+    rows = math.ceil(len(samples) / columns)
+    fig = new_figure(4.4 * columns + 2.5, 3.6 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False)).ravel()
+    tolerance = float(ds.attrs["tolerance"])
+    for ax, sample in zip(axes, samples, strict=False):
+        table = sample_tradeoff(ds, sample)
+        for row in table:
+            x, y = row["cpu_relative"], row["error"]
+            if not (math.isfinite(x) and math.isfinite(y)):
+                continue
+            colour = colours[row["setting"]]
+            bound = row["error_bound"] if math.isfinite(row["error_bound"]) else y
+            ax.errorbar(
+                x, y, yerr=[[0.0], [max(bound - y, 0.0)]], fmt="o", color=colour, ms=6,
+                capsize=2, lw=0.8, mfc=colour if row["met"] else "white",
+            )  # fmt: skip
+            ax.annotate(row["setting"], (x, y), fontsize=5.5, xytext=(3, 3),
+                        textcoords="offset points", color=colour)  # fmt: skip
+        front = sorted((r for r in table if r["front"]), key=lambda r: r["cpu_relative"])
+        if front:
+            ax.step([r["cpu_relative"] for r in front], [r["error"] for r in front],
+                    where="post", color="0.4", lw=0.8, zorder=0)  # fmt: skip
+        ax.axhline(tolerance, color="0.5", ls="--", lw=0.7)
+        # the errors set the scale; an interval bar reaching beyond it is cut at the top
+        errors = [r["error"] for r in table if math.isfinite(r["error"])]
+        ax.set_ylim(0.0, 2.4 * max([tolerance, *errors]))
+        ax.set_xscale("log")
+        plain = FuncFormatter(lambda value, _: f"{value:g}")
+        ax.xaxis.set_major_formatter(plain)
+        ax.xaxis.set_minor_formatter(plain)
+        ax.tick_params(axis="x", which="minor", labelsize=6)
+        ax.set_title(f"sample {sample}", fontsize=9)
+        ax.set_xlabel("CPU time per packing / paper's")
+        ax.set_ylabel("largest |bias| / seed SD")
+    for ax in axes[len(samples) :]:
+        ax.set_visible(False)
+    handles = [
+        Line2D([], [], color="k", marker="o", ls="", label="contract met"),
+        Line2D([], [], color="k", marker="o", ls="", mfc="white", label="not met"),
+        Line2D([], [], color="0.4", lw=0.8, label="Pareto front"),
+        Line2D([], [], color="0.5", ls="--", lw=0.7, label=f"tolerance {tolerance:g} SD"),
+    ]
     fig.legend(handles=handles, loc="outside right center", fontsize=8, frameon=False)
     fig.suptitle(
-        f"Sample {ds.attrs.get('sample', '')}: cost against accuracy of the DEM settings "
-        "(filled: |Δ| > 2σ; grey: ±2 SEM of the reference, smallest N)",
+        f"Cost against error of the DEM settings, against `{ds.attrs['reference_setting']}` "
+        f"({ds.sizes['seed']} seeds)",
         fontsize=10,
     )
     for path in paths:

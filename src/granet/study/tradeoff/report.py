@@ -1,178 +1,326 @@
-"""results/tradeoff.md: the trade study's method, table, reductions, knobs and presets, from
-the trade dataset (so that the text always matches the data)."""
+"""results/tradeoff.md: the trade study's method, verdicts, biases in users' units, costs, the
+Pareto front, the knobs and the presets' contracts, from the trade dataset (so that the text
+always matches the data)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+import math
 
 import numpy as np
 import xarray as xr
 import yaml
 
-from granet.dem import SimulationParameters
+from granet.study.statistics import student_t_quantile
 from granet.study.sweep import format_value
-from granet.study.tradeoff.choice import choose_fast, knob_candidates, speedup
-from granet.study.tradeoff.dataset import SIGNIFICANCE
-from granet.study.tradeoff.grid import REFERENCE, time_step_limit
-from granet.study.tradeoff.measure import HEADLINES
+from granet.study.tradeoff.choice import (
+    contract_rule,
+    family_level,
+    knob_candidates,
+    overrides_text,
+    preset_block,
+    preset_contract,
+    sample_tradeoff,
+)
+from granet.study.tradeoff.grid import PAPER
+from granet.study.tradeoff.measure import HEADLINES, QUANTITIES, SECONDARY
 
 __all__ = [
-    "fast_summary",
+    "bias_cell",
+    "cost_table",
     "knob_summary",
-    "markdown_table",
-    "per_packing",
+    "pareto_summary",
+    "preset_summary",
+    "quantity_table",
     "reduction_summary",
+    "reference_table",
     "render_document",
+    "verdict_table",
 ]
 
 
-def per_packing(ds: xr.Dataset, cost: str) -> np.ndarray:
-    """Seed mean of a cost per packing, (setting, N): c_total / (seeds with a value)."""
-    return ds[f"{cost}_total"].values / ds[cost].notnull().sum("seed").values.clip(min=1)
+def _columns(ds: xr.Dataset) -> list[str]:
+    return [str(c) for c in ds["case"].values]
 
 
-def _cell(ds: xr.Dataset, name: str, i: int, j: int) -> str:
-    deviation = float(ds[f"{name}_deviation"].values[i, j])
-    sigma = float(ds[f"{name}_deviation_sigma"].values[i, j])
-    if not np.isfinite(deviation):
-        return "n/a"
-    text = f"{deviation:+.3g} ± {sigma:.2g}" if np.isfinite(sigma) else f"{deviation:+.3g}"
-    return f"**{text}**" if ds[f"{name}_significant"].values[i, j] else text
-
-
-def markdown_table(ds: xr.Dataset) -> str:
-    """The trade table: one row per (setting, N) that is run.
-
-    Columns: setting, N, seeds that gave a jammed packing (the others stopped with an error,
-    see the point's log), wall time, CPU time and steps per packing (seed means), the speed-ups
-    in steps and in CPU time (reference / setting, summed over seeds), and per headline
-    Δ ± σ_Δ from the setting's reference (bold: |Δ| > 2 σ_Δ).
-    """
-    labels = [label for _, _, label in HEADLINES.values()]
-    head = [
-        "setting",
-        "N",
-        "wall s",
-        "CPU s",
-        "steps",
-        "×steps",
-        "×CPU",
-        *[f"Δ{x}" for x in labels],
+def _header(first: str, ds: xr.Dataset) -> list[str]:
+    cases = _columns(ds)
+    return [
+        "| " + " | ".join([first, *cases]) + " |",
+        "|" + "---|" * (len(cases) + 1),
     ]
-    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    wall = per_packing(ds, "wall_seconds")
-    cpu = per_packing(ds, "cpu_seconds")
-    steps = per_packing(ds, "steps")
-    for i, setting in enumerate(ds["setting"].values):
-        for j, n in enumerate(ds["N"].values):
-            if not ds["run"].values[i, j]:
-                continue
-            name = str(setting)
-            if ds["reference"].values[i] != REFERENCE:
-                name += f" (vs {ds['reference'].values[i]})"
-            jammed = f"{int(np.nansum(ds['jammed'].values[i, j]))}/{ds.sizes['seed']}"
-            cells = [
-                f"`{name}`", str(int(n)), jammed, f"{wall[i, j]:.1f}", f"{cpu[i, j]:.1f}",
-                f"{steps[i, j]:.0f}", f"{float(ds['speedup_steps'].values[i, j]):.2f}",
-                f"{float(ds['speedup_cpu_seconds'].values[i, j]):.2f}",
-                *[_cell(ds, q, i, j) for q in HEADLINES],
-            ]  # fmt: skip
-            rows.append("| " + " | ".join(cells) + " |")
+
+
+def _setting_label(ds: xr.Dataset, i: int) -> str:
+    label = f"`{ds['setting'].values[i]}`"
+    if ds["kind"].values[i] not in ("reference",) and ds["reference"].values[i] != ds.attrs.get(
+        "reference_setting"
+    ):
+        label += f" (vs `{ds['reference'].values[i]}`)"
+    return label
+
+
+def bias_cell(ds: xr.Dataset, name: str, i: int, j: int) -> str:
+    """One cell of a quantity table: ``b [low, high] (b/SD)``; bold where a headline is outside
+    the contract; ``–`` where the setting is not run on the case."""
+    if not ds["run"].values[i, j]:
+        return "–"
+    bias = float(ds[f"{name}_bias"].values[i, j])
+    if not math.isfinite(bias):
+        return "n/a"
+    low, high = (float(ds[f"{name}_bias_{end}"].values[i, j]) for end in ("low", "high"))
+    ratio = float(ds[f"{name}_bias_sd"].values[i, j])
+    interval = f" [{low:+.3g}, {high:+.3g}]" if math.isfinite(low) else ""
+    text = f"{bias:+.3g}{interval} ({ratio:+.2f})" if math.isfinite(ratio) else f"{bias:+.3g}"
+    outside = name in HEADLINES and not ds[f"{name}_within"].values[i, j]
+    return f"**{text}**" if outside else text
+
+
+def quantity_table(ds: xr.Dataset, name: str) -> str:
+    """The table of quantity ``name``: one row per setting (the reference left out), one column
+    per case, each cell the bias, its interval and the bias in seed SDs of the reference."""
+    rows = _header("setting", ds)
+    for i in range(ds.sizes["setting"]):
+        if ds["kind"].values[i] == "reference":
+            continue
+        cells = [bias_cell(ds, name, i, j) for j in range(ds.sizes["case"])]
+        rows.append("| " + " | ".join([_setting_label(ds, i), *cells]) + " |")
     return "\n".join(rows)
 
 
-def reduction_summary(ds: xr.Dataset) -> str:
-    """Markdown lines on each ``reduction`` setting: the largest same-seed difference of every
-    headline result from its reference (0 = reproduced exactly) and the measured CPU speed-up."""
-    lines = []
-    for i, setting in enumerate(ds["setting"].values):
-        # a reduction's base scene (reference paper) is a change of physics, not a reduction
-        if ds["kind"].values[i] != "reduction" or ds["reference"].values[i] == REFERENCE:
-            continue
-        for j, n in enumerate(ds["N"].values):
+def reference_table(ds: xr.Dataset) -> str:
+    """The reference's seed mean ± seed SD of every quantity at every case: the users' unit of
+    the biases."""
+    reference = list(ds["setting"].values).index(ds.attrs["reference_setting"])
+    rows = _header("quantity", ds)
+    for name, (_, _, label) in QUANTITIES.items():
+        cells = []
+        for j in range(ds.sizes["case"]):
+            mean = float(ds[f"{name}_mean"].values[reference, j])
+            sd = float(ds[f"{name}_sd"].values[reference, j])
+            cells.append(f"{mean:.4g} ± {sd:.2g}")
+        rows.append("| " + " | ".join([label, *cells]) + " |")
+    return "\n".join(rows)
+
+
+def verdict_table(ds: xr.Dataset) -> str:
+    """One row per setting, one column per case: ✓ where the contract holds, else ✗ and the
+    headline furthest out (its bias in seed SDs); ``–`` where not run."""
+    rows = _header("setting", ds)
+    labels = {name: label for name, (_, _, label) in HEADLINES.items()}
+    for i in range(ds.sizes["setting"]):
+        cells = []
+        for j in range(ds.sizes["case"]):
             if not ds["run"].values[i, j]:
+                cells.append("–")
                 continue
-            diffs = ", ".join(
-                f"{label} {float(ds[f'{q}_paired_max'].values[i, j]):.3g}"
-                for q, (_, _, label) in HEADLINES.items()
-            )
-            lines.append(
-                f"- `{setting}` vs `{ds['reference'].values[i]}`, N = {int(n)}: largest same-seed "
-                f"difference {diffs}; steps ratio "
-                f"{float(ds['speedup_steps'].values[i, j]):.3f}; CPU speed-up "
-                f"{float(ds['speedup_cpu_seconds'].values[i, j]):.2f}, wall speed-up "
-                f"{float(ds['speedup_wall_seconds'].values[i, j]):.2f}"
-            )
-    return "\n".join(lines) or "- (no reduction settings in this grid)"
+            worst = str(ds["worst_quantity"].values[i, j])
+            ratio = float(ds["worst_bias_sd"].values[i, j])
+            jammed = int(np.nansum(ds["jammed"].values[i, j]))
+            seeds = ds.sizes["seed"]
+            note = "" if jammed == seeds else f" ({jammed}/{seeds} jammed)"
+            if ds["contract_met"].values[i, j]:
+                cells.append(f"✓ {labels.get(worst, worst)} {ratio:+.2f}{note}")
+            else:
+                cells.append(f"**✗ {labels.get(worst, worst)} {ratio:+.2f}**{note}")
+        rows.append("| " + " | ".join([_setting_label(ds, i), *cells]) + " |")
+    return "\n".join(rows)
 
 
-def fast_summary(ds: xr.Dataset) -> str:
-    """Markdown of the chosen ``fast`` preset: its overrides (YAML), speed-ups and errors."""
-    fast = choose_fast(ds)
-    if fast is None:
-        return "No combination in this grid stays within seed error of `paper` at every size."
-    i = list(ds["setting"].values).index(fast["setting"])
-    overrides = yaml.safe_dump({"fast": fast["overrides"]}, sort_keys=True).strip()
-    lines = [
-        f"Chosen combination: `{fast['setting']}`. Preset (add under `presets:` in config.yaml):",
-        "",
-        "```yaml",
-        overrides,
-        "```",
-        "",
-        f"Measured speed-up over `paper` (summed over both sizes and all seeds): steps "
-        f"×{fast['speedup_steps']:.2f}, CPU time ×{fast['speedup_cpu']:.2f}, wall time "
-        f"×{fast['speedup_wall']:.2f} (the times carry the load of the shared machine at the "
-        "moment each job ran; the steps do not).",
-        "",
-        "Its deviations from `paper` (Δ ± σ_Δ; none exceeds 2 σ_Δ):",
-        "",
-    ]
-    for j, n in enumerate(ds["N"].values):
-        parts = [f"{label} {_cell(ds, q, i, j)}" for q, (_, _, label) in HEADLINES.items()]
-        lines.append(f"- N = {int(n)}: " + "; ".join(parts))
+def cost_table(ds: xr.Dataset) -> str:
+    """One row per setting, one column per case: CPU seconds and steps per packing (seed means)
+    and the speed-ups over paper in CPU time and in steps."""
+    rows = _header("setting", ds)
+    for i in range(ds.sizes["setting"]):
+        cells = []
+        for j in range(ds.sizes["case"]):
+            if not ds["run"].values[i, j]:
+                cells.append("–")
+                continue
+            cpu = float(ds["cpu_seconds_per_packing"].values[i, j])
+            steps = float(ds["steps_per_packing"].values[i, j])
+            fast_cpu = float(ds["speedup_cpu_seconds"].values[i, j])
+            fast_steps = float(ds["speedup_steps"].values[i, j])
+            cells.append(f"{cpu:.2f} s, {steps:.0f} (×{fast_cpu:.2f}, ×{fast_steps:.2f})")
+        rows.append("| " + " | ".join([_setting_label(ds, i), *cells]) + " |")
+    return "\n".join(rows)
+
+
+def pareto_summary(ds: xr.Dataset) -> str:
+    """Per sample, the settings on the Pareto front of CPU time against error, cheapest first."""
+    lines = []
+    for sample in dict.fromkeys(str(s) for s in ds["sample"].values):
+        rows = sorted(
+            (r for r in sample_tradeoff(ds, sample) if r["front"]), key=lambda r: r["cpu"]
+        )
+        parts = [
+            f"`{r['setting']}` (CPU ×{r['cpu_relative']:.2f} of paper, error "
+            f"{r['error']:.2f} SD, bound {r['error_bound']:.2f}"
+            f"{', contract met' if r['met'] else ''})"
+            for r in rows
+        ]
+        lines.append(f"- {sample}: " + "; ".join(parts))
     return "\n".join(lines)
 
 
 def knob_summary(ds: xr.Dataset) -> str:
-    """Markdown list of :func:`knob_candidates`."""
+    """Markdown list of :func:`knob_candidates`: each single knob kept or not, and why."""
     candidates = knob_candidates(ds)
     if not candidates:
-        return "- no single knob value is both faster and within seed error"
-    return "\n".join(
-        f"- `{knob}`: fastest value within seed error {c['value']:g} (setting `{c['setting']}`, "
-        f"×{c['speedup']:.2f} fewer steps, CPU time ×{speedup(ds, c['setting']):.2f})"
-        for knob, c in candidates.items()
+        return "- (no single-knob settings in this grid)"
+    lines = []
+    for name, c in candidates.items():
+        verdict = (
+            "**kept**: the contract holds at every case"
+            if c["kept"]
+            else f"not kept: the contract fails at {', '.join(c['failed'])}"
+        )
+        lines.append(
+            f"- `{name}`: {verdict}; ×{c['speedup_steps']:.2f} fewer steps and CPU time "
+            f"×{c['speedup_cpu']:.2f} against paper (summed over its cases)"
+        )
+    return "\n".join(lines)
+
+
+def preset_summary(ds: xr.Dataset) -> str:
+    """Per preset measured by the grid: where it is verified, fixed or refused, its speed-up,
+    and the block to paste under ``presets:`` in config.yaml."""
+    presets = [str(p) for p, k in zip(ds["preset"].values, ds["kind"].values, strict=True)
+               if k == "preset"]  # fmt: skip
+    if not presets:
+        return "No preset of config.yaml is measured by this grid (a setting `{preset: name}`)."
+    parts = []
+    for preset in dict.fromkeys(presets):
+        contract = preset_contract(ds, preset)
+        verified = "; ".join(
+            f"{s} at N = {', '.join(map(str, sizes))}" for s, sizes in contract["verified"].items()
+        )
+        lines = [
+            f"### `{preset}`",
+            "",
+            f"Speed-up over paper over all its cases: CPU time ×{contract['speedup_cpu']:.2f}, "
+            f"steps ×{contract['speedup_steps']:.2f}.",
+            "",
+            f"- verified: {verified or 'nowhere'}",
+        ]
+        for sample, fix in contract["samples"].items():
+            lines.append(f"- {sample}: verified with the measured fix {overrides_text(fix)}")
+        for sample, entry in contract["refused"].items():
+            label = QUANTITIES[entry["quantity"]][2]
+            lines.append(
+                f"- {sample}: **refused** (worst at N = {entry['N']}: {label} bias "
+                f"{entry['bias']:+.3g}, interval [{entry['low']:+.3g}, {entry['high']:+.3g}], "
+                f"{entry['bias'] / entry['sd']:+.2f} seed SD)"
+            )
+        lines += [
+            "",
+            "The block for config.yaml (under `presets:`; `snakemake -n --config "
+            f"preset={preset}` then refuses what it does not verify):",
+            "",
+            "```yaml",
+            preset_block(ds, preset).rstrip(),
+            "```",
+        ]
+        parts.append("\n".join(lines))
+    return "\n\n".join(parts)
+
+
+def reduction_summary(ds: xr.Dataset) -> str:
+    """Markdown lines on each ``reduction`` setting compared with a setting other than the
+    grid's reference: the largest same-seed difference of every quantity (0 = reproduced
+    exactly) and the CPU and steps ratios to it."""
+    lines = []
+    reference = ds.attrs["reference_setting"]
+    names = list(ds["setting"].values)
+    for i, setting in enumerate(names):
+        if ds["kind"].values[i] != "reduction" or ds["reference"].values[i] == reference:
+            continue
+        base = names.index(str(ds["reference"].values[i]))
+        for j, case in enumerate(ds["case"].values):
+            if not ds["run"].values[i, j]:
+                continue
+            diffs = ", ".join(
+                f"{label} {float(ds[f'{q}_paired_max'].values[i, j]):.3g}"
+                for q, (_, _, label) in QUANTITIES.items()
+            )
+            cpu = ds["cpu_seconds_total"].values
+            steps = ds["steps_total"].values
+            lines.append(
+                f"- `{setting}` vs `{names[base]}`, {case}: largest same-seed difference {diffs}; "
+                f"steps ratio {float(steps[base, j] / steps[i, j]):.3f}; CPU speed-up "
+                f"{float(cpu[base, j] / cpu[i, j]):.2f}"
+            )
+    return "\n".join(lines) or "- (no reduction settings in this grid)"
+
+
+def _reference_text(ds: xr.Dataset) -> str:
+    design = yaml.safe_load(ds.attrs["design"])
+    reference = ds.attrs["reference_setting"]
+    entry = next(s for s in design["settings"] if s["name"] == reference)
+    changes = {}
+    for per_sample in entry["changes"].values():
+        changes.update(per_sample)
+    paper = next(iter(design["paper_parameters"].values()))
+    if not changes:
+        return f"`{reference}` (the paper's settings)"
+    parts = ", ".join(
+        f"{key} = {format_value(value)} (paper {format_value(paper[key])})"
+        for key, value in changes.items()
     )
+    return f"`{reference}`: {parts}"
 
 
-def _reference_time_step_limit(reference: Mapping[str, Any]) -> float:
-    """The engine's largest accepted time step for the reference parameters [τ]."""
-    return time_step_limit(SimulationParameters(**reference))
+def _convergence_text(ds: xr.Dataset) -> str:
+    """The reference's own error: each convergence setting's worst headline, in seed SDs."""
+    lines = []
+    for i in range(ds.sizes["setting"]):
+        if ds["kind"].values[i] != "convergence":
+            continue
+        for j, case in enumerate(ds["case"].values):
+            if ds["run"].values[i, j]:
+                worst = HEADLINES[str(ds["worst_quantity"].values[i, j])][2]
+                met = "contract met" if ds["contract_met"].values[i, j] else "**contract not met**"
+                lines.append(
+                    f"- `{ds['setting'].values[i]}` at {case}: largest headline bias {worst} "
+                    f"{float(ds['worst_bias_sd'].values[i, j]):+.2f} seed SD ({met})"
+                )
+    return "\n".join(lines) or "- (no convergence setting in this grid)"
+
+
+def _paper_text(ds: xr.Dataset) -> str:
+    """Paper's own error against the reference, per case."""
+    if ds.attrs["reference_setting"] == PAPER:
+        return "- paper is the reference of this grid."
+    i = list(ds["setting"].values).index(PAPER)
+    parts = []
+    for j, case in enumerate(ds["case"].values):
+        worst = HEADLINES[str(ds["worst_quantity"].values[i, j])][2]
+        mark = "✓" if ds["contract_met"].values[i, j] else "✗"
+        parts.append(f"{case} {mark} {worst} {float(ds['worst_bias_sd'].values[i, j]):+.2f}")
+    return "- `paper` against the reference (worst headline in seed SDs): " + "; ".join(parts)
+
+
+def _family_width(ds: xr.Dataset) -> float:
+    """The family-wise half-width in seed SDs of a bias between two settings of equal spread:
+    t_{(1 + level)/2, 2(n − 1)} √(2/n)."""
+    seeds = int(ds.sizes["seed"])
+    quantile = student_t_quantile(0.5 * (1.0 + family_level(ds)), 2.0 * (seeds - 1))
+    return quantile * math.sqrt(2.0 / seeds)
 
 
 def render_document(ds: xr.Dataset, timing: str | None = None) -> str:
-    """results/tradeoff.md: method, the trade table, the reductions, the knob candidates and the
-    ``fast`` preset, all from the trade dataset ``ds`` (so the text always matches the data);
+    """results/tradeoff.md from the trade dataset ``ds`` (so the text always matches the data);
     ``timing``, when given, is the output of workflow/scripts/tradeoff_timing.py (a same-moment
-    timing of paper against fast), shown verbatim."""
+    timing of two settings), shown verbatim."""
     seeds = int(ds.sizes["seed"])
-    sizes = ", ".join(str(int(n)) for n in ds["N"].values)
-    reference = yaml.safe_load(ds.attrs["design"])["reference_parameters"]
-    paper = ", ".join(
-        f"{k} = {format_value(reference[k])}"
-        for k in (
-            "time_step",
-            "wall_speed",
-            "kinetic_energy_tolerance",
-            "normal_stiffness",
-            "normal_damping",
-            "tangential_damping",
-            "neighbour_skin",
-        )  # fmt: skip
+    cases = ", ".join(_columns(ds))
+    headlines = ", ".join(label for _, _, label in HEADLINES.values())
+    secondary = ", ".join(label for _, _, label in SECONDARY.values())
+    confidence = f"{100 * float(ds.attrs['confidence']):g} %"
+    tables = "\n\n".join(
+        f"### {label}{'' if name in HEADLINES else ' (not in the contract)'}\n\n"
+        f"{QUANTITIES[name][0]}.\n\n{quantity_table(ds, name)}"
+        for name, (_, _, label) in QUANTITIES.items()
     )
-    limit = _reference_time_step_limit(reference)
     return f"""# Speed against accuracy: the trade study and the presets
 
 Made by `snakemake --cores 2 tradeoff` (rules in `workflow/rules/tradeoff.smk`, grid in
@@ -182,78 +330,99 @@ Made by `snakemake --cores 2 tradeoff` (rules in `workflow/rules/tradeoff.smk`, 
 
 ## Method
 
-- Sample {ds.attrs.get("sample", "A")}, N = {sizes}, {seeds} seeds per point (seeds
+- Cases (sample/N): {cases}; {seeds} seeds per point (seeds
   {", ".join(str(int(s)) for s in ds["seed"].values)}; the same seeds, hence the same initial
   placements, for every setting).
-- Reference `paper`: the paper's settings of config.yaml (preset `paper`): {paper}.
-- Time steps go up to the largest the engine accepts for these grains and this damping,
-  {limit:.4g} τ (`granet.dem.stability_limit`: a fraction of min(2/ω_max, 2/c_max), ω_max the
-  contact frequency and c_max the fastest dashpot rate); larger ones are refused before the run
-  (with the paper's damping, 3e-4 τ heats up and never relaxes: the tangential dashpot, integrated
-  explicitly, is then unstable).
-- One knob at a time around the reference (`<knob>-<value>`), then named settings: combinations
-  of knobs (candidates for the `fast` preset, verified as a whole) and the engine's reductions
-  (compared with the same scene without the reduction).
-- Varying k_n scales both damping coefficients by s = √(k_n / k_n,ref): the damping ratio
-  ζ = γ / (2 √(k_n m_eff)) and so the restitution coefficient e = exp(−π ζ / √(1 − ζ²)) stay the
-  reference's, as does k_s/k_n (a parameter of its own). It also divides the time step by s, so
-  that each contact is resolved by the same number of steps (ω dt and γ dt / m as in the
-  reference); only the contact duration (∝ 1/√k_n) and the overlaps at the target pressure
-  (∝ 1/k_n) change.
-- Every packing is analysed with `granet.network.analyze_packing`; the headline results are
-  <k>, P(3), triangles per grain and d_B (greedy box covering) at f/<F> = 0, the f/<F> at
-  which the largest cluster falls below N/2 (f½, linear interpolation on the threshold grid)
-  and the final packing fraction φ.
-- Deviation Δ = seed mean − the reference's seed mean, σ_Δ = √(SEM² + SEM_ref²) (SEM = sample
-  standard deviation / √n over the seeds); a deviation is significant (**bold**) when
-  |Δ| > {SIGNIFICANCE:g} σ_Δ. With {seeds} seeds a single test of this kind flags a pure-noise
-  deviation about 5 % of the time, so across 6 quantities and several settings an isolated
-  bold cell near 2 σ is to be expected by chance; a real effect shows as a trend along a knob.
-- Cost: the protocol's wall-clock time (packing attribute `wall_seconds`), its CPU time
-  (attribute `cpu_seconds`) and the number of steps, per packing (seed mean). The machine is
-  shared by other work whose load changed during the run, so both times carry the load of the
-  moment a job ran (CPU time too: shared caches and cores); speed-ups are ratios to the
-  reference summed over seeds, ranked by steps, which cost the same for every setting that keeps
-  the contact law and the neighbour skin.
+- Every setting is applied to config.yaml as a preset is (`dem:` ← the setting ← the sample's
+  own overrides), so what is verified is what a preset runs. `paper` is preset paper; a setting
+  `{{preset: fast}}` is the preset of config.yaml with its per-sample overrides; a *fix* is a
+  preset with extra overrides on some cases (a candidate per-sample fix).
+- Reference {_reference_text(ds)}. Every bias is measured from it, paper's included.
+- Headline quantities (the contract): {headlines}; also measured: {secondary}
+  (`granet.study.tradeoff.measure`).
+- Bias b = seed mean − the reference's seed mean; its {confidence} interval b ± t σ_b with
+  σ_b = √(SEM² + SEM_ref²) and Welch's degrees of freedom; the bias in seed SDs b / SD_ref, SD_ref
+  the reference's seed-to-seed standard deviation of that quantity at that case (the users'
+  unit: how the bias compares with the spread from one packing to the next).
+- Contract of a (setting, case): {contract_rule(ds)}. A setting without any bias passes a case
+  with probability ≥ {confidence} (at {100 * family_level(ds):.3g} % per quantity); with
+  {seeds} seeds and equal spreads the family-wise half-width is ≈ {_family_width(ds):.2f} seed
+  SD, so the tolerance clause decides only where the interval is narrower than it.
+- Cost: CPU time of the protocol (packing attribute `cpu_seconds`) and its steps, per packing
+  (seed means); speed-ups ×: paper's total over the setting's (> 1 is cheaper than paper).
+  Wall times are in the dataset but not used (the machine is shared).
 
-## Table
+## Verdicts
 
-jammed: seeds that gave a jammed packing (the others stopped with an error, named in
-`results/logs/tradeoff/<setting>/N<N>.log`; their headline results are left out). Wall / CPU
-time and steps per packing (seed means); ×steps and ×CPU: the reference's steps or
-CPU time over the setting's (summed over seeds; > 1 is faster); Δ ± σ_Δ for each headline
-result (bold: significant).
+✓: the contract holds; ✗: it does not. Each cell names the headline furthest out and its bias
+in seed SDs of the reference.
 
-{markdown_table(ds)}
+{verdict_table(ds)}
+
+The reference's own error (a finer setting against it) and paper's:
+
+{_convergence_text(ds)}
+{_paper_text(ds)}
+
+## Pareto front: CPU time against error, per sample
+
+Error: the largest |b| / SD_ref over the headlines and the sample's cases (bar: up to the
+upper end of the family-wise interval); cost: CPU time per packing summed over the sample's
+cases, relative to paper. On the front: no other setting is both cheaper and closer.
 
 ![trade](figures/tradeoff.png)
+
+{pareto_summary(ds)}
+
+## Presets
+
+{preset_summary(ds)}
+
+## Single knobs
+
+{knob_summary(ds)}
+
+## Cost per packing
+
+CPU seconds and steps per packing, and (×CPU, ×steps) over paper.
+
+{cost_table(ds)}
+
+## Bias of every quantity
+
+Each cell: b [interval] (b / SD_ref); bold: a headline outside the contract.
+
+{tables}
+
+## The reference in users' units
+
+Seed mean ± seed SD of the reference.
+
+{reference_table(ds)}
 
 ## Reductions (must reproduce their reference to round-off)
 
 {reduction_summary(ds)}
-
-## Single knobs: the fastest value within seed error
-
-{knob_summary(ds)}
-
-## The `fast` preset
-
-{fast_summary(ds)}
-
-{_timing_section(timing)}
-`snakemake --cores 2` runs preset `paper` unless `preset: fast` is set in config.yaml (or
-`--config preset=fast`).
+{_timing_section(timing, ds)}
+`snakemake --cores 2` runs preset `paper` unless `preset: <name>` is set in config.yaml (or
+`--config preset=<name>`); a preset with a contract runs only the samples and sizes it verifies.
 """
 
 
-def _timing_section(timing: str | None) -> str:
+def _timing_section(timing: str | None, ds: xr.Dataset) -> str:
+    """The same-moment timing, when its two settings (named in its first line, ``# tradeoff_
+    timing.py <a> <b> ...``) are settings of this dataset; else nothing (a stale timing)."""
     if not timing:
         return ""
+    words = timing.split()
+    names = set(str(s) for s in ds["setting"].values)
+    if len(words) < 4 or words[1] != "tradeoff_timing.py" or not {words[2], words[3]} <= names:
+        return ""
     return f"""
-### Same-moment timing
+## Same-moment timing
 
 The grid's jobs ran at different moments of a shared machine, so their times carry different
-loads. Interleaved runs of the two settings in one process, same seeds
+loads. Interleaved runs of two settings in one process, same seeds
 (`workflow/scripts/tradeoff_timing.py`, output kept in `results/tradeoff_timing.txt`):
 
 ```

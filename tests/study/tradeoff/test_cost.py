@@ -1,0 +1,66 @@
+"""granet.study.tradeoff.cost: the cost estimate of a design, in closed form."""
+
+from __future__ import annotations
+
+import netCDF4
+import pytest
+
+from granet.study.tradeoff.cost import estimate_cost, paper_costs, step_ratio
+from granet.study.tradeoff.grid import expand_grid
+
+from .support import grid, study
+
+
+def test_paper_costs_are_seed_means_of_the_packing_attributes(tmp_path):
+    for sample, n, seed, cpu, steps in [("A", 64, 0, 1.0, 100), ("A", 64, 1, 3.0, 300),
+                                        ("C", 128, 0, 5.0, 700)]:  # fmt: skip
+        folder = tmp_path / sample / f"N{n}"
+        folder.mkdir(parents=True, exist_ok=True)
+        with netCDF4.Dataset(folder / f"seed{seed}.nc", "w") as handle:
+            handle.setncattr("cpu_seconds", cpu)
+            handle.setncattr("steps", steps)
+    costs = paper_costs(tmp_path)
+    assert costs[("A", 64)] == {"cpu_seconds": 2.0, "steps": 200.0, "packings": 2.0}
+    assert costs[("C", 128)]["cpu_seconds"] == 5.0
+    with pytest.raises(FileNotFoundError, match="no packings"):
+        paper_costs(tmp_path / "A")
+
+
+def test_step_ratio_combines_measured_knobs():
+    measured = [
+        ({"time_step": 5e-5}, 2.0),
+        ({"kinetic_energy_tolerance": 1e-6}, 1.2),
+        ({"time_step": 2e-4, "wall_speed": 5.0}, 0.3),
+        ({"wall_speed": 5.0}, 0.6),
+    ]
+    assert step_ratio({}, measured) == (1.0, "paper")
+    assert step_ratio({"time_step": 2e-4, "wall_speed": 5.0}, measured) == (0.3, "measured")
+    ratio, note = step_ratio({"time_step": 5e-5, "kinetic_energy_tolerance": 1e-6}, measured)
+    assert ratio == pytest.approx(2.4) and "time_step measured" in note
+    # a value not measured takes the nearest measured one (in log); an unmeasured knob 1
+    ratio, note = step_ratio({"kinetic_energy_tolerance": 1e-7, "check_interval": 200}, measured)
+    assert ratio == pytest.approx(1.2)
+    assert "1e-07 as 1e-06" in note and "check_interval not measured: 1" in note
+
+
+def test_estimate_in_closed_form():
+    config = grid(cases={"A": [64], "C": [128]}, seeds=4, vary={"time_step": [5e-5]})
+    design = expand_grid(config, study())
+    costs = {("A", 64): {"cpu_seconds": 1.0}, ("C", 128): {"cpu_seconds": 3.0}}
+    estimate = estimate_cost(design, costs, [({"time_step": 5e-5}, 2.0)], cores=2,
+                             analysis_per_grain=0.01, job_seconds=5.0)  # fmt: skip
+    # paper: 4 (1 + 0.64) + 5 and 4 (3 + 1.28) + 5; the time step: ratio 2
+    points = {
+        ("paper", "A", 64): 4 * (1.0 + 0.64) + 5,
+        ("paper", "C", 128): 4 * (3.0 + 1.28) + 5,
+        ("time_step-5e-05", "A", 64): 4 * (2.0 + 0.64) + 5,
+        ("time_step-5e-05", "C", 128): 4 * (6.0 + 1.28) + 5,
+    }
+    assert estimate.points == pytest.approx(points)
+    total = sum(points.values())
+    assert estimate.total_cpu == pytest.approx(total)
+    assert estimate.wall_low == pytest.approx(total / 2)
+    assert estimate.wall_high == pytest.approx(total / 2 + 0.5 * max(points.values()))
+    assert [r["packings"] for r in estimate.rows] == [8, 8]
+    with pytest.raises(KeyError, match="C at N = 128"):
+        estimate_cost(design, {("A", 64): {"cpu_seconds": 1.0}}, [])
