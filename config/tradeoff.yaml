@@ -28,9 +28,11 @@ thresholds:
     - {start: 0.5, stop: 1.5, step: 0.05}
   values: [0.0, 0.25, 1.75, 2.0]
 settings:
-  # the reference: half the paper's time step (each contact, ~54 steps at 1e-4, resolved by
-  # ~109; the velocity-Verlet error per contact falls 4x) and a tenth of its relaxation tolerance
-  # (residual grain speeds ~1.4e-3 d/tau instead of ~4.5e-3): 2.3x the steps of paper
+  # the reference: half the paper's time step (a contact of two small discs, pi/omega = 5.5e-3
+  # tau undamped, spans ~110 steps instead of ~55; the velocity-Verlet error per contact falls
+  # 4x) and a tenth of its relaxation tolerance (a residual speed sqrt(2 E/m) of a large disc of
+  # 1.4e-3 instead of 4.5e-3 d/tau). The earlier trade (sample A, 5 seeds) found each half within
+  # seed error of paper; together 2.3x the steps of paper (A/512 seed 0: 80650 against 34600)
   accurate:
     overrides: {time_step: 5.0e-5, kinetic_energy_tolerance: 1.0e-6}
   # the reference's own error: halved again on the cheapest cases (~5x the steps of paper)
