@@ -12,31 +12,24 @@ presets:
   # contract does not verify is refused, naming the measured bias (docs/study.md, "Presets").
   paper: {}
   fast:
-    overrides: {time_step: 2.0e-4, kinetic_energy_tolerance: 1.0e-3, wall_speed: 5.0}
+    # the calibration's own setting (docs/calibration.md): the default protocol at twice the
+    # time step. Verified against paper on sample A at N = 1024 and 2048 (10 seeds of the
+    # calibration against the same seeds of the study); the whole trade study
+    # (`snakemake --cores 2 tradeoff`) has not yet been run at the calibrated protocol.
+    overrides: {time_step: 2.0e-4}
     contract:
-      # PLACEHOLDER until the full trade run: replace this block with the one printed in
-      # results/tradeoff.md. Verified below is only what the 5-seed sample-A trade against paper
-      # (2 SEM rule, an older protocol) found; the refusals record the whole-study comparison
-      # with paper (20 seeds: 23 of 72 sample/N/quantity combinations beyond 2 combined SEMs,
-      # most in C and D); no number here is a measurement against the accurate reference.
       status: placeholder
-      reference: accurate
+      reference: paper
       tolerance: 0.25
       confidence: 0.95
-      seeds: 5
-      source: "placeholder (results/tradeoff.md after the full trade run)"
-      verified: {A: [512, 1024]}
-      refused:
-        C:
-          {N: 2048, quantity: "several headlines beyond 2 SEMs of paper",
-           bias: .nan, low: .nan, high: .nan, sd: .nan}
-        D:
-          {N: 2048, quantity: "several headlines beyond 2 SEMs of paper",
-           bias: .nan, low: .nan, high: .nan, sd: .nan}
+      seeds: 10
+      source: "results/calibration.nc against results/dataset.nc (docs/calibration.md)"
+      verified: {A: [1024, 2048]}
 
 # Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
-# Protocol knobs not listed here (wall speeds, target pressure, tolerances) take the documented
-# defaults of granet.dem.parameters; the resolved values are stored in every packing file.
+# Protocol knobs not listed here (stopping rule, wall speeds, target pressure, tolerances) take
+# the documented defaults of granet.dem.parameters (calibrated: docs/calibration.md); the
+# resolved values are stored in every packing file.
 dem:
   diameter_large: 1.0
   diameter_small: 0.7777777777777778   # 7/9 d

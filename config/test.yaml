@@ -7,7 +7,6 @@ presets:
   paper: {}
   quick:
     time_step: 2.0e-4
-    kinetic_energy_tolerance: 1.0e-4
 dem:
   diameter_large: 1.0
   diameter_small: 0.7777777777777778

@@ -10,6 +10,8 @@ from granet.dem.integrate import STEPPED, permuted
 from granet.dem.neighbours import spatial_order
 from granet.dem.protocol import COMPRESS, RELAX, ProtocolRun, start_protocol
 
+from .protocols import SERVO
+
 #: steps compared: many energy checks (every 50 steps the protocol closes its step, advance
 #: defers every closing kick but the last)
 STEPS = 1230
@@ -20,7 +22,7 @@ def servo_state():
     """A protocol stopped 2000 steps after the servo took over, renumbered in the order advance
     gives its grains (so that both sum the pair forces in the same order)."""
     # a tolerance the run cannot reach here: the packing must not jam during the comparison
-    params = sample_parameters("A", {"kinetic_energy_tolerance": 1e-12})
+    params = sample_parameters("A", {**SERVO, "kinetic_energy_tolerance": 1e-12})
     run = start_protocol(params, 96, seed=2)
     while not run.servo:
         status, _ = run.run(500)

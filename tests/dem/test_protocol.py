@@ -7,6 +7,8 @@ from granet.dem import SimulationError, sample_parameters
 from granet.dem.protocol import PlacementError, simulate_packing
 from granet.io import load_packing, write_packing
 
+from .protocols import SERVO
+
 
 def _net_forces(packing):
     position = packing.position.values
@@ -32,7 +34,7 @@ def _degrees(packing):
 
 @pytest.fixture(scope="module")
 def packing_a():
-    params = sample_parameters("A")
+    params = sample_parameters("A", SERVO)
     return params, simulate_packing(params, 128, seed=0)
 
 
@@ -117,7 +119,7 @@ def test_same_seed_same_arrays_other_seed_other_packing():
     ],
 )
 def test_extremes_give_valid_packings(overrides, n, tmp_path):
-    params = sample_parameters("A", overrides)
+    params = sample_parameters("A", {**SERVO, **overrides})
     packing = simulate_packing(params, n, seed=0)
     loaded = load_packing(write_packing(packing, tmp_path / "p.nc"))  # finite, valid
     assert loaded.attrs["wall_pressure"] == pytest.approx(params.pressure, rel=0.02)
@@ -153,6 +155,6 @@ def test_bad_grain_count():
 
 def test_heated_relaxation_stops_with_a_clear_error():
     """dt = 4e-4 is past the dashpot limit: the packing never cools; the run says so."""
-    params = sample_parameters("A", {"time_step": 4e-4, "stability_fraction": 1.0})
+    params = sample_parameters("A", {**SERVO, "time_step": 4e-4, "stability_fraction": 1.0})
     with pytest.raises(SimulationError, match=r"relaxation stalled at step \d+ .*lower time_step"):
         simulate_packing(params, 48, seed=0, stall_steps=20000)

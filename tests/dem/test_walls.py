@@ -13,6 +13,7 @@ from granet.dem.protocol import (
     start_protocol,
 )
 
+from .protocols import SERVO
 from .test_protocol import _degrees, _net_forces
 
 
@@ -25,8 +26,9 @@ def _run_to_end(run, chunk, watch):
         assert status == STEPPED
 
 
-def test_square_cell_stays_square_through_the_protocol():
-    params = sample_parameters("A")
+@pytest.mark.parametrize("rule", ["servo", "threshold"])
+def test_square_cell_stays_square_through_the_protocol(rule):
+    params = sample_parameters("A", SERVO if rule == "servo" else {})
     assert params.wall_motion == "together"
     run = start_protocol(params, 256, seed=3)
     widths, heights = [], []
@@ -45,9 +47,9 @@ def test_square_cell_stays_square_through_the_protocol():
 def test_independent_walls_drift_off_square():
     # the same seed with the old control: each wall on its own pressure. The test above could
     # fail: the independent walls end up measurably off square
-    params = sample_parameters("A", {"wall_motion": "independent"})
+    params = sample_parameters("A", {**SERVO, "wall_motion": "independent"})
     packing = simulate_packing(params, 256, seed=3)
-    together = simulate_packing(sample_parameters("A"), 256, seed=3)
+    together = simulate_packing(sample_parameters("A", SERVO), 256, seed=3)
     assert together.attrs["cell_width"] == together.attrs["cell_height"]
     assert packing.attrs["cell_width"] != packing.attrs["cell_height"]
 
@@ -75,12 +77,17 @@ def test_threshold_rule_stops_the_walls_within_one_step_of_the_threshold():
     assert np.array_equal(run.cell.offset, offset)
 
 
-@pytest.mark.parametrize("stopping", ["servo", "threshold"])
+@pytest.mark.parametrize("stopping", ["servo", "threshold", "threshold-default"])
 def test_both_rules_give_a_jammed_force_balanced_packing(stopping):
-    overrides = {"stopping": stopping}
-    if stopping == "threshold":
-        overrides["wall_speed"] = 0.02  # slow walls: a quasi-static approach
+    if stopping == "servo":
+        overrides = dict(SERVO)
+    elif stopping == "threshold":
+        # at P* = 100 the rule needs slower walls than the default's 0.05 d/τ (docs/calibration.md)
+        overrides = {**SERVO, "stopping": "threshold", "wall_speed": 0.02}
+    else:
+        overrides = {}  # the calibrated default: threshold rule at P* = 3000
     params = sample_parameters("A", overrides)
+    stopping = params.stopping
     packing = simulate_packing(params, 128, seed=0)
     assert packing.attrs["stopping"] == stopping
     assert packing.attrs["kinetic_energy_per_grain"] < params.kinetic_energy_tolerance

@@ -7,7 +7,7 @@ in m g d.
 
 The defaults are the values of Arévalo, Zuriguel & Maza (2007), section "Numerical method"; the
 protocol knobs the paper does not give (wall speeds, target pressure, tolerance) are chosen and
-measured in docs/dem.md.
+measured in docs/dem.md and docs/calibration.md (the target pressure and the stopping rule).
 """
 
 from __future__ import annotations
@@ -103,16 +103,19 @@ class SimulationParameters:
     cell: str = "square"
     initial_packing_fraction: float = 0.1
     initial_speed: float = 1.0
-    wall_speed: float = 2.0
+    # the calibrated protocol (docs/calibration.md): the paper's stopping rule, slow walls, the
+    # target whose nodes/N slope is nearest the paper's 1.9, a relaxation tolerance scaled with
+    # the elastic energy of a contact, (P* d)^2 / 2 k_n (1e-5 at P* = 100)
+    wall_speed: float = 0.05
     wall_speed_far: float = 20.0
     far_packing_fraction: float = 0.7
     wall_motion: str = "together"
-    stopping: str = "servo"
+    stopping: str = "threshold"
     servo_gain: float = 0.6
-    target_pressure: float = 100.0
+    target_pressure: float = 3000.0
     pressure_factor: float = 1.0
     pressure_tolerance: float = 0.02
-    kinetic_energy_tolerance: float = 1.0e-5
+    kinetic_energy_tolerance: float = 9.0e-3
     max_steps: int = 2_000_000
     check_interval: int = 50
 
