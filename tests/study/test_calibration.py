@@ -162,3 +162,34 @@ def test_measure_packing_agrees_with_the_metrics():
     assert values["cluster_size_peak"] == peak
     assert values["virial_pressure"] == pytest.approx(packing.attrs["virial_pressure"])
     assert math.isfinite(values["largest_cluster_half"])
+
+
+def test_study_quantities_are_those_of_measure_packing():
+    """The paired check of the calibration's time step reads the study dataset with the same
+    estimators as the calibration's own measurement."""
+    import xarray as xr
+
+    from granet.network import analyze_packing
+    from granet.study.calibration import study_quantities
+
+    f_study = np.round(np.arange(0.0, 3.0001, 0.05), 3)  # the study's grid holds the calibration's
+    thresholds = [0.0, *np.round(np.arange(0.5, 2.0001, 0.05), 3)]
+    params = sample_parameters("A", {"stopping": "servo", "target_pressure": 100.0,
+                                     "wall_speed": 2.0, "kinetic_energy_tolerance": 1e-5})  # fmt: skip
+    packings = [simulate_packing(params, 96, seed) for seed in (0, 1)]
+    metrics = [analyze_packing(p, f_study) for p in packings]
+    names = ["node_fraction", "largest_cluster_fraction", "geodesic_distance_norm",
+             "mean_cluster_size", "cluster_exponent", "triangles", "mean_degree"]  # fmt: skip
+    data = {
+        name: (("sample", "N", "seed", "f"), np.stack([m[name].values for m in metrics])[None, None])
+        for name in names
+    }
+    for name in ("packing_fraction", "mean_overlap"):
+        values = [p.attrs[name] for p in packings]
+        data[name] = (("sample", "N", "seed"), np.array(values)[None, None])
+    dataset = xr.Dataset(data, coords={"sample": ["A"], "N": [96], "seed": [0, 1], "f": f_study})
+    study = study_quantities(dataset, "A", 96, [0, 1], thresholds)
+    for k, packing in enumerate(packings):
+        own = measure_packing(packing, thresholds)
+        for name, values in study.items():
+            assert values[k] == pytest.approx(own[name], nan_ok=True), name

@@ -651,3 +651,83 @@ def plot(ds: xr.Dataset, path: str | Path) -> Path:
     plt.close(fig)
     tmp.replace(path)
     return path
+
+
+# ---------------------------------------------------------------------------------------------
+# the calibration's time step against the study's (the ``fast`` preset)
+
+#: quantities of :data:`QUANTITIES` the study dataset gives per seed, with its variable names
+STUDY_CURVES = {
+    "node_fraction_slope": "node_fraction",
+    "largest_cluster_half": "largest_cluster_fraction",
+    "geodesic_peak": "geodesic_distance_norm",
+    "cluster_size_peak": "mean_cluster_size",
+}
+
+
+def study_quantities(dataset: xr.Dataset, sample: str, n: int, seeds, thresholds) -> dict:
+    """The calibration's quantities of the study's packings (sample, N, seeds) from the study
+    dataset, on the calibration's thresholds (all on the study's grid), by the estimators of
+    :func:`measure_packing`. Returns quantity -> per-seed array."""
+    f_all = np.asarray(dataset["f"].values, dtype=np.float64)
+    picked = [int(np.flatnonzero(np.isclose(f_all, f, atol=1e-9))[0]) for f in thresholds]
+    f = f_all[picked]
+    order = np.argsort(f)
+    f = f[order]
+    case = dataset.sel(sample=sample, N=n, seed=list(seeds))
+    out: dict[str, np.ndarray] = {}
+
+    def curves(name: str) -> np.ndarray:
+        return np.asarray(case[name].values, dtype=np.float64)[:, picked][:, order]
+
+    reducers = {
+        "node_fraction_slope": lambda y: semilog_slope(f, y, 1.0, 2.0),
+        "largest_cluster_half": lambda y: crossing_threshold(f, y),
+        "geodesic_peak": lambda y: _argmax(f, y),
+        "cluster_size_peak": lambda y: _argmax(f, y),
+    }
+    for quantity, variable in STUDY_CURVES.items():
+        out[quantity] = np.array([reducers[quantity](row) for row in curves(variable)])
+    at = {float(x): i for i, x in enumerate(f_all)}
+    out["cluster_exponent_1_2"] = np.abs(case["cluster_exponent"].values[:, at[1.2]])
+    out["triangles_1_5"] = (case["triangles"].values[:, at[1.5]] > 0).astype(float)
+    out["mean_degree"] = case["mean_degree"].values[:, at[0.0]]
+    out["packing_fraction"] = case["packing_fraction"].values
+    out["mean_overlap"] = case["mean_overlap"].values
+    return out
+
+
+def compare_time_step(calibration: xr.Dataset, dataset: xr.Dataset, rule: str, pressure: float,
+                      sample: str = "A") -> str:  # fmt: skip
+    """Markdown table: the calibration's point (rule, pressure), run at its own time step,
+    against the study's packings of the same seeds (paired: the same initial placements),
+    for every N of the calibration: the bias (seed mean of the paired differences) with a 95 %
+    interval (± 2.26 SD/√n for n = 10 pairs: Student's t) and in units of the study's seed SD."""
+    seeds = [int(s) for s in calibration["seed"].values]
+    thresholds = [float(x) for x in calibration.attrs["thresholds"].split(",")]
+    t95 = {5: 2.571, 8: 2.306, 9: 2.262, 10: 2.228, 19: 2.093, 20: 2.086}
+    lines = ["| N | quantity | study (dt of config.yaml) | calibration | bias [95 %] | bias / SD |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
+    worst = 0.0
+    for n in calibration["N"].values:
+        study = study_quantities(dataset, sample, int(n), seeds, thresholds)
+        for name, values in study.items():
+            ours = calibration[name].sel(rule=rule, pressure=pressure, N=n).values
+            diff = ours - values
+            keep = np.isfinite(diff)
+            if keep.sum() < 3:
+                continue
+            d = diff[keep]
+            half = t95.get(d.size - 1, 2.0) * d.std(ddof=1) / math.sqrt(d.size)
+            spread = float(np.nanstd(values, ddof=1))
+            ratio = float(d.mean()) / spread if spread > 0 else math.nan
+            if math.isfinite(ratio):
+                worst = max(worst, abs(ratio))
+            lines.append(
+                f"| {int(n)} | {name} | {np.nanmean(values):.4g} | {np.nanmean(ours):.4g} | "
+                f"{d.mean():+.3g} [{d.mean() - half:+.3g}, {d.mean() + half:+.3g}] | "
+                f"{ratio:+.2f} |"
+            )
+    lines.append("")
+    lines.append(f"Largest |bias| / SD: {worst:.2f}.")
+    return "\n".join(lines) + "\n"
