@@ -203,12 +203,14 @@ $defs:
       frictionless_reduction: {type: boolean}
       time_step: {type: number, exclusiveMinimum: 0}
       stability_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
-      cell: {type: string, enum: [square, circle]}
+      cell: {type: string, enum: [square, circle, periodic]}
       initial_packing_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       initial_speed: {type: number, minimum: 0}
       wall_speed: {type: number, exclusiveMinimum: 0}
       wall_speed_far: {type: number, exclusiveMinimum: 0}
       far_packing_fraction: {type: number, minimum: 0, maximum: 1}
+      strain_rate_far: {type: number, exclusiveMinimum: 0}
+      strain_rate: {type: number, exclusiveMinimum: 0}
       wall_motion: {type: string, enum: [together, independent]}
       stopping: {type: string, enum: [servo, threshold]}
       target_pressure: {type: number, exclusiveMinimum: 0}

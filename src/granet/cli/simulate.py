@@ -192,10 +192,15 @@ def run(args: argparse.Namespace) -> int:
     write_packing(packing, args.output)
     if not args.quiet:
         attrs = packing.attrs
+        # a periodic cell has no walls: its controlled pressure is the contacts' virial
+        pressure = (
+            f"wall pressure {attrs['wall_pressure']:.2f}"
+            if "wall_pressure" in attrs
+            else f"virial pressure {attrs['pressure']:.2f}"
+        )
         print(
             f"{args.output}: {args.n} grains, packing fraction {attrs['packing_fraction']:.4f}, "
-            f"wall pressure {attrs['wall_pressure']:.2f}, {attrs['steps']} steps, "
-            f"{attrs['wall_seconds']:.1f} s",
+            f"{pressure}, {attrs['steps']} steps, {attrs['wall_seconds']:.1f} s",
             file=sys.stderr,
         )
     return 0

@@ -37,13 +37,23 @@ from numba import njit
 
 from granet.dem.law import ContactLaw, listed_contact_forces, pair_reduced_masses
 from granet.dem.neighbours import (
+    BOX_BUILT_X,
+    BOX_BUILT_Y,
+    BOX_LENGTH_X,
+    BOX_LENGTH_Y,
+    BOX_REACH,
+    box_array,
+    box_bounds,
     build_pairs,
+    build_periodic_pairs,
     carry_history,
     first_nonfinite,
     history_rows,
     spatial_order,
+    wrap_positions,
 )
 from granet.dem.state import State
+from granet.io import minimum_image
 
 # Status codes of the compiled kernels (module-level ints: numba reads them as compile-time
 # constants). The protocol adds its own after these (granet.dem.protocol.JAMMED, STALLED).
@@ -248,15 +258,22 @@ def listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass):
 @njit(cache=True)
 def refresh_pairs(
     position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history, reference,
-    reduced_mass,
+    reduced_mass, box,
 ):  # fmt: skip
     """Rebuild the Verlet list around the present positions (which become ``reference``) and
-    carry the tangential history over by pair identity.
+    carry the tangential history over by pair identity. In a periodic cell (``box`` not None)
+    the centres are first wrapped into the box.
 
     Returns (pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
     pair_tangential_force, pair_mass) for the new list.
     """
-    new_i, new_j, new_start, new_n = build_pairs(position, radius, fixed, skin, n_pairs + 16)
+    if box is None:
+        new_i, new_j, new_start, new_n = build_pairs(position, radius, fixed, skin, n_pairs + 16)
+    else:
+        wrap_positions(position, box)
+        new_i, new_j, new_start, new_n = build_periodic_pairs(
+            position, radius, fixed, skin, n_pairs + 16, box
+        )
     new_history = np.zeros((new_i.shape[0], 2))
     carry_history(row_start, pair_j, history, new_start, new_j, new_history)
     reference[:] = position
@@ -269,6 +286,7 @@ def refresh_pairs(
 def setup_forces(
     position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
     pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
+    box,
 ):  # fmt: skip
     """The force evaluation before a run's first step (LAMMPS' ``setup``): forces, torques and
     pair forces from the present positions and velocities, the tangential history untouched.
@@ -278,7 +296,7 @@ def setup_forces(
     bad = listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
         pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
-        force, torque, pair_mass, coefficients[5] != 0.0,
+        force, torque, pair_mass, coefficients[5] != 0.0, box,
     )  # fmt: skip
     if bad >= 0:
         return OVERLAP_BLOW_UP, bad
@@ -290,7 +308,7 @@ def verlet_step(
     deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
     velocity_kick, omega_kick, coefficients, time_step, skin, reference,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-    pair_mass, force, torque,
+    pair_mass, force, torque, box,
 ):  # fmt: skip
     """One velocity-Verlet step of every grain: the one step of :func:`advance` and of the
     packing protocol (:mod:`granet.dem.protocol`).
@@ -304,6 +322,14 @@ def verlet_step(
        touches only the moving grains, so before or after it is the same).
     3. Verlet list: when a moving or driven grain moved more than skin/2 since ``reference``,
        the list is rebuilt (:func:`refresh_pairs`) after a check for non-finite grains.
+       In a periodic cell (``box``, a box array; None: no periodic cell, and numba compiles
+       the step without any of this) the list is rebuilt in the wrapping cell grid, the
+       centres wrapped into the box, and the forces use minimum images. The caller may have
+       deformed the box affinely since the last build (the protocol's compression, centres and
+       ``reference`` scaled with the box): a compression by s < 1 brings listed-distance pairs
+       closer by up to (1 − s)·reach (reach = 2 r_max + skin), which is taken from the skin,
+       so the list expires when a grain moved more than (skin − (1 − s)·reach)/2 from its
+       scaled reference.
     4. Forces and torques of the contact law from x(t+dt) and v(t+dt/2)
        (:func:`granet.dem.law.listed_contact_forces`: the integrator knows nothing else of it).
     5. With ``close``, the closing half kick v ← v + (dt/2) F/m and the per-pair forces are
@@ -318,10 +344,21 @@ def verlet_step(
     rotate = coefficients[7] != 0.0
     reduced_mass = coefficients[5] != 0.0
     half_skin = 0.5 * skin
+    squeezed = False
+    if box is not None:
+        # the affine compression since the last build uses up part of the skin
+        shrink = min(box[BOX_LENGTH_X] / box[BOX_BUILT_X], box[BOX_LENGTH_Y] / box[BOX_BUILT_Y])
+        if shrink < 1.0:
+            half_skin = 0.5 * (skin - (1.0 - shrink) * box[BOX_REACH])
+            if half_skin <= 0.0:
+                half_skin = 0.0
+                squeezed = True
     expired = opening_pass(
         deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
         rotate, time_step, reference, half_skin,
     )  # fmt: skip
+    if squeezed:
+        expired = True
     limit = half_skin * half_skin
     for k in range(driven.shape[0]):
         i = np.uint64(driven[k])  # unsigned: no negative-index wraparound code
@@ -341,12 +378,12 @@ def verlet_step(
             pair_normal_force, pair_tangential_force, pair_mass,
         ) = refresh_pairs(
             position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history,
-            reference, reduced_mass,
+            reference, reduced_mass, box,
         )  # fmt: skip
     bad = listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
         pair_normal_force, pair_tangential_force, coefficients, time_step, True, close,
-        force, torque, pair_mass, reduced_mass,
+        force, torque, pair_mass, reduced_mass, box,
     )  # fmt: skip
     status = STEPPED
     if bad >= 0:
@@ -381,6 +418,7 @@ def _advance_kernel(
     history,
     force,
     torque,
+    box,
 ):
     size = pair_i.shape[0]
     pair_normal_force = np.zeros(size)
@@ -393,6 +431,7 @@ def _advance_kernel(
     status, where = setup_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
         pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
+        box,
     )  # fmt: skip
     if status == STEPPED:
         for step in range(1, steps + 1):
@@ -404,7 +443,7 @@ def _advance_kernel(
                 step > 1, step == steps, position, velocity, omega, radius, mass, fixed, moving,
                 driven, velocity_kick, omega_kick, coefficients, time_step, skin, reference,
                 pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-                pair_tangential_force, pair_mass, force, torque,
+                pair_tangential_force, pair_mass, force, torque, box,
             )  # fmt: skip
             done = step
             if status != STEPPED:
@@ -423,13 +462,15 @@ def _advance_kernel(
 def raise_blow_up(
     status, where, step, pair_i, pair_j, radius, position, grain_ids=None,
     hint="time step too large, or an initial state with overlapping grains?", details=None,
+    box=None,
 ):  # fmt: skip
     """Raise the :class:`SimulationError` of a blown-up run (kernel status
     :data:`NONFINITE_GRAIN`: grain ``where`` is not finite; :data:`OVERLAP_BLOW_UP`: listed pair
     ``where`` overlaps by more than the smaller radius).
 
     ``grain_ids`` maps kernel indices to the caller's grain numbers (None: the same); ``hint`` ends
-    the overlap message; ``details`` goes to the error.
+    the overlap message; ``details`` goes to the error; ``box`` the box array of a periodic cell
+    (minimum-image distance in the message).
     """
 
     def grain(k):
@@ -442,12 +483,28 @@ def raise_blow_up(
             details,
         )
     i, j = int(pair_i[where]), int(pair_j[where])
-    overlap = radius[i] + radius[j] - float(np.hypot(*(position[i] - position[j])))
+    delta = position[i] - position[j]
+    if box is not None:
+        delta = minimum_image(delta, box_bounds(box))
+    overlap = radius[i] + radius[j] - float(np.hypot(*delta))
     raise SimulationError(
         f"blow-up at step {step}: grains {grain(i)} and {grain(j)} overlap by {overlap:.4g} d, "
         f"more than the smaller radius {min(radius[i], radius[j]):.4g} d ({hint})",
         details,
     )
+
+
+def check_box_side(box: np.ndarray, reach: float) -> None:
+    """Raise ValueError unless both sides of the periodic ``box`` (a box array) exceed twice the
+    largest listed centre distance ``reach`` = 2 r_max + skin: below that a pair could be listed
+    through two images, and the minimum image would be ambiguous."""
+    shortest = float(min(box[BOX_LENGTH_X], box[BOX_LENGTH_Y]))
+    if not shortest > 2.0 * reach:
+        raise ValueError(
+            f"periodic box side {shortest:.6g} d is not longer than twice the neighbour reach "
+            f"2 r_max + skin = {reach:.6g} d: the minimum image of a pair would be ambiguous "
+            "(use a larger box or more grains)"
+        )
 
 
 def permuted(state: State, order: np.ndarray) -> State:
@@ -468,14 +525,22 @@ def permuted(state: State, order: np.ndarray) -> State:
     )
 
 
-def pairs_with_history(state: State, skin: float):
+def pairs_with_history(state: State, skin: float, box: np.ndarray | None = None):
     """Initial Verlet list of ``state`` with its tangential history loaded by pair identity.
+
+    ``box``: the box array of a periodic cell (the state's positions must lie in the box:
+    :func:`granet.dem.neighbours.wrap_positions`), or None.
 
     Returns (pair_i, pair_j, row_start, n_pairs, history).
     """
-    pair_i, pair_j, row_start, n_pairs = build_pairs(
-        state.position, state.radius, state.fixed, float(skin), 8 * state.n
-    )
+    if box is None:
+        pair_i, pair_j, row_start, n_pairs = build_pairs(
+            state.position, state.radius, state.fixed, float(skin), 8 * state.n
+        )
+    else:
+        pair_i, pair_j, row_start, n_pairs = build_periodic_pairs(
+            state.position, state.radius, state.fixed, float(skin), 8 * state.n, box
+        )
     history = np.zeros((pair_i.shape[0], 2))
     if state.history_i.size:
         old_start, old_j, old_history = history_rows(
@@ -487,12 +552,15 @@ def pairs_with_history(state: State, skin: float):
 
 def contacts_from_pairs(
     position, radius, pair_i, pair_j, n_pairs, pair_normal_force, pair_tangential_force, force,
-    torque, grain_ids,
+    torque, grain_ids, box=None,
 ) -> Contacts:  # fmt: skip
-    """The touching pairs of a pair list, in original grain numbering (``grain_ids``)."""
+    """The touching pairs of a pair list, in original grain numbering (``grain_ids``); ``box``:
+    the box array of a periodic cell (minimum-image overlaps and normals), or None."""
     pi = pair_i[:n_pairs]
     pj = pair_j[:n_pairs]
     delta = position[pi] - position[pj]
+    if box is not None:
+        delta = minimum_image(delta, box_bounds(box))
     distance = np.hypot(delta[:, 0], delta[:, 1])
     overlap = radius[pi] + radius[pj] - distance
     touching = overlap > 0
@@ -542,6 +610,7 @@ def advance(
     *,
     neighbour_skin: float = 0.2,
     stability_fraction: float = 0.3,
+    box=None,
 ) -> tuple[State, Contacts]:
     """Advance ``state`` by ``steps`` velocity-Verlet steps of ``time_step`` under ``law``.
 
@@ -554,12 +623,17 @@ def advance(
     time_step : dt [τ]; refused when above :func:`stability_limit`.
     neighbour_skin : Verlet skin [d] (rebuild when a grain moved more than skin/2).
     stability_fraction : see :func:`stability_limit`.
+    box : None, or the bounds (xlo, xhi, ylo, yhi) [d] of a cell periodic in x and y (the
+        ``periodic_box`` of granet.io): minimum-image contacts, the cell grid wraps around, the
+        centres are wrapped into the box (at the start, at each list build and at the end).
+        Each side must exceed 2 (2 r_max + skin), so that a pair has one image in the list.
 
     Returns
     -------
     (new_state, contacts): the state after the steps (fixed grains unmoved, their velocity and
     angular velocity zero) and the :class:`Contacts` of the last force evaluation. With
-    ``steps = 0`` the contacts are those of the set-up evaluation.
+    ``steps = 0`` the contacts are those of the set-up evaluation. In a periodic cell a contact's
+    ``normal`` and ``overlap`` are those of the minimum image.
 
     Notes
     -----
@@ -573,6 +647,7 @@ def advance(
     ------
     SimulationError : time step above the stability limit; a blow-up (non-finite values, or an
         overlap above the smaller radius), naming the step and the grain(s).
+    ValueError : bad steps, skin or box (naming it).
     """
     steps = int(steps)
     if steps < 0:
@@ -581,16 +656,21 @@ def advance(
         raise ValueError(f"neighbour_skin must be > 0, got {neighbour_skin!r}")
     moving_mask = ~state.fixed
     check_time_step(law, state.mass[moving_mask], time_step, stability_fraction)
-    order = spatial_order(
-        state.position, 2.0 * float(np.max(state.radius, initial=0.5)) + neighbour_skin
-    )
+    reach = 2.0 * float(np.max(state.radius, initial=0.5)) + neighbour_skin
+    periodic = None
+    if box is not None:
+        periodic = box_array(box)
+        check_box_side(periodic, reach)
+        state = state.copy()
+        wrap_positions(state.position, periodic)
+    order = spatial_order(state.position, reach)
     work = permuted(state, order)
     work.velocity[work.fixed] = 0.0
     work.omega[work.fixed] = 0.0
     moving = np.flatnonzero(~work.fixed).astype(np.int64)
     velocity_kick = 0.5 * time_step / work.mass
     omega_kick = 0.5 * time_step / work.inertia
-    pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(work, neighbour_skin)
+    pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(work, neighbour_skin, periodic)
     force = np.zeros((work.n, 2))
     torque = np.zeros(work.n)
     (
@@ -599,13 +679,17 @@ def advance(
     ) = _advance_kernel(
         work.position, work.velocity, work.omega, work.radius, work.mass, work.fixed, moving,
         velocity_kick, omega_kick, law.coefficients(), float(time_step), float(neighbour_skin),
-        steps, pair_i, pair_j, row_start, n_pairs, history, force, torque,
+        steps, pair_i, pair_j, row_start, n_pairs, history, force, torque, periodic,
     )  # fmt: skip
     if status != STEPPED:
-        raise_blow_up(status, where, done, pair_i, pair_j, work.radius, work.position, order)
+        raise_blow_up(
+            status, where, done, pair_i, pair_j, work.radius, work.position, order, box=periodic
+        )
+    if periodic is not None:
+        wrap_positions(work.position, periodic)
     contacts = contacts_from_pairs(
         work.position, work.radius, pair_i, pair_j, n_pairs, pair_normal_force,
-        pair_tangential_force, force, torque, order,
+        pair_tangential_force, force, torque, order, periodic,
     )  # fmt: skip
     hi, hj, xi = history_of_pairs(pair_i, pair_j, n_pairs, history, order)
     inverse = np.empty_like(order)

@@ -25,6 +25,10 @@ scaled to μ|F_n| and the spring is reset to the displacement that gives exactly
 opens. Torques: τ_i = −r_i (n × F_t), τ_j = −r_j (n × F_t) (the same sign on both discs).
 This is, operation by operation, the force of LAMMPS gran/hooke/history (Silbert et al.,
 Phys. Rev. E 64, 051302 (2001)), so that the two agree to round-off step by step.
+
+In a periodic cell (a box array, granet.dem.neighbours.box_array) x_i − x_j is the minimum-image
+separation: the branch vector of the normal, the overlap, the tangential velocity and the
+history projection.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from granet.dem.neighbours import BOX_LENGTH_X, BOX_LENGTH_Y, minimum_image_shift
 from granet.dem.parameters import DAMPING_CONVENTIONS, SimulationParameters
 
 #: the paper's parameters (SimulationParameters defaults): the one source of the law's defaults
@@ -151,6 +156,7 @@ def contact_forces(
     store_pairs,
     force,
     torque,
+    box=None,
 ):
     """Zero and accumulate the contact forces and torques of every listed pair.
 
@@ -168,6 +174,8 @@ def contact_forces(
     store_pairs : whether to write pair_normal_force and pair_tangential_force (only needed at
         the evaluations whose contacts are read).
     force (n, 2), torque (n,) : outputs, overwritten.
+    box : None, or the box array of a cell periodic in x and y (minimum-image separations;
+        centres at most a quarter of a box length outside the box).
 
     Returns
     -------
@@ -178,7 +186,7 @@ def contact_forces(
     return listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
         pair_normal_force, pair_tangential_force, coefficients, time_step, update_history,
-        store_pairs, force, torque, np.empty(0), False,
+        store_pairs, force, torque, np.empty(0), False, box,
     )  # fmt: skip
 
 
@@ -205,10 +213,12 @@ def listed_contact_forces(
     torque,
     pair_reduced_mass,
     use_pair_reduced_mass,
+    box,
 ):
     """:func:`contact_forces` with, when ``use_pair_reduced_mass``, the reduced mass of pair p
     read from ``pair_reduced_mass[p]`` (:func:`pair_reduced_masses`; only read with
-    ``damping: reduced_mass``). Same parameters, outputs and return value otherwise."""
+    ``damping: reduced_mass``). Same parameters, outputs and return value otherwise; with
+    ``box`` None numba compiles the kernel without the minimum image."""
     normal_stiffness = coefficients[0]
     tangential_stiffness = coefficients[1]
     normal_damping = coefficients[2]
@@ -217,6 +227,11 @@ def listed_contact_forces(
     reduced_mass = coefficients[5] != 0.0
     limit_damping = coefficients[6] != 0.0
     tangential = coefficients[7] != 0.0
+    if box is not None:
+        length_x = box[BOX_LENGTH_X]
+        length_y = box[BOX_LENGTH_Y]
+        half_x = 0.5 * length_x
+        half_y = 0.5 * length_y
     n = position.shape[0]
     for k in range(n):
         force[k, 0] = 0.0
@@ -229,6 +244,10 @@ def listed_contact_forces(
         j = np.uint64(pair_j[p])
         dx = position[i, 0] - position[j, 0]
         dy = position[i, 1] - position[j, 1]
+        if box is not None:
+            # one box length at most: the centres are wrapped into the box at each list build
+            dx = minimum_image_shift(dx, length_x, half_x)
+            dy = minimum_image_shift(dy, length_y, half_y)
         rsq = dx * dx + dy * dy
         radius_i = radius[i]
         radius_j = radius[j]

@@ -19,7 +19,9 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 DAMPING_CONVENTIONS = ("absolute", "reduced_mass")
-CELLS = ("square", "circle")
+#: the cell of the protocol: walls of grains (square, circle; granet.dem.protocol) or a periodic
+#: box without walls (granet.dem.periodic)
+CELLS = ("square", "circle", "periodic")
 #: how the four walls of the square cell move (granet.dem.protocol)
 WALL_MOTIONS = ("together", "independent")
 #: how the compression ends (granet.dem.protocol)
@@ -58,14 +60,20 @@ class SimulationParameters:
 
     Protocol
     --------
-    cell : ``"square"`` (four straight walls of grains) or ``"circle"`` (a ring of grains).
+    cell : ``"square"`` (four straight walls of grains), ``"circle"`` (a ring of grains) or
+        ``"periodic"`` (a square box periodic in x and y, no walls: every grain is a bulk grain;
+        compressed by an affine deformation of the box, granet.dem.periodic).
     initial_packing_fraction : bulk area fraction of the random initial placement (≈ 0.1).
     initial_speed : standard deviation of each initial velocity component [d/τ].
     wall_speed : wall speed [d/τ] of the final compression and of the pressure servo.
     wall_speed_far : wall speed [d/τ] while the cell's bulk packing fraction is below
         far_packing_fraction (walls fast while far from a dense state).
     far_packing_fraction : bulk packing fraction of the cell below which walls move at
-        wall_speed_far.
+        wall_speed_far (periodic cell: below which the box shrinks at strain_rate_far).
+    strain_rate_far : periodic cell: compression strain rate −(1/L) dL/dt [1/τ] of the box
+        side L while the packing fraction is below far_packing_fraction.
+    strain_rate : periodic cell: compression strain rate [1/τ] after that, until the pressure
+        servo takes over.
     wall_motion : square cell: ``"together"`` (the four walls move at one speed, driven by the
         mean pressure on them, so the cell stays square) or ``"independent"`` (each wall driven
         by its own pressure: the protocol of granet 0.1, whose cells end up to 15 % off square).
@@ -76,7 +84,9 @@ class SimulationParameters:
     servo_gain : dimensionless loop gain of the pressure servo that holds the walls at the
         target once the pressure reached half of it: maximum servo speed
         servo_gain · P*/√(k_n m) [d/τ] (see granet.dem.protocol; keep it well below 1).
-    target_pressure : 2D wall pressure of the jammed state [m g / d], before pressure_factor.
+        Periodic cell: the servo on the box side, see granet.dem.periodic.
+    target_pressure : 2D wall pressure of the jammed state [m g / d], before pressure_factor
+        (periodic cell: the virial pressure of the contacts).
     pressure_factor : multiplies target_pressure (sample D: 1.5).
     pressure_tolerance : relative tolerance on the wall pressure for a packing to count as done.
     kinetic_energy_tolerance : kinetic energy per bulk grain [m g d] below which the packing
@@ -109,6 +119,8 @@ class SimulationParameters:
     wall_speed: float = 0.05
     wall_speed_far: float = 20.0
     far_packing_fraction: float = 0.7
+    strain_rate_far: float = 1.0
+    strain_rate: float = 0.1
     wall_motion: str = "together"
     stopping: str = "threshold"
     servo_gain: float = 0.6
@@ -169,6 +181,8 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "wall_speed": (0.0, math.inf, False, False),
     "wall_speed_far": (0.0, math.inf, False, False),
     "far_packing_fraction": (0.0, 1.0, True, True),
+    "strain_rate_far": (0.0, math.inf, False, False),
+    "strain_rate": (0.0, math.inf, False, False),
     "servo_gain": (0.0, math.inf, False, False),
     "target_pressure": (0.0, math.inf, False, False),
     "pressure_factor": (0.0, math.inf, False, False),
@@ -229,6 +243,17 @@ def _validate(params: SimulationParameters) -> None:
         raise ValueError(
             "parameter 'stopping' = 'threshold' needs 'wall_motion' = 'together' (the walls stop "
             "when the mean pressure on them reaches the target)"
+        )
+    if params.cell == "periodic" and params.stopping != "servo":
+        raise ValueError(
+            "parameter 'stopping' = 'threshold' is a rule of the walled cells; 'cell' = "
+            "'periodic' ends its compression with the pressure servo ('stopping' = 'servo')"
+        )
+    if params.cell == "periodic" and params.wall_motion != "together":
+        # the box has one side length for both axes: there is no wall to move on its own
+        raise ValueError(
+            "parameter 'wall_motion' = 'independent' has no meaning for 'cell' = 'periodic' (the "
+            "square box is deformed as a whole); use 'together'"
         )
 
 

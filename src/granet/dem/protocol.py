@@ -86,7 +86,7 @@ from granet.dem.law import ContactLaw
 from granet.dem.neighbours import first_nonfinite, spatial_order
 from granet.dem.parameters import SimulationParameters
 from granet.dem.state import State, disc_mass
-from granet.io import git_commit
+from granet.io import git_commit, minimum_image
 
 #: protocol phases, as reported to the progress callback
 PHASES = ("compress-fast", "compress", "relax", "done")
@@ -130,17 +130,18 @@ SERVO_RELEASE = 0.1
 QUASI_STATIC = 0.01
 
 
-def virial_pressure(position, contact_i, contact_j, normal_force, area) -> float:
+def virial_pressure(position, contact_i, contact_j, normal_force, area, box=None) -> float:
     """2D pressure of the grains from their contacts, P = Σ_c F_c ℓ_c / (2 A) [m g / d].
 
     The trace of the mean stress σ = (1/A) Σ_c f_c ⊗ ℓ_c of contacts c (force f_c, branch
     vector ℓ_c between the two centres; the tangential force is normal to ℓ_c and drops out of
     the trace) halved (2D). Unlike the wall pressure, it does not count what a single pinched
-    grain does to two walls.
+    grain does to two walls. ``box``: the bounds (xlo, xhi, ylo, yhi) of a periodic cell, whose
+    branch vectors are minimum images (granet.io.minimum_image), or None.
     """
     if len(contact_i) == 0:
         return 0.0
-    branch = position[contact_i] - position[contact_j]
+    branch = minimum_image(position[contact_i] - position[contact_j], box)
     length = np.sqrt(np.sum(branch * branch, axis=1))
     return float(np.sum(normal_force * length) / (2.0 * area))
 
@@ -476,7 +477,7 @@ def _protocol_kernel(
             deferred, close, position, velocity, omega, radius, mass, fixed, moving, wall_grains,
             velocity_kick, omega_kick, coefficients, time_step, skin, reference,
             pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-            pair_tangential_force, pair_mass, force, torque,
+            pair_tangential_force, pair_mass, force, torque, None,
         )  # fmt: skip
         done = step
         if status != STEPPED:
@@ -728,7 +729,7 @@ class ProtocolRun:
             self.position, self.velocity, self.omega, self.radius, self.mass, self.pair_i,
             self.pair_j, self.n_pairs, self.history, self.pair_normal_force,
             self.pair_tangential_force, self.pair_mass, self.coefficients, params.time_step,
-            self.force, self.torque,
+            self.force, self.torque, None,
         )  # fmt: skip
         if status != STEPPED:
             raise_blow_up(
@@ -820,15 +821,36 @@ class ProtocolRun:
         )  # fmt: skip
 
 
-def start_protocol(
-    params: SimulationParameters, n: int, seed: int, stall_steps: int = 200_000
-) -> ProtocolRun:
-    """Steps 1 and 2 of the protocol (module docstring): the random gas of ``n`` bulk grains
-    (numbered along a cell grid) and the walls around it, as a :class:`ProtocolRun` at step 0.
+@dataclass
+class Gas:
+    """The random initial gas of the bulk grains (step 1 of the protocol), numbered along a
+    cell grid.
 
-    Grains: the n bulk grains first, then the wall grains (fixed). Same seed and parameters:
-    bit-identical arrays. Raises :class:`PlacementError`, :class:`SimulationError` (unstable dt),
-    ValueError (n).
+    Attributes
+    ----------
+    position, velocity : (n, 2) centres [d] and velocities [d/τ] (total momentum zero).
+    radius, mass : (n,) radii [d] and masses [m].
+    half_size : half side of the square (radius of the disc) the centres were placed in [d].
+    bulk_area : total area of the grains [d²].
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    half_size: float
+    bulk_area: float
+
+
+def random_gas(params: SimulationParameters, n: int, seed: int) -> tuple[np.random.Generator, Gas]:
+    """Step 1 of the protocol (module docstring): ``n`` bulk grains placed at random without
+    overlap at packing fraction initial_packing_fraction in a square of side 2·half_size
+    (``cell`` square or periodic) or a disc of radius half_size (circle), numbered along a cell
+    grid, with Gaussian velocities of standard deviation initial_speed and no total momentum.
+
+    Returns (rng, gas): the generator (the walls draw from it next) and the :class:`Gas`. Raises
+    ValueError (n), :class:`SimulationError` (time step above the stability limit),
+    :class:`PlacementError`.
     """
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise ValueError(f"number of grains must be a positive integer, got {n!r}")
@@ -851,6 +873,24 @@ def start_protocol(
     bulk_mass = bulk_mass[order]
     bulk_velocity = rng.normal(0.0, params.initial_speed, (n, 2))
     bulk_velocity -= np.sum(bulk_mass[:, None] * bulk_velocity, axis=0) / bulk_mass.sum()
+    return rng, Gas(bulk_position, bulk_velocity, bulk_radius, bulk_mass, half_size, bulk_area)
+
+
+def start_protocol(
+    params: SimulationParameters, n: int, seed: int, stall_steps: int = 200_000
+) -> ProtocolRun:
+    """Steps 1 and 2 of the protocol (module docstring): the random gas of ``n`` bulk grains
+    (numbered along a cell grid) and the walls around it, as a :class:`ProtocolRun` at step 0.
+
+    Grains: the n bulk grains first, then the wall grains (fixed). Same seed and parameters:
+    bit-identical arrays. Raises :class:`PlacementError`, :class:`SimulationError` (unstable dt),
+    ValueError (n).
+    """
+    circle = params.cell == "circle"
+    rng, gas = random_gas(params, n, seed)
+    n = gas.radius.size
+    bulk_position, bulk_velocity, bulk_radius = gas.position, gas.velocity, gas.radius
+    half_size, bulk_area = gas.half_size, gas.bulk_area
 
     wall_position, wall_radius, wall_of, wall_direction, n_walls = build_walls(
         params, half_size, rng
@@ -907,6 +947,9 @@ def simulate_packing(
     stall_steps : the run stops with an error when, under the pressure servo, the kinetic energy
         has not fallen by 10 % for this many steps (a packing heated by its own integration).
 
+    ``params.cell == "periodic"``: the protocol of the periodic cell,
+    :func:`granet.dem.periodic.simulate_periodic_packing` (no walls; its own attributes).
+
     Returns
     -------
     The packing dataset in the format of :mod:`granet.io` (dims grain, contact, xy; bulk grains
@@ -921,6 +964,11 @@ def simulate_packing(
     ------
     PlacementError, SimulationError (unstable dt, blow-up, max_steps reached), ValueError (n).
     """
+    if params.cell == "periodic":
+        # (imported here: granet.dem.periodic builds on this module)
+        from granet.dem.periodic import simulate_periodic_packing
+
+        return simulate_periodic_packing(params, n, seed, progress, chunk_steps, stall_steps)
     started = time.perf_counter()
     started_cpu = time.process_time()
     run = start_protocol(params, n, seed, stall_steps)

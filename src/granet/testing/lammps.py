@@ -37,6 +37,10 @@ LAMMPS facts this module relies on (LAMMPS 22 Jul 2025, GRANULAR package; checke
   integrator, so ``m_eff`` keeps the two-body formula.
 * ``fix nve/sphere disc`` is velocity Verlet with moment of inertia ``m r^2 / 2``: half kick,
   drift, force with the half-step velocities, half kick; ``fix enforce2d`` keeps it planar.
+* A system with a ``box`` runs in a box periodic in x and y (``boundary p p p``): LAMMPS puts
+  the centres back into the box at each re-neighbouring and computes the pairs across the
+  boundary with ghost images, x_j ± L; granet with minimum images, (x_i − x_j) ∓ L. The two
+  agree to round-off; positions are compared by minimum image (granet.io.minimum_image).
 
 Everything is in granet's reduced units (``units lj``: m = 1, d = 1, tau = 1).
 """
@@ -59,6 +63,7 @@ import numpy as np
 
 from granet.dem import ContactLaw, State, advance
 from granet.dem.state import disc_mass
+from granet.io import minimum_image
 
 #: more distinct masses than this and masses are set grain by grain instead of by atom type
 MAX_MASS_TYPES = 32
@@ -80,6 +85,7 @@ class DiscSystem:
     radius : (n,) array       radii [d]
     mass : (n,) array         masses [m]
     fixed : (n,) bool array   grains held fixed (zero velocity, never moved)
+    box : None, or (xlo, xhi, ylo, yhi) [d] of a box periodic in x and y
     """
 
     position: np.ndarray
@@ -88,6 +94,7 @@ class DiscSystem:
     radius: np.ndarray
     mass: np.ndarray
     fixed: np.ndarray
+    box: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         self.position = np.ascontiguousarray(self.position, dtype=np.float64)
@@ -116,6 +123,13 @@ class DiscSystem:
             raise ValueError("DiscSystem has no grains")
         if np.any(self.radius <= 0) or np.any(self.mass <= 0):
             raise ValueError("DiscSystem radii and masses must be positive")
+        if self.box is not None:
+            box = tuple(float(value) for value in self.box)
+            if len(box) != 4 or not (
+                np.all(np.isfinite(box)) and box[0] < box[1] and box[2] < box[3]
+            ):
+                raise ValueError(f"DiscSystem.box {self.box!r}: expected xlo < xhi, ylo < yhi")
+            self.box = box
 
     @property
     def n(self) -> int:
@@ -123,9 +137,10 @@ class DiscSystem:
         return len(self.radius)
 
     @classmethod
-    def from_state(cls, state) -> DiscSystem:
+    def from_state(cls, state, box=None) -> DiscSystem:
         """Copy the arrays of a ``granet.dem.State`` (position, velocity, omega, radius, mass,
-        fixed); the tangential history is not carried (LAMMPS data files cannot hold it)."""
+        fixed); the tangential history is not carried (LAMMPS data files cannot hold it).
+        ``box``: the periodic box, if any."""
         return cls(
             position=np.array(state.position, dtype=np.float64),
             velocity=np.array(state.velocity, dtype=np.float64),
@@ -133,6 +148,7 @@ class DiscSystem:
             radius=np.array(state.radius, dtype=np.float64),
             mass=np.array(state.mass, dtype=np.float64),
             fixed=np.array(state.fixed, dtype=bool),
+            box=box,
         )
 
     def copy(self) -> DiscSystem:
@@ -144,6 +160,7 @@ class DiscSystem:
             self.radius.copy(),
             self.mass.copy(),
             self.fixed.copy(),
+            self.box,
         )
 
 
@@ -225,10 +242,11 @@ class LammpsResult:
     log: str = field(default="", repr=False)
 
     def system(self, template: DiscSystem) -> DiscSystem:
-        """The final state as a DiscSystem (radii, masses, fixed mask from ``template``)."""
+        """The final state as a DiscSystem (radii, masses, fixed mask, box from ``template``)."""
         return DiscSystem(
-            self.position, self.velocity, self.omega, template.radius, template.mass, template.fixed
-        )
+            self.position, self.velocity, self.omega, template.radius, template.mass,
+            template.fixed, template.box,
+        )  # fmt: skip
 
 
 def find_lmp() -> str | None:
@@ -292,13 +310,17 @@ def write_data_file(path: str | Path, system: DiscSystem, margin: float = 2.0) -
     """Write ``system`` as a LAMMPS ``atom_style sphere`` data file with a Velocities section.
 
     Grain i gets atom id i + 1. The density column is a placeholder (1.0); the exact masses are
-    set by the input script (see :func:`write_input_script`). The box is fixed (``boundary f f
-    p``) and encloses every disc with ``margin`` [d] to spare; z spans [-0.5, 0.5].
+    set by the input script (see :func:`write_input_script`). Without ``system.box`` the box is
+    fixed (``boundary f f p``) and encloses every disc with ``margin`` [d] to spare; with it, the
+    box is the periodic one (LAMMPS puts centres outside it back in). z spans [-0.5, 0.5].
 
     Returns the list of (mass, fixed) keys of the atom types, in type order.
     """
     types, keys = _atom_types(system)
-    xlo, xhi, ylo, yhi = _box(system, margin)
+    if system.box is None:
+        xlo, xhi, ylo, yhi = _box(system, margin)
+    else:
+        xlo, xhi, ylo, yhi = system.box
     with open(path, "w") as out:
         out.write("granet disc system\n\n")
         out.write(f"{system.n} atoms\n{len(keys)} atom types\n\n")
@@ -329,7 +351,8 @@ def write_input_script(
     neighbour_skin: float = 0.2,
     warmup_steps: int = 0,
 ) -> None:
-    """Write the input script that advances the data file ``steps`` steps.
+    """Write the input script that advances the data file ``steps`` steps (``boundary p p p``
+    when ``system.box`` is set, else ``f f p``).
 
     Fixed grains (a ``fixed`` group) are left out of ``fix nve/sphere disc``: they keep their
     positions and velocities. With ``warmup_steps`` > 0 a first ``run`` of that many steps comes
@@ -343,7 +366,7 @@ def write_input_script(
     lines = [
         "units lj",
         "dimension 2",
-        "boundary f f p",
+        "boundary f f p" if system.box is None else "boundary p p p",
         "atom_style sphere",
         "atom_modify map array",
         "comm_modify vel yes",
@@ -634,8 +657,10 @@ def dense_packing(
     time_step: float = 1e-4,
     law: GranularLaw | None = None,
     cache_dir: str | Path | None = None,
+    periodic: bool = False,
 ) -> DiscSystem:
-    """A jammed packing of ``n`` discs, fixed grains along its edges (see module docstring).
+    """A jammed packing of ``n`` discs, fixed grains along its edges (see module docstring), or
+    with ``periodic`` the packing in its periodic box (no grain fixed, ``box`` set).
 
     Parameters
     ----------
@@ -647,6 +672,7 @@ def dense_packing(
     compress_steps, relax_steps, time_step : the LAMMPS protocol.
     law : contact law for the preparation (default: the paper's, mu = 0.5).
     cache_dir : built packings are stored there as .npz keyed by every argument.
+    periodic : keep the periodic box instead of fixing the edge grains (``wall_width`` unused).
 
     Returns
     -------
@@ -669,12 +695,16 @@ def dense_packing(
         law=law.pair_style(),
         version=2,
     )
+    if periodic:
+        settings["periodic"] = True  # (the walled packings keep their cache keys)
     key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     cached = cache / f"dense-{n}-{key}.npz"
     if cached.exists():
         with np.load(cached) as stored:
-            return DiscSystem(**{name: stored[name] for name in stored.files})
+            arrays = {name: stored[name] for name in stored.files}
+        box = arrays.pop("box", None)
+        return DiscSystem(**arrays, box=None if box is None else tuple(box.tolist()))
 
     n_large = int(round(fraction_large * n))
     area = math.pi * (n_large * 0.25 * DIAMETER_LARGE**2 + (n - n_large) * 0.25 * DIAMETER_SMALL**2)
@@ -701,16 +731,22 @@ def dense_packing(
     radius = data["radius"].copy()
     position = np.column_stack([data["x"], data["y"]])
     half = 0.5 * side_final
-    # positions are wrapped into [-half, half); drop the periodicity by fixing the edge grains
-    edge_distance = half - np.abs(position).max(axis=1)
-    fixed = edge_distance < wall_width
     velocity = np.column_stack([data["vx"], data["vy"]])
     omega = data["omegaz"].copy()
-    velocity[fixed] = 0.0
-    omega[fixed] = 0.0
-    system = DiscSystem(position, velocity, omega, radius, disc_mass(radius), fixed)
+    box = None
+    if periodic:
+        fixed = np.zeros(n, bool)
+        box = (-half, half, -half, half)
+    else:
+        # positions are wrapped into [-half, half); drop the periodicity by fixing the edge grains
+        edge_distance = half - np.abs(position).max(axis=1)
+        fixed = edge_distance < wall_width
+        velocity[fixed] = 0.0
+        omega[fixed] = 0.0
+    system = DiscSystem(position, velocity, omega, radius, disc_mass(radius), fixed, box)
     cache.mkdir(parents=True, exist_ok=True)
     partial = cached.with_suffix(".tmp.npz")
+    extra = {} if box is None else {"box": np.array(box)}
     np.savez(
         partial,
         position=system.position,
@@ -719,6 +755,7 @@ def dense_packing(
         radius=system.radius,
         mass=system.mass,
         fixed=system.fixed,
+        **extra,
     )
     os.replace(partial, cached)
     return system
@@ -833,8 +870,8 @@ def granet_law(law: GranularLaw, frictionless_reduction: bool = True):
     )
 
 
-def system_of(state) -> DiscSystem:
-    """The DiscSystem of a granet State (history dropped)."""
+def system_of(state, box=None) -> DiscSystem:
+    """The DiscSystem of a granet State (history dropped), with the periodic ``box`` if any."""
     return DiscSystem(
         position=np.array(state.position),
         velocity=np.array(state.velocity),
@@ -842,10 +879,21 @@ def system_of(state) -> DiscSystem:
         radius=np.array(state.radius),
         mass=np.array(state.mass),
         fixed=np.array(state.fixed),
+        box=box,
     )
 
 
 def advance_granet(system: DiscSystem, law: GranularLaw, steps: int, time_step: float = 1e-4):
-    """Advance ``system`` in granet; returns (final DiscSystem, granet State, granet Contacts)."""
-    state, contacts = advance(granet_state(system), granet_law(law), steps, time_step)
-    return system_of(state), state, contacts
+    """Advance ``system`` in granet (in its periodic box, if any); returns (final DiscSystem,
+    granet State, granet Contacts)."""
+    state, contacts = advance(
+        granet_state(system), granet_law(law), steps, time_step, box=system.box
+    )
+    return system_of(state, system.box), state, contacts
+
+
+def position_difference(first: DiscSystem, second: DiscSystem) -> np.ndarray:
+    """(n, 2) differences of the centres of two states of one system, by minimum image when the
+    first has a periodic box (a centre wrapped by one code and not yet by the other is where it
+    was)."""
+    return minimum_image(first.position - second.position, first.box)
