@@ -3,8 +3,9 @@
     .venv/bin/python benchmarks/dem/step_cost.py [--n 2048] [--settle 10000] [--steps 2000]
         [--repeats 5]
 
-The state: the protocol for sample A (``start_protocol(params, n, seed)``, with a kinetic-energy
-tolerance it cannot reach, so that it never stops) run until the servo holds the wall pressure at
+The state: the protocol for sample A under the servo rule at P* = 100 m g/d
+(``start_protocol(params, n, seed)``, with a kinetic-energy tolerance it cannot reach, so that it
+never stops) run until the servo holds the wall pressure at
 the target (the relax phase: a dense packing whose grains still move), then ``--settle`` steps
 more. From that state, alternately, ``--repeats`` times each:
 
@@ -44,7 +45,10 @@ from granet.dem.protocol import RELAX, ProtocolRun, start_protocol
 def servo_state(n: int, seed: int, settle: int):
     """(params, state, cell, control, step) of the protocol ``settle`` steps after it first
     reached the relax phase under the servo."""
-    params = sample_parameters("A", {"kinetic_energy_tolerance": 1e-12})
+    # the servo protocol at P* = 100 (tests/dem/protocols.py), whatever the defaults: the state
+    # is one under the servo; a tolerance it cannot reach, so that it never stops
+    servo = {"stopping": "servo", "target_pressure": 100.0, "wall_speed": 2.0}
+    params = sample_parameters("A", {**servo, "kinetic_energy_tolerance": 1e-12})
     run = start_protocol(params, n, seed)
     while not (run.servo and run.phase == RELAX):
         status, _ = run.run(params.check_interval)

@@ -11,12 +11,23 @@ from granet.dem import ContactLaw, SimulationError, State, advance, sample_param
 from granet.dem.integrate import STEPPED, permuted
 from granet.dem.neighbours import box_array, build_periodic_pairs, spatial_order, wrap_positions
 from granet.dem.periodic import PeriodicRun, start_periodic
-from granet.dem.protocol import COMPRESS, RELAX, place_discs, simulate_packing, start_protocol
+from granet.dem.protocol import (
+    COMPRESS,
+    JAMMED,
+    RELAX,
+    place_discs,
+    simulate_packing,
+    start_protocol,
+)
 from granet.io import load_packing, minimum_image, write_packing
 from granet.network.graph import bulk_contacts
 from granet.testing import lammps
 
+from .protocols import SERVO
+
 LMP = lammps.find_lmp()
+#: the periodic cell under the pressure servo at P* = 100 m g/d (tests/dem/protocols.py)
+PERIODIC_SERVO = {**SERVO, "cell": "periodic"}
 
 
 def _gas(n, half, speed, seed, drift=(0.0, 0.0)):
@@ -147,9 +158,7 @@ def test_box_too_small_for_the_minimum_image_is_refused():
     with pytest.raises(ValueError, match="too few"):
         start_periodic(sample_parameters("A", {"cell": "periodic"}), 4, 0)
     with pytest.raises(ValueError, match="wall_motion"):
-        sample_parameters("A", {"cell": "periodic", "wall_motion": "independent"})
-    with pytest.raises(ValueError, match="threshold"):
-        sample_parameters("A", {"cell": "periodic", "stopping": "threshold"})
+        sample_parameters("A", {**PERIODIC_SERVO, "wall_motion": "independent"})
 
 
 # --- against LAMMPS in a periodic box ---------------------------------------------------------
@@ -200,7 +209,7 @@ def test_the_periodic_comparison_sees_the_boundary(periodic_packing):
 def test_protocol_with_the_box_held_is_advance():
     """The periodic protocol runs the step of advance: from a state under the box servo,
     ``PeriodicRun(..., hold_box=True)`` and ``advance(..., box=...)`` give the same bits."""
-    params = sample_parameters("A", {"cell": "periodic", "kinetic_energy_tolerance": 1e-12})
+    params = sample_parameters("A", {**PERIODIC_SERVO, "kinetic_energy_tolerance": 1e-12})
     run = start_periodic(params, 96, seed=2)
     while not run.servo:
         status, _ = run.run(500)
@@ -245,11 +254,12 @@ def _net_forces(packing):
 
 @pytest.fixture(scope="module")
 def periodic_a():
-    params = sample_parameters("A", {"cell": "periodic"})
+    params = sample_parameters("A", PERIODIC_SERVO)
     return params, simulate_packing(params, 192, seed=0)
 
 
 def test_small_periodic_packing_is_jammed_at_the_target(periodic_a, tmp_path):
+    """Under the servo: the virial pressure at the target, force balance, every grain bulk."""
     params, packing = periodic_a
     attrs = packing.attrs
     n = packing.sizes["grain"]
@@ -285,7 +295,7 @@ def test_small_periodic_packing_is_jammed_at_the_target(periodic_a, tmp_path):
 
 
 def test_periodic_protocol_is_deterministic_and_the_gas_is_the_square_cells():
-    params = sample_parameters("A", {"cell": "periodic", "kinetic_energy_tolerance": 1e-4})
+    params = sample_parameters("A", {**PERIODIC_SERVO, "kinetic_energy_tolerance": 1e-4})
     first = simulate_packing(params, 64, seed=3)
     second = simulate_packing(params, 64, seed=3)
     for name in first.data_vars:
@@ -293,14 +303,59 @@ def test_periodic_protocol_is_deterministic_and_the_gas_is_the_square_cells():
     other = simulate_packing(params, 64, seed=4)
     assert not np.array_equal(first.position.values, other.position.values)
     # the same random gas as the square cell's for the same seed
-    square = sample_parameters("A")
+    square = sample_parameters("A", SERVO)
     walled = start_protocol(square, 64, 3)
     periodic = start_periodic(params, 64, 3)
     assert np.array_equal(walled.position[:64], periodic.position)
     assert np.array_equal(walled.velocity[:64], periodic.velocity)
 
 
+def test_threshold_rule_stops_the_box_at_the_first_check_past_the_target():
+    """The paper's rule at the calibrated defaults (P* = 3000 m g/d): the box shrinks until the
+    first check whose virial pressure reaches P*, then never moves again; the packing relaxes
+    jammed and force-balanced in it."""
+    # a tolerance below the default's 9e-3, so that the packing relaxes a while in the box
+    params = sample_parameters("A", {"cell": "periodic", "kinetic_energy_tolerance": 1e-4})
+    assert params.stopping == "threshold"
+    run = start_periodic(params, 128, seed=1)
+    while not run.box_stopped:
+        below, bounds = run.pressure, run.bounds()
+        status, _ = run.run(params.check_interval)
+        assert status == STEPPED
+    # it had not stopped one check earlier, and the box moved during the last check interval
+    assert below < params.pressure <= run.pressure
+    assert not np.array_equal(run.bounds(), bounds)
+    # at most one check late: the pressure rose by less than E ε̇ · check_interval · dt
+    rise = 1.0e5 * params.strain_rate * params.check_interval * params.time_step
+    assert run.pressure < params.pressure + rise
+    stopped = run.bounds()
+    while True:
+        status, _ = run.run(1000)
+        assert status in (STEPPED, JAMMED)
+        assert np.array_equal(run.bounds(), stopped)  # the box never moves again
+        if status == JAMMED:
+            break
+    assert run.energy < params.kinetic_energy_tolerance
+
+
+def test_threshold_rule_gives_a_jammed_force_balanced_packing():
+    params = sample_parameters("A", {"cell": "periodic"})  # the calibrated default rule
+    packing = simulate_packing(params, 128, seed=0)
+    attrs = packing.attrs
+    assert attrs["stopping"] == "threshold"
+    assert attrs["steps_servo"] == 0 and attrs["steps_compress"] > 0
+    assert attrs["kinetic_energy_per_grain"] < params.kinetic_energy_tolerance
+    assert not np.any(packing.wall.values)
+    n = packing.sizes["grain"]
+    ci, cj = packing.contact_i.values, packing.contact_j.values
+    degree = np.bincount(ci, minlength=n) + np.bincount(cj, minlength=n)
+    net = np.linalg.norm(_net_forces(packing), axis=1)
+    assert net[degree >= 2].max() < 0.02 * packing.normal_force.values.mean()
+    # the grains carry about the target: the box stopped there and the packing stayed jammed
+    assert attrs["virial_pressure"] == pytest.approx(params.pressure, rel=0.25)
+
+
 def test_step_budget_exhausted_is_an_error():
-    params = sample_parameters("A", {"cell": "periodic", "max_steps": 3000})
+    params = sample_parameters("A", {**PERIODIC_SERVO, "max_steps": 3000})
     with pytest.raises(SimulationError, match="max_steps"):
         simulate_packing(params, 64, seed=0)

@@ -73,7 +73,7 @@ class SimulationParameters:
     strain_rate_far : periodic cell: compression strain rate −(1/L) dL/dt [1/τ] of the box
         side L while the packing fraction is below far_packing_fraction.
     strain_rate : periodic cell: compression strain rate [1/τ] after that, until the pressure
-        servo takes over.
+        servo takes over (servo rule) or the box stops at the target (threshold rule).
     wall_motion : square cell: ``"together"`` (the four walls move at one speed, driven by the
         mean pressure on them, so the cell stays square) or ``"independent"`` (each wall driven
         by its own pressure: the protocol of granet 0.1, whose cells end up to 15 % off square).
@@ -81,6 +81,7 @@ class SimulationParameters:
     stopping : ``"servo"`` (a pressure servo holds the walls at the target through relaxation)
         or ``"threshold"`` (the paper's rule: the walls advance until the pressure on them
         reaches the target, then stop for good, and the packing relaxes in the fixed cell).
+        Periodic cell: the same two rules on the box and the virial pressure.
     servo_gain : dimensionless loop gain of the pressure servo that holds the walls at the
         target once the pressure reached half of it: maximum servo speed
         servo_gain · P*/√(k_n m) [d/τ] (see granet.dem.protocol; keep it well below 1).
@@ -243,11 +244,6 @@ def _validate(params: SimulationParameters) -> None:
         raise ValueError(
             "parameter 'stopping' = 'threshold' needs 'wall_motion' = 'together' (the walls stop "
             "when the mean pressure on them reaches the target)"
-        )
-    if params.cell == "periodic" and params.stopping != "servo":
-        raise ValueError(
-            "parameter 'stopping' = 'threshold' is a rule of the walled cells; 'cell' = "
-            "'periodic' ends its compression with the pressure servo ('stopping' = 'servo')"
         )
     if params.cell == "periodic" and params.wall_motion != "together":
         # the box has one side length for both axes: there is no wall to move on its own

@@ -10,43 +10,53 @@ relaxation, the packing file (``cell: periodic``; every grain is a bulk grain, n
    each step the side L is multiplied by s = 1 − ε̇ dt and so is every centre (x ← s x, the box
    centred on the origin); the velocities are peculiar velocities, left unchanged by the remap.
    The strain rate ε̇ = −(1/L) dL/dt is strain_rate_far (1/τ) while the packing fraction is
-   below far_packing_fraction (a gas has no force chains: fast), then strain_rate (0.1/τ, about
-   the strain rate of the walled cell's slow walls at N = 2048), both independent of N, so
-   every N sees the same compression history. Neighbouring grains are brought together at
-   ε̇ d, 1 and 0.1 d/τ. Measured (sample A, seed 0, N = 1024 and 4096): the fast phase takes
-   9850–9900 steps (ln √7 ≈ 0.97 of strain), the slow one 4400–5000.
+   below far_packing_fraction (a gas has no force chains: fast), then strain_rate (0.1/τ: walls
+   at 2 d/τ on a 45 d cell, N = 2048; the calibrated walls, 0.05 d/τ, compress 40 times
+   slower), both independent of N, so every N sees the same compression history. Neighbouring
+   grains are brought together at ε̇ d, 1 and 0.1 d/τ. Measured (sample A, seed 0,
+   N = 1024–32768): the fast phase takes 9750–9950 steps (ln √7 ≈ 0.97 of strain), the slow
+   one 6000–7000 under the servo rule at P* = 100 and 10500 under the threshold rule at
+   P* = 3000.
 3. Pressure: the virial pressure of the contacts, P = Σ_c F_c ℓ_c / (2 A) (F_c the normal force
    of contact c, ℓ_c the minimum-image distance of its centres, A = L²; the tangential force is
    normal to ℓ_c and drops out), measured every check_interval steps. The kinetic part
    Σ m v² / (2 A) is not in the controlled pressure; it is reported as ``kinetic_pressure``
    (a few 1e-6 of P* in the final packings).
-4. Pressure servo: when P first reaches half of the target P* = target_pressure ·
+4. Stopping rule (``stopping``, as in the walled cells). The pressure servo (``"servo"``): when
+   P first reaches half of the target P* = target_pressure ·
    pressure_factor while the packing is dense (packing fraction ≥ far_packing_fraction) and
    quasi-static (kinetic pressure n·E_k < 0.01 P*, the hand-over test of the walled cells), the
    servo drives the box: ε̇ = ε̇_s · clip(1 − P/P*, −1, 1) (compression below the target,
    expansion above), with ε̇_s = 2 v_s / L and v_s = servo_gain · P*/√(k_n m) the maximum speed
    of the wall servo: the box side moves at most as fast as the side of a walled cell whose two
-   walls move at v_s (0.19 d/τ at the defaults; ε̇_s = 0.015/τ at N = 1024, 0.0037/τ at
-   N = 16384). The remap loads every contact at once, so the pressure answers the box without
-   the walls' sound-crossing delay, but the non-affine relaxation of the packing, whose slowest
-   modes take a crossing time T = L/c (c ≈ d √(k_n/m)), does not: with this ε̇_s the loop gain
-   against that time, λT ≈ E ε̇_s T/P* = 2 servo_gain (stiffness E ≈ k_n), is independent of N
-   and P*, as for the walls (granet.dem.protocol). Measured (sample A, seed 0): an
+   walls move at v_s (v_s = 0.19 d/τ at P* = 100 m g/d: ε̇_s = 0.015/τ at N = 1024, 0.0037/τ
+   at N = 16384; v_s ∝ P*). The remap loads every contact at once, so the pressure answers the
+   box without the walls' sound-crossing delay, but the non-affine relaxation of the packing,
+   whose slowest modes take a crossing time T = L/c (c ≈ d √(k_n/m)), does not: with this ε̇_s
+   the loop gain against that time, λT ≈ E ε̇_s T/P* = 2 servo_gain (stiffness E ≈ k_n), is
+   independent of N and P*, as for the walls (granet.dem.protocol). Measured (sample A, seed 0,
+   P* = 100): an
    N-independent ε̇_s (0.0105/τ, that of a 36 d box, N ≈ 2048, at every N) gave 29950, 43300
    and 76900 steps at N = 1024, 4096 and 16384, this one 38550, 41850 and 77850: no gain
    beyond the scatter of a chaotic trajectory; at large N the final relaxation of the kinetic
    energy (1e-4 to 1e-5 m g d per grain: 25000 steps at N = 16384), not the servo, sets the
-   count. The hand-over came
-   at φ ≈ 0.77, P ≈ P*/2 (the collisional pressure of the dense gas; N = 1024–16384, seed 0),
-   and the pressure then rose to P* under the servo without overshoot. If the jam gives way
-   (P < 0.1 P*), the box goes back to strain_rate; above P* before the hand-over the servo
-   expands the box.
-   (The paper's threshold rule, ``stopping = "threshold"``, is one of the walled cells: the
-   parameters refuse it with ``cell = "periodic"``.)
+   count. At P* = 100 the hand-over came at φ ≈ 0.77, P ≈ P*/2 (the collisional pressure of
+   the dense gas; N = 1024–16384, seed 0), and the pressure then rose to P* under the servo
+   without overshoot; at P* = 3000 (N = 256 and 1024) the servo rule ends in 19850 and 20900
+   steps. If the jam gives way (P < 0.1 P*), the box goes back to strain_rate; above P* before
+   the hand-over the servo expands the box.
+   The paper's rule instead (``stopping = "threshold"``, as in the walled cells): the box
+   shrinks until the first check at which P ≥ P* in a dense (φ ≥ far_packing_fraction),
+   quasi-static cell (kinetic pressure of every grain, rattlers included, below 0.01 P*), then
+   stops for good, and the packing relaxes in that box; its final pressure is whatever the
+   relaxation leaves. P is read at the checks only, so the box stops up to one check late: P
+   may pass P* by up to E ε̇ · check_interval · dt (E ≈ 0.8 k_n, the affine stiffness of a
+   jammed packing: 40 m g/d at the defaults, 1.3 % of the default P* = 3000 m g/d; lower
+   strain_rate for a small P*).
 5. Relaxation ends at the first check where the kinetic energy per grain (of the grains touching
    something, rattlers left out: granet.dem.protocol.kinetic_energy_per_grain) is below
-   kinetic_energy_tolerance and |P/P* − 1| < pressure_tolerance. max_steps and stall_steps as
-   in the walled cells.
+   kinetic_energy_tolerance and (servo rule) |P/P* − 1| < pressure_tolerance, or (threshold
+   rule) the box has stopped. max_steps and stall_steps as in the walled cells.
 
 Each step is the box's deformation, then :func:`granet.dem.integrate.verlet_step` with the box
 (minimum images in the list and the law, centres wrapped into the box at each list build), then
@@ -104,8 +114,10 @@ from granet.dem.protocol import (
     SERVO_RELEASE,
     SERVO_SWITCH,
     STALLED,
+    WALLS_STOPPED,
     _progress_estimate,
     kinetic_energy_per_grain,
+    mean_kinetic_energy,
     random_gas,
     virial_pressure,
 )
@@ -114,6 +126,8 @@ from granet.io import git_commit
 
 #: status of the kernel: the box side fell below twice the neighbour reach (``where``: the step)
 BOX_TOO_SMALL = 5
+#: control[0] once the box has stopped for good (threshold rule): the code of the walled cells
+BOX_STOPPED = WALLS_STOPPED
 #: a periodic packing is refused when its box would be smaller than this at the densest packing
 #: fraction a disc packing can reach (the hexagonal one, 0.9069): the box must exceed twice the
 #: neighbour reach 2 r_max + skin for the minimum image to be unique
@@ -164,12 +178,15 @@ def _periodic_kernel(
     pair_mass, force, torque, reference, box, rate,
     bulk_area, target, strain_rate_far, strain_rate, far_fraction, servo_speed,
     control, best_energy, stall_steps, tolerance_energy, tolerance_pressure, n_bulk,
-    energy, pressure, hold_box, first_step,
+    energy, pressure, hold_box, threshold_rule, first_step,
 ):  # fmt: skip
     """Run up to max_chunk steps of the periodic protocol: each is the box's deformation at the
     strain rate ``rate[0]``, then :func:`granet.dem.integrate.verlet_step` with the box, then
     (every check_interval steps of the run, counted from ``first_step``) the box control:
-    pressure, servo, phase, energy checks. With ``hold_box`` the box is left as it is.
+    pressure, servo, phase, energy checks. With ``hold_box`` the box is left as it is; with
+    ``threshold_rule`` the box stops for good (``control[0]`` = :data:`BOX_STOPPED`) at the first
+    check whose pressure reaches the target in a dense, quasi-static cell, and the run ends when
+    the kinetic energy is below tolerance.
 
     Returns (status, where, steps, phase, pressure, kinetic energy per grain, packing fraction,
     pair arrays...) as granet.dem.protocol's kernel, status also :data:`BOX_TOO_SMALL`."""
@@ -179,7 +196,9 @@ def _periodic_kernel(
     where = -1
     done = 0
     fraction = bulk_area / (box[BOX_LENGTH_X] * box[BOX_LENGTH_Y])
-    if control[0] == 0 and fraction < far_fraction:
+    if control[0] == BOX_STOPPED:
+        phase = RELAX
+    elif control[0] == 0 and fraction < far_fraction:
         phase = COMPRESS_FAST
     else:
         phase = COMPRESS
@@ -208,7 +227,8 @@ def _periodic_kernel(
         if status != STEPPED:
             break
         deferred = not close
-        # steps spent under the servo (control[3]), fast (control[1]), slow (control[2])
+        # steps under the servo or in the stopped box (control[3]), fast (control[1]), slow
+        # (control[2])
         if control[0] != 0:
             control[3] += 1
         elif phase == COMPRESS_FAST:
@@ -224,7 +244,22 @@ def _periodic_kernel(
             velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
             pair_normal_force, touched, rotate,
         )  # fmt: skip
-        if (
+        if threshold_rule:
+            # the paper's rule: stop at the threshold, for good, in a dense cell whose grains,
+            # every one of them (the energy above leaves out the gas), are quasi-static
+            if (
+                control[0] == 0
+                and fraction >= far_fraction
+                and pressure >= target
+                and n_bulk
+                / area
+                * mean_kinetic_energy(velocity, omega, mass, omega_kick, time_step, moving, rotate)
+                < QUASI_STATIC * target
+            ):
+                control[0] = BOX_STOPPED
+                control[4] = 0
+                best_energy[0] = np.inf
+        elif (
             control[0] == 0
             and fraction >= far_fraction
             and pressure >= SERVO_SWITCH * target
@@ -235,28 +270,36 @@ def _periodic_kernel(
             best_energy[0] = np.inf
         elif control[0] == 1 and pressure < SERVO_RELEASE * target:
             control[0] = 0  # a transient jam that gave way: compress at strain_rate again
-        if control[0] == 0 and fraction < far_fraction:
+        if control[0] == BOX_STOPPED:
+            phase = RELAX
+        elif control[0] == 0 and fraction < far_fraction:
             phase = COMPRESS_FAST
         else:
             phase = COMPRESS
         ratio = 1.0 - pressure / target
-        if hold_box:
+        if hold_box or control[0] == BOX_STOPPED:
             rate[0] = 0.0
-        elif control[0] == 1 or ratio < 0.0:
+        elif control[0] == 1 or (ratio < 0.0 and not threshold_rule):
             # the servo; also, never compress on while the pressure is above the target
             rate[0] = 2.0 * servo_speed / box[BOX_LENGTH_X] * min(max(ratio, -1.0), 1.0)
         elif phase == COMPRESS_FAST:
             rate[0] = strain_rate_far
         else:
             rate[0] = strain_rate
-        if abs(pressure / target - 1.0) < tolerance_pressure:
+        if threshold_rule:
+            # the box stopped: done when the grains are still, whatever the pressure now
+            if control[0] == BOX_STOPPED and energy < tolerance_energy:
+                phase = DONE
+                status = JAMMED
+                break
+        elif abs(pressure / target - 1.0) < tolerance_pressure:
             phase = RELAX
             if energy < tolerance_energy:
                 phase = DONE
                 status = JAMMED
                 break
         if control[0] != 0:
-            # under the servo the kinetic energy must keep falling
+            # under the servo or in the stopped box the kinetic energy must keep falling
             if energy < 0.9 * best_energy[0]:
                 best_energy[0] = energy
                 control[4] = 0
@@ -384,7 +427,8 @@ class PeriodicRun:
             self.bulk_area, params.pressure, params.strain_rate_far, params.strain_rate,
             params.far_packing_fraction, self.servo_speed, self.control, self.best_energy,
             self.stall_steps, params.kinetic_energy_tolerance, params.pressure_tolerance,
-            float(self.moving.size), self.energy, self.pressure, self.hold_box, self.steps,
+            float(self.moving.size), self.energy, self.pressure, self.hold_box,
+            params.stopping == "threshold", self.steps,
         )  # fmt: skip
         self.steps += done
         return int(status), int(where)
@@ -393,6 +437,11 @@ class PeriodicRun:
     def servo(self) -> bool:
         """Whether the pressure servo drives the box."""
         return bool(self.control[0] == 1)
+
+    @property
+    def box_stopped(self) -> bool:
+        """Whether the box has stopped for good (``stopping = "threshold"``)."""
+        return bool(self.control[0] == BOX_STOPPED)
 
     def bounds(self) -> np.ndarray:
         """(xlo, xhi, ylo, yhi) of the box now [d]."""
@@ -477,8 +526,8 @@ def simulate_periodic_packing(
     packing_fraction, pressure (the controlled virial pressure of the contacts at the last
     check, signed normal forces), virial_pressure (the same from the stored contacts, normal
     forces clipped at 0), kinetic_pressure (Σ m v²/(2A)), target_virial_pressure (P*),
-    kinetic_energy_per_grain, steps (of which steps_compress_fast, steps_compress,
-    steps_servo), cell_width, cell_height (the box sides), simulated_time, wall_seconds,
+    kinetic_energy_per_grain, steps (of which steps_compress_fast, steps_compress, steps_servo,
+    steps_box_stopped), cell_width, cell_height (the box sides), simulated_time, wall_seconds,
     cpu_seconds, mean_overlap, mean_normal_force, mean_contacts_per_grain.
 
     Raises
@@ -580,7 +629,9 @@ def simulate_periodic_packing(
         steps=int(run.steps),
         steps_compress_fast=int(control[1]),
         steps_compress=int(control[2]),
-        steps_servo=int(control[3]),
+        # the steps after the hand-over: under the servo, or in the stopped box
+        steps_servo=int(control[3]) if params.stopping == "servo" else 0,
+        steps_box_stopped=int(control[3]) if params.stopping == "threshold" else 0,
         cell_width=width,
         cell_height=height,
         simulated_time=float(run.steps * params.time_step),
