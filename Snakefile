@@ -36,6 +36,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/tradeoff.smk"
 include: "workflow/rules/calibration.smk"
+include: "workflow/rules/percolation.smk"
 
 
 rule all:

@@ -14,6 +14,7 @@ imports none of them, so that each caller pays only for its own imports):
 ``granet.study.scaling``           finite-size scaling: f_c, ν, β/ν, γ/ν, τ, bootstrap over seeds
 ``granet.study.sweep``             the shared sweep: named DEM settings × N × seeds, run, gather
 ``granet.study.tradeoff``          the speed/accuracy trade study, built on the sweep
+``granet.study.percolation``       the force-network percolation study, built on the sweep
 ``granet.study.fidelity``          the paper's statements against the dataset (results/fidelity.md)
 =================================  ============================================================
 
