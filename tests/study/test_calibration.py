@@ -174,14 +174,17 @@ def test_study_quantities_are_those_of_measure_packing():
 
     f_study = np.round(np.arange(0.0, 3.0001, 0.05), 3)  # the study's grid holds the calibration's
     thresholds = [0.0, *np.round(np.arange(0.5, 2.0001, 0.05), 3)]
-    params = sample_parameters("A", {"stopping": "servo", "target_pressure": 100.0,
-                                     "wall_speed": 2.0, "kinetic_energy_tolerance": 1e-5})  # fmt: skip
+    servo = {"stopping": "servo", "target_pressure": 100.0, "wall_speed": 2.0}
+    params = sample_parameters("A", {**servo, "kinetic_energy_tolerance": 1e-5})
     packings = [simulate_packing(params, 96, seed) for seed in (0, 1)]
     metrics = [analyze_packing(p, f_study) for p in packings]
     names = ["node_fraction", "largest_cluster_fraction", "geodesic_distance_norm",
              "mean_cluster_size", "cluster_exponent", "triangles", "mean_degree"]  # fmt: skip
     data = {
-        name: (("sample", "N", "seed", "f"), np.stack([m[name].values for m in metrics])[None, None])
+        name: (
+            ("sample", "N", "seed", "f"),
+            np.stack([m[name].values for m in metrics])[None, None],
+        )
         for name in names
     }
     for name in ("packing_fraction", "mean_overlap"):
