@@ -33,8 +33,11 @@ def variant_text(workdir, name: str, *changes: tuple[str, str]):
 REFUSED = [
     (
         "unstable-time-step",
-        # the quick preset's time step removed, so that dem.time_step is the one used
-        [("    time_step: 2.0e-4\n", ""), ("  time_step: 1.0e-4", "  time_step: 1")],
+        # the quick preset emptied, so that dem.time_step is the one used
+        [
+            ("  quick:\n    time_step: 2.0e-4\n", "  quick: {}\n"),
+            ("  time_step: 1.0e-4", "  time_step: 1"),
+        ],  # fmt: skip
         # the limit 0.3 · 2 m_eff / (3 γ_s), m_eff = (7/9)² / 2, γ_s = 300: 2.016e-4
         ["dem.time_step = 1.0 for sample A at N = 64", "above the stability limit 0.0002016"],
     ),

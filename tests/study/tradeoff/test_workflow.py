@@ -98,7 +98,9 @@ def test_the_fast_preset_refuses_the_samples_its_contract_does_not_verify(tmp_pa
     code, output = snakemake(workdir, "-n", "--config", "preset=fast")
     assert code != 0
     assert "preset fast is not verified" in output
-    assert "sample C at N = 2048: refused at N = 2048" in output
+    # the shipped contract verifies A at 1024 and 2048 only (docs/calibration.md)
+    assert "sample C at N = 2048: not verified (verified: A at N = 1024, 2048)" in output
+    assert "sample A at N = 512: not verified" in output
     assert "PLACEHOLDERS" in output  # the shipped contract is not a measurement yet
     assert "rule simulate" not in output
     code, output = snakemake(workdir, "-n")  # preset paper: no contract, nothing refused

@@ -147,6 +147,9 @@ def _quantity_statistics(
     tolerance = float(ds.attrs["tolerance"])
     with np.errstate(invalid="ignore", divide="ignore"):
         in_sd = np.where(comparison.exact, 0.0, bias / reference_sd)
+        # a reference with no seed-to-seed spread (a quantity every seed gives alike, e.g. a
+        # grid value at a tiny N) has no SD to measure a bias in: undefined, not infinite
+        in_sd = np.where(np.isfinite(in_sd), in_sd, np.nan)
         within = (
             comparison.exact
             | (np.abs(bias) < tolerance * reference_sd)
