@@ -42,7 +42,12 @@ from granet.dem.state import disc_mass
 from granet.io import write_netcdf_atomic
 from granet.network import analyze_packing
 from granet.study import sweep
-from granet.study.config import StudyConfigError, parameter_record, simulation_parameters
+from granet.study.config import (
+    StudyConfigError,
+    parameter_record,
+    read_study_file,
+    simulation_parameters,
+)
 from granet.study.fidelity import semilog_slope
 from granet.study.statistics import crossing_threshold
 from granet.thresholds import ThresholdError, parse_thresholds
@@ -294,14 +299,7 @@ def require_design(design: CalibrationDesign | None, path: str | Path) -> Calibr
 
 def read_config(path: str | Path) -> dict[str, Any] | None:
     """The calibration config at ``path`` (None if there is no such file)."""
-    path = Path(path)
-    if not path.is_file():
-        return None
-    with open(path) as handle:
-        config = yaml.safe_load(handle)
-    if not isinstance(config, dict):
-        raise CalibrationConfigError(f"{path}: expected a mapping at the top level")
-    return config
+    return read_study_file(path, CalibrationConfigError)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -86,6 +86,23 @@ class StudyConfigError(ValueError):
     """A study config key holds a value of the wrong form; the message names the key."""
 
 
+def read_study_file(path, error: type[Exception] = StudyConfigError) -> dict[str, Any] | None:
+    """The YAML mapping of a study's config file (config/calibration.yaml, ...), None when there
+    is no such file; an empty file is an empty mapping, anything but a mapping ``error``."""
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        return None
+    with open(path) as handle:
+        config = yaml.safe_load(handle)
+    if config is None:
+        return {}
+    if not isinstance(config, dict):
+        raise error(f"{path}: expected a mapping at the top level")
+    return config
+
+
 def require_int(value: Any, key: str, minimum: int) -> int:
     """``value`` if it is an integer >= ``minimum`` (bools refused), else StudyConfigError."""
     if isinstance(value, bool) or not isinstance(value, int):

@@ -55,7 +55,12 @@ from granet.network.clusters import connected_components
 from granet.network.graph import bulk_contacts
 from granet.network.percolation import WRAP_KINDS, percolation_sweep
 from granet.study import sweep
-from granet.study.config import StudyConfigError, parameter_record, simulation_parameters
+from granet.study.config import (
+    StudyConfigError,
+    parameter_record,
+    read_study_file,
+    simulation_parameters,
+)
 from granet.study.scaling import EVALUATE_AT, finite_size_scaling, fisher_exponent
 from granet.thresholds import ThresholdError, parse_thresholds
 
@@ -369,14 +374,7 @@ def require_design(
 
 def read_config(path: str | Path) -> dict[str, Any] | None:
     """The percolation config at ``path`` (None if there is no such file)."""
-    path = Path(path)
-    if not path.is_file():
-        return None
-    with open(path) as handle:
-        config = yaml.safe_load(handle)
-    if not isinstance(config, dict):
-        raise PercolationConfigError(f"{path}: expected a mapping at the top level")
-    return config
+    return read_study_file(path, PercolationConfigError)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -44,6 +44,7 @@ from granet.study.config import (
     parameter_record,
     plain_config,
     read_preset,
+    read_study_file,
     require_mapping,
     simulation_parameters,
 )
@@ -719,12 +720,7 @@ def design_record(design: TradeoffDesign) -> str:
 
 def read_grid(path: str | Path) -> dict[str, Any] | None:
     """The parsed grid file (config/tradeoff.yaml), or None when there is no such file."""
-    path = Path(path)
-    if not path.is_file():
-        return None
-    with open(path) as handle:
-        grid = yaml.safe_load(handle)
-    return {} if grid is None else grid
+    return read_study_file(path, TradeoffConfigError)
 
 
 def workflow_design(grid: Mapping[str, Any], study_config: Mapping[str, Any]) -> TradeoffDesign:
