@@ -106,7 +106,6 @@ from granet.dem.parameters import SimulationParameters
 from granet.dem.protocol import (
     COMPRESS,
     COMPRESS_FAST,
-    DONE,
     JAMMED,
     PHASES,
     QUASI_STATIC,
@@ -119,6 +118,7 @@ from granet.dem.protocol import (
     kinetic_energy_per_grain,
     mean_kinetic_energy,
     random_gas,
+    relaxation_check,
     virial_pressure,
 )
 from granet.dem.state import State
@@ -286,28 +286,12 @@ def _periodic_kernel(
             rate[0] = strain_rate_far
         else:
             rate[0] = strain_rate
-        if threshold_rule:
-            # the box stopped: done when the grains are still, whatever the pressure now
-            if control[0] == BOX_STOPPED and energy < tolerance_energy:
-                phase = DONE
-                status = JAMMED
-                break
-        elif abs(pressure / target - 1.0) < tolerance_pressure:
-            phase = RELAX
-            if energy < tolerance_energy:
-                phase = DONE
-                status = JAMMED
-                break
-        if control[0] != 0:
-            # under the servo or in the stopped box the kinetic energy must keep falling
-            if energy < 0.9 * best_energy[0]:
-                best_energy[0] = energy
-                control[4] = 0
-            else:
-                control[4] += check_interval
-                if control[4] >= stall_steps:
-                    status = STALLED
-                    break
+        phase, status = relaxation_check(
+            threshold_rule, control, best_energy, phase, pressure, target,
+            tolerance_pressure, energy, tolerance_energy, check_interval, stall_steps,
+        )  # fmt: skip
+        if status != STEPPED:
+            break
     if status == STEPPED or status == JAMMED:
         grain = first_nonfinite(position, velocity)
         if grain >= 0:

@@ -421,6 +421,49 @@ def mean_kinetic_energy(velocity, omega, mass, omega_kick, time_step, moving, ro
 
 
 @njit(cache=True)
+def relaxation_check(
+    threshold_rule,
+    control,
+    best_energy,
+    phase,
+    pressure,
+    target,
+    tolerance_pressure,
+    energy,
+    tolerance_energy,
+    check_interval,
+    stall_steps,
+):
+    """The end of relaxation at an energy check, for the walls and the periodic box alike:
+    returns (phase, status), status :data:`JAMMED` when done, :data:`STALLED` when the kinetic
+    energy has not fallen by 10 % for ``stall_steps`` steps since the hand-over (a run heated
+    by its own integration), else :data:`STEPPED`.
+
+    Threshold rule: done when the walls (box) have stopped (``control[0]`` =
+    :data:`WALLS_STOPPED`) and the energy is below tolerance, whatever the pressure now. Servo
+    rule: relaxing once the pressure is within ``tolerance_pressure`` of the target (in any
+    phase: a tiny cell may jam below far_packing_fraction), done when the energy is below
+    tolerance too.
+    """
+    if threshold_rule:
+        if control[0] == WALLS_STOPPED and energy < tolerance_energy:
+            return DONE, JAMMED
+    elif abs(pressure / target - 1.0) < tolerance_pressure:
+        phase = RELAX
+        if energy < tolerance_energy:
+            return DONE, JAMMED
+    if control[0] != 0:
+        if energy < 0.9 * best_energy[0]:
+            best_energy[0] = energy
+            control[4] = 0
+        else:
+            control[4] += check_interval
+            if control[4] >= stall_steps:
+                return phase, STALLED
+    return phase, STEPPED
+
+
+@njit(cache=True)
 def _protocol_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
     wall_grains, wall_of, wall_base, wall_direction, offset, speed,
@@ -557,30 +600,12 @@ def _protocol_kernel(
                 # above leaves out the grains that touch nothing: in a gas, nearly all)
                 best_energy[1] = mean_kinetic_energy(velocity, omega, mass, omega_kick,
                                                      time_step, moving, rotate)  # fmt: skip
-            if threshold_rule:
-                # walls stopped: done when the grains are still, whatever the pressure now
-                if control[0] == WALLS_STOPPED and energy < tolerance_energy:
-                    phase = DONE
-                    status = JAMMED
-                    break
-            # (any phase: a tiny cell may jam below far_packing_fraction)
-            elif abs(pressure / target - 1.0) < tolerance_pressure:
-                phase = RELAX
-                if energy < tolerance_energy:
-                    phase = DONE
-                    status = JAMMED
-                    break
-            if control[0] != 0:
-                # under the servo the kinetic energy must keep falling: a run whose energy has
-                # not dropped by 10 % for stall_steps steps is heated by its own integration
-                if energy < 0.9 * best_energy[0]:
-                    best_energy[0] = energy
-                    control[4] = 0
-                else:
-                    control[4] += check_interval
-                    if control[4] >= stall_steps:
-                        status = STALLED
-                        break
+            phase, status = relaxation_check(
+                threshold_rule, control, best_energy, phase, pressure, target,
+                tolerance_pressure, energy, tolerance_energy, check_interval, stall_steps,
+            )  # fmt: skip
+            if status != STEPPED:
+                break
     if status == STEPPED or status == JAMMED:
         grain = first_nonfinite(position, velocity)
         if grain >= 0:
