@@ -12,6 +12,7 @@ from granet.cli import main
 from granet.network import analyze_packing
 from granet.network.synthetic import lattice_packing
 from granet.refit import DIMENSIONS, refit_dimension, refit_table, stored_fit_range
+from granet.reproducibility import compare_arrays
 
 DATASET = Path(__file__).resolve().parents[1] / "results" / "dataset.nc"
 
@@ -38,14 +39,21 @@ def test_stored_range_gives_back_the_stored_dimensions(seeds_dataset):
         )
 
 
-def test_the_committed_study_dataset_is_reproduced_exactly():
+def test_the_committed_study_dataset_is_reproduced_to_rounding():
+    # a fit goes through np.log, whose implementation numpy picks by CPU (AVX-512 or not): on
+    # another machine than the one that made the dataset the refit agrees to rounding, not bit
+    # for bit (granet.reproducibility)
     ds = xr.open_dataset(DATASET)
     for name in ("box_dimension", "mass_dimension_chemical"):
         refit = refit_dimension(ds, name, stored_fit_range(ds, name))
-        np.testing.assert_array_equal(
-            refit[f"{name}_mean"].values,
-            ds[f"{name}_mean"].transpose(*refit[f"{name}_mean"].dims).values,
-        )
+        for variable in (name, f"{name}_mean", f"{name}_sem"):
+            verdict = compare_arrays(
+                variable,
+                refit[variable].values,
+                ds[variable].transpose(*refit[variable].dims).values,
+            )
+            assert verdict.ok, f"{variable}: {verdict.describe()}"
+            assert np.isfinite(refit[variable].values).sum() > 100, variable
 
 
 def test_other_range_is_a_plain_least_squares_slope(seeds_dataset):

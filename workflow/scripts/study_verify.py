@@ -8,7 +8,9 @@ of it simulated again with config.yaml's parameters and compared, array by array
 by attribute (timings and the commit left out), with results/packings/<sample>/N<N>/seed<k>.nc;
 then its metric blocks (every threshold batch) computed from the regenerated packings and
 compared with results/metrics/<sample>/N<N>/block0/f<batch>.nc and with the same cells of
-results/dataset.nc, bit for bit. Further sample:N:seed arguments regenerate single packings.
+results/dataset.nc: bit for bit, except the values granet.reproducibility names exact only to
+rounding across machines (fits, diagram distances), which must agree to its relative tolerance.
+Further sample:N:seed arguments regenerate single packings.
 An attribute a stored packing does not record (written by a version without that knob) is
 listed, not counted as a difference. Exit status 1 if anything differs.
 """
@@ -24,6 +26,7 @@ import yaml
 
 from granet.dem.protocol import simulate_packing
 from granet.io import load_packing, write_packing
+from granet.reproducibility import compare_arrays
 from granet.study.blocks import analyze_block, load_block
 from granet.study.config import simulation_parameters
 from granet.study.design import study_design
@@ -89,16 +92,20 @@ for batch, millis in design.batches().items():
     cells = dataset.sel(sample=sample, N=n, seed=list(seeds), f=block["f"].values)
     for label, other in (("metric block", stored), ("results/dataset.nc", cells)):
         names = [k for k in block.data_vars if k in other.data_vars]
-        differ = []
+        differ, rounding = [], []
         for name in names:
             mine = block[name]
             theirs = other[name].transpose(*mine.dims, ...)
             theirs = theirs.sel({d: mine[d].values for d in mine.dims if d in mine.coords})
-            if theirs.shape != mine.shape or not np.array_equal(
-                mine.values, theirs.values, equal_nan=True
-            ):
-                differ.append(name)
+            verdict = compare_arrays(name, mine.values, theirs.values)
+            if not verdict.ok:
+                differ.append(f"{name}: {verdict.describe()}")
+            elif not verdict.identical:
+                rounding.append(name)
         failed |= bool(differ) or not names
+        summary = f"DIFFERENT {differ}" if differ else "identical"
+        if rounding:
+            summary += f"; equal to rounding only: {', '.join(rounding)}"
         print(f"{sample}/N{n} block 0, f {batch}, against {label}: {len(names)} variables, "
-              + (f"DIFFERENT {differ}" if differ else "identical"), flush=True)  # fmt: skip
+              f"{summary}", flush=True)  # fmt: skip
 sys.exit(1 if failed else 0)

@@ -5,8 +5,10 @@ contracts are the stored dataset's (not a rule).
     .venv/bin/python workflow/scripts/tradeoff_verify.py --contract
 
 Recomputes the given (setting:sample:N) points for the given seeds and compares every quantity,
-the step count and the jammed flag with results/tradeoff/points/<setting>/<sample>/N<N>.nc, bit
-for bit (with the point's slice of results/tradeoff.nc where the point file is not kept). The
+the step count and the jammed flag with results/tradeoff/points/<setting>/<sample>/N<N>.nc (with
+the point's slice of results/tradeoff.nc where the point file is not kept): bit for bit, except
+the fitted dimensions, which granet.reproducibility names exact only to rounding across machines
+and which must agree to its relative tolerance. The
 parameters and thresholds are those the dataset records (its design attribute: paper's
 parameters per sample and each setting's changes), so the check is of the code, whatever the
 grid or config.yaml say now; where the current grid resolves a point to other parameters, that
@@ -20,10 +22,10 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from granet.dem import SimulationParameters
+from granet.reproducibility import compare_arrays
 from granet.study.sweep import case_label
 from granet.study.tradeoff.choice import contract_mismatches
 from granet.study.tradeoff.dataset import load_tradeoff
@@ -70,12 +72,16 @@ for point in args.points:
     fresh = run_point(
         SimulationParameters(**record), int(n), args.seeds, design["thresholds"], setting, sample
     )
-    differ = [
-        name
+    verdicts = [
+        compare_arrays(name, fresh[name].values, stored[name].values)
         for name in [*QUANTITIES, "steps", "jammed"]
-        if not np.array_equal(stored[name].values, fresh[name].values, equal_nan=True)
     ]
-    print(f"{point} seeds {args.seeds}: " + (f"DIFFERENT {differ}" if differ else "identical"))
+    differ = [f"{v.name}: {v.describe()}" for v in verdicts if not v.ok]
+    rounding = [v.name for v in verdicts if v.ok and not v.identical]
+    summary = f"DIFFERENT {differ}" if differ else "identical"
+    if rounding:
+        summary += f"; equal to rounding only: {', '.join(rounding)}"
+    print(f"{point} seeds {args.seeds}: {summary}")
     status |= bool(differ)
 if args.contract:
     lines = contract_mismatches(study_config, dataset)
