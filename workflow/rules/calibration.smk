@@ -1,85 +1,137 @@
-# The protocol calibration (issue 11, docs/calibration.md):
+# The protocol calibration (docs/calibration.md):
 #
 #     snakemake --cores 2 calibration
 #
-# Sample A over the target pressure P* and the two stopping rules of config/calibration.yaml, on
-# the shared sweep (granet.study.sweep): one job per (setting, N), every seed in sequence.
-# Another config file: environment variable GRANET_CALIBRATION_CONFIG.
+# The final pressure P* x the quasi-static number u of config/calibration.yaml, on the study's
+# cases of that file and the study's threshold grid: one job per (setting, sample, N) running
+# every seed in sequence (simulate, keep the packing, the full analysis, the scan's
+# measurements), one claims job per setting (its blocks into a study dataset, every fidelity
+# claim), then the dataset, the report and the figure, all under workflow.results. Another
+# config file: environment variable GRANET_CALIBRATION_CONFIG.
 
 import os
+from functools import partial
 
-from granet.study.calibration import (
-    CalibrationConfigError,
-    calibration_design,
-    read_config,
-    require_design,
-)
+from granet.study.calibration import CalibrationConfigError, calibration_design, read_config
+from granet.study.calibration.gather import claim_inputs, claim_jobs
+from granet.study.sweep import case_label
 
 CALIBRATION_CONFIG_FILE = os.environ.get("GRANET_CALIBRATION_CONFIG", "config/calibration.yaml")
-CALIBRATION_POINT = "results/calibration/points/{setting}/N{n}.nc"
-CALIBRATION_CODE = source_files("dem", "network", "study/calibration.py", "study/sweep.py", "io.py")
+CALIBRATION_DIR = f"{RESULTS}/calibration"
+CALIBRATION_POINT = f"{CALIBRATION_DIR}/points/{{setting}}/{{sample}}/N{{n}}.nc"
+CALIBRATION_BLOCK = f"{CALIBRATION_DIR}/blocks/{{setting}}/{{sample}}/N{{n}}.nc"
+CALIBRATION_CLAIMS = f"{CALIBRATION_DIR}/claims/{{setting}}/{{scope}}.nc"
+CALIBRATION_CODE = source_files("dem", "network", "study", "io.py", "thresholds.py")
 
+# checked against the study config only when a calibration target is asked for, so that a study
+# config the scan is not made for still runs its own targets
 CALIBRATION_CONFIG = read_config(CALIBRATION_CONFIG_FILE)
 CALIBRATION_DESIGN = None
+CALIBRATION_ERROR = f"no calibration config at {CALIBRATION_CONFIG_FILE}"
 if CALIBRATION_CONFIG is not None:
     try:
         CALIBRATION_DESIGN = calibration_design(CALIBRATION_CONFIG, config)
+        CALIBRATION_ERROR = None
     except CalibrationConfigError as exc:
-        raise WorkflowError(f"invalid calibration config {CALIBRATION_CONFIG_FILE}: {exc}")
+        CALIBRATION_ERROR = f"invalid calibration config {CALIBRATION_CONFIG_FILE}: {exc}"
+
+
+def calibration_design_or_stop():
+    if CALIBRATION_DESIGN is None:
+        raise WorkflowError(CALIBRATION_ERROR)
+    return CALIBRATION_DESIGN
+
+
+def calibration_priority(wildcards):
+    # longest first: the approach's steps go as 1 / (wall speed), a step's cost as N
+    params = calibration_design_or_stop().parameters(wildcards.setting, wildcards.sample)
+    return int(min(1e6, int(wildcards.n) / 1024 / params.wall_speed))
+
+
+def calibration_claim_files(wildcards):
+    design = calibration_design_or_stop()
+    cases = claim_inputs(design, wildcards.setting, wildcards.scope)
+    fill = dict(setting=wildcards.setting)
+    return {
+        "points": [CALIBRATION_POINT.format(**fill, sample=s, n=n) for s, n in cases],
+        "blocks": [CALIBRATION_BLOCK.format(**fill, sample=s, n=n) for s, n in cases],
+    }
 
 
 rule calibration_point:
     input:
         code=CALIBRATION_CODE,
     output:
-        CALIBRATION_POINT,
+        point=CALIBRATION_POINT,
+        block=CALIBRATION_BLOCK,
+        packings=directory(f"{CALIBRATION_DIR}/packings/{{setting}}/{{sample}}/N{{n}}"),
     params:
-        parameters=lambda w: require_design(CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE).parameter_record(w.setting),
-        seeds=lambda w: list(require_design(CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE).seeds),
-        thresholds=lambda w: list(require_design(CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE).thresholds),
+        parameters=lambda w: calibration_design_or_stop().parameter_record(w.setting, w.sample),
+        seeds=lambda w: list(calibration_design_or_stop().seeds),
+        thresholds=lambda w: list(calibration_design_or_stop().thresholds),
     wildcard_constraints:
-        setting=r"[A-Za-z0-9_.+\-]+",
+        setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
+    priority: calibration_priority
     log:
-        "results/logs/calibration/{setting}/N{n}.log",
+        f"{RESULTS}/logs/calibration/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
-        "results/benchmarks/calibration/{setting}/N{n}.tsv"
+        f"{RESULTS}/benchmarks/calibration/{{setting}}/{{sample}}/N{{n}}.tsv"
     threads: 1
     script:
         "../scripts/calibration_point.py"
 
 
+rule calibration_claims:
+    input:
+        unpack(calibration_claim_files),
+        code=CALIBRATION_CODE,
+    output:
+        CALIBRATION_CLAIMS,
+    wildcard_constraints:
+        setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
+        scope=r"scan|all",
+    log:
+        f"{RESULTS}/logs/calibration/{{setting}}/claims-{{scope}}.log",
+    script:
+        "../scripts/calibration_claims.py"
+
+
 rule calibration_gather:
     input:
         points=lambda w: [
-            CALIBRATION_POINT.format(setting=setting, n=n)
-            for setting, n in require_design(CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE).points()
+            CALIBRATION_POINT.format(setting=setting, sample=sample, n=n)
+            for setting, sample, n in calibration_design_or_stop().points()
+        ],
+        claims=lambda w: [
+            CALIBRATION_CLAIMS.format(setting=setting, scope=scope)
+            for setting, scope in claim_jobs(calibration_design_or_stop())
         ],
         code=CALIBRATION_CODE,
     output:
-        "results/calibration.nc",
+        f"{RESULTS}/calibration.nc",
     params:
         config=CALIBRATION_CONFIG,
     log:
-        "results/logs/calibration/gather.log",
+        f"{RESULTS}/logs/calibration/gather.log",
     script:
         "../scripts/calibration_gather.py"
 
 
 rule calibration_report:
     input:
-        "results/calibration.nc",
-        code=source_files("study/calibration.py"),
+        f"{RESULTS}/calibration.nc",
+        code=source_files("study/calibration"),
     output:
-        png="results/figures/calibration.png",
-        doc="results/calibration.md",
+        png=f"{RESULTS}/figures/calibration.png",
+        doc=f"{RESULTS}/calibration.md",
     log:
-        "results/logs/calibration/report.log",
+        f"{RESULTS}/logs/calibration/report.log",
     script:
         "../scripts/calibration_report.py"
 
 
 rule calibration:
     input:
-        "results/calibration.nc",
-        "results/figures/calibration.png",
-        "results/calibration.md",
+        f"{RESULTS}/calibration.nc",
+        f"{RESULTS}/figures/calibration.png",
+        f"{RESULTS}/calibration.md",

@@ -140,6 +140,18 @@ class SimulationParameters:
         """The wall pressure the protocol aims at: target_pressure · pressure_factor [m g / d]."""
         return self.target_pressure * self.pressure_factor
 
+    @property
+    def quasi_static_number(self) -> float:
+        """u = v √(k_n m) / (P d) of the final compression: the force with which a wall grain
+        moving at ``wall_speed`` hits a grain, against the force scale P d of the target
+        (m = 1, the mass of a large disc; d its diameter; P = :attr:`pressure`). The walls are
+        quasi-static for u ≪ 1 (docs/calibration.md)."""
+        return (
+            self.wall_speed
+            * math.sqrt(self.normal_stiffness)
+            / (self.pressure * self.diameter_large)
+        )
+
     def to_attrs(self) -> dict[str, Any]:
         """The parameters as netCDF-safe attributes (bools as 0/1 ints)."""
         attrs: dict[str, Any] = {}

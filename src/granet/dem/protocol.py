@@ -1091,6 +1091,7 @@ def simulate_packing(
         packing_fraction=float(fraction),
         wall_pressure=float(pressure),
         target_wall_pressure=float(params.pressure),
+        quasi_static_number=float(params.quasi_static_number),
         kinetic_energy_per_grain=float(energy),
         steps=int(steps),
         steps_fast_walls=int(control[1]),

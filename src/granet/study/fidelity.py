@@ -128,8 +128,18 @@ def _overall(verdicts: Sequence[str]) -> str:
 # helpers over the dataset
 
 
+#: ``sizes`` of a claim read at the largest N the dataset runs: the paper's figures of these
+#: statements are of its largest system (N = 2048 in the study; 1024 in the protocol scan,
+#: docs/calibration.md)
+LARGEST = "largest"
+
+
 def _cases(ds: xr.Dataset, samples=None, sizes=None) -> list[tuple[str, int]]:
-    """The (sample, N) combinations that the study ran, restricted to ``samples`` / ``sizes``."""
+    """The (sample, N) combinations that the study ran, restricted to ``samples`` / ``sizes``
+    (a list of N, or :data:`LARGEST`)."""
+    if sizes == LARGEST:
+        run = ds["run"].values == 1
+        sizes = [int(ds["N"].values[np.flatnonzero(run.any(axis=0))].max())] if run.any() else []
     found = []
     for sample in ds["sample"].values:
         for n in ds["N"].values:
@@ -363,7 +373,7 @@ def _change(f_from: float, f_to: float):
 
 def _triangle_seeds(ds: xr.Dataset) -> list[Estimate]:
     out = []
-    for sample, n in _cases(ds, sizes=[2048]):
+    for sample, n in _cases(ds, sizes=LARGEST):
         values = np.asarray(_at(_per_seed(ds, "triangles", sample, n), 1.5).values)
         out.append(Estimate(float(np.mean(values > 0)), 0.0, _label(sample, n), "triangles"))
     return out
@@ -372,7 +382,7 @@ def _triangle_seeds(ds: xr.Dataset) -> list[Estimate]:
 def _pooled_mle(f0: float):
     def compute(ds):
         out = []
-        for sample, n in _cases(ds, sizes=[2048]):
+        for sample, n in _cases(ds, sizes=LARGEST):
             for name in ("cluster_exponent", "cluster_exponent_mle"):
                 if name not in ds:
                     out.append(Estimate(math.nan, math.nan, _label(sample, n), name))
@@ -394,7 +404,7 @@ def _alpha_minimum(ds: xr.Dataset) -> list[Estimate]:
     out = []
     f = _f(ds)
     inside = (f >= 1.0 - 1e-9) & (f <= 3.0 + 1e-9)
-    for sample, n in _cases(ds, sizes=[2048]):
+    for sample, n in _cases(ds, sizes=LARGEST):
         curves = np.abs(np.asarray(_per_seed(ds, "cluster_exponent", sample, n).values))
         value, error = _bootstrap_location(curves[:, inside], f[inside], _argmin)
         out.append(Estimate(value, error, _label(sample, n), "cluster_exponent"))
@@ -427,17 +437,22 @@ def _drop_difference(ds: xr.Dataset) -> list[Estimate]:
     """Per case: the drop of d_M from f = 1 to 1.5 minus that of d_B (first variants)."""
     out = []
     mass, box = MASS_VARIANTS[0], BOX_VARIANTS[0]
-    for sample, n in _cases(ds, sizes=[2048]):
+    for sample, n in _cases(ds, sizes=LARGEST):
         if mass not in ds or box not in ds:
             out.append(Estimate(math.nan, math.nan, _label(sample, n), f"{mass} − {box}"))
             continue
         drop = _change(1.5, 1.0)
-        value, error = _mean_sem(drop(ds, mass, sample, n) - drop(ds, box, sample, n))
+        mass_drop, box_drop = drop(ds, mass, sample, n), drop(ds, box, sample, n)
+        if mass_drop.shape != box_drop.shape:
+            # a seed without either dimension (a tiny network) cannot be paired
+            out.append(Estimate(math.nan, math.nan, _label(sample, n), f"{mass} − {box}"))
+            continue
+        value, error = _mean_sem(mass_drop - box_drop)
         out.append(Estimate(value, error, _label(sample, n), f"{mass} − {box}"))
     return out
 
 
-ALL_SAMPLES_2048 = {"sizes": [2048]}
+ALL_SAMPLES_LARGEST = {"sizes": LARGEST}
 
 CLAIMS: tuple[Claim, ...] = (
     Claim(
@@ -548,7 +563,7 @@ CLAIMS: tuple[Claim, ...] = (
         "a peak [of <s>] around f/<F> ≃ 1.2",
         (1.1, 1.3),
         "'around 1.2' read as within ±0.1",
-        _peak("mean_cluster_size", _argmax, **ALL_SAMPLES_2048),
+        _peak("mean_cluster_size", _argmax, **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "cluster_exponent_minimum",
@@ -566,7 +581,7 @@ CLAIMS: tuple[Claim, ...] = (
         "[the mass dimension]",
         (1.75, 1.85),
         "the mean of d_M over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
-        _per_seed_scalar(MASS_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_2048),
+        _per_seed_scalar(MASS_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "box_dimension_1_8",
@@ -575,7 +590,7 @@ CLAIMS: tuple[Claim, ...] = (
         "[the box-counting dimension]",
         (1.75, 1.85),
         "the mean of d_B over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
-        _per_seed_scalar(BOX_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_2048),
+        _per_seed_scalar(BOX_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "mass_dimension_rise",
@@ -583,7 +598,7 @@ CLAIMS: tuple[Claim, ...] = (
         "A slight increase can be perceived from f/<F> = 0 until f/<F> ≃ 1 [d_M]",
         (0.0, math.inf),
         "d_M(1) − d_M(0) is positive",
-        _per_seed_scalar(MASS_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_2048),
+        _per_seed_scalar(MASS_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "box_dimension_rise",
@@ -591,7 +606,7 @@ CLAIMS: tuple[Claim, ...] = (
         "A slight increase can be perceived from f/<F> = 0 until f/<F> ≃ 1 [d_B]",
         (0.0, math.inf),
         "d_B(1) − d_B(0) is positive",
-        _per_seed_scalar(BOX_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_2048),
+        _per_seed_scalar(BOX_VARIANTS, _change(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "dimensions_drop",
@@ -602,7 +617,7 @@ CLAIMS: tuple[Claim, ...] = (
         _per_seed_scalar(
             MASS_VARIANTS[:1] + BOX_VARIANTS[:1] + MASS_VARIANTS[1:] + BOX_VARIANTS[1:],
             _change(1.0, 1.5),
-            **ALL_SAMPLES_2048,
+            **ALL_SAMPLES_LARGEST,
         ),
     ),
     Claim(
@@ -629,7 +644,7 @@ CLAIMS: tuple[Claim, ...] = (
         "'around 60%' read to the nearest 10 %; grains with a weak contact, and "
         "(as in Radjai et al. 1998) contacts with F ≤ <F>",
         _per_seed_scalar(
-            ["weak_fraction", "weak_contact_fraction"], _value_at(0.0), **ALL_SAMPLES_2048
+            ["weak_fraction", "weak_contact_fraction"], _value_at(0.0), **ALL_SAMPLES_LARGEST
         ),  # fmt: skip
     ),
 )
