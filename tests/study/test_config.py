@@ -136,3 +136,88 @@ def test_a_placeholder_contract_says_so():
     message = str(refused.value)
     assert "several headlines; its bias from the accurate reference is not measured yet" in message
     assert "PLACEHOLDERS, not measurements" in message
+
+
+RESULTS_OUTSIDE = [
+    ("../../etc", "'../../etc' is outside the project directory (it normalises to ../../etc)"),
+    ("/etc", "'/etc' is an absolute path, outside the project directory"),
+    ("results/test/../..", "'results/test/../..' is the project directory itself"),
+    ("results/x/../../..", "is outside the project directory (it normalises to ..)"),
+    ("results/te\nst", "holds the control character '\\n'"),
+    ("", "expected a folder inside the project directory"),
+]
+
+
+@pytest.mark.parametrize("value, words", RESULTS_OUTSIDE)
+def test_a_results_folder_outside_the_project_is_refused_naming_the_key(value, words):
+    config = small_config()
+    config["workflow"]["results"] = value
+    with pytest.raises(StudyConfigError, match="^workflow.results: ") as info:
+        study_design(config, check_parameters=False)
+    assert words in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_an_absolute_results_folder_needs_the_opt_in_key():
+    config = small_config()
+    config["workflow"].update(results="/data/study/", allow_absolute_results=True)
+    assert study_design(config, check_parameters=False).results == "/data/study"
+    config["workflow"]["allow_absolute_results"] = "yes"
+    with pytest.raises(StudyConfigError, match="workflow.allow_absolute_results: expected true"):
+        study_design(config, check_parameters=False)
+    # the shipped configs, and equivalent spellings of a folder inside the project
+    for name, folder in (("config.yaml", "results"), ("config/test.yaml", "results/test")):
+        assert study_design(yaml.safe_load((ROOT / name).read_text())).results == folder
+    config = small_config()
+    config["workflow"]["results"] = "./results/test/"
+    assert study_design(config, check_parameters=False).results == "results/test"
+
+
+def test_a_results_folder_on_an_existing_file_is_refused(tmp_path):
+    from granet.study.config import check_results_location
+
+    (tmp_path / "taken").write_text("a file")
+    check_results_location("results/test", tmp_path)  # absent: made by the jobs
+    with pytest.raises(StudyConfigError, match="^workflow.results: taken is an existing file"):
+        check_results_location("taken", tmp_path)
+    with pytest.raises(StudyConfigError, match=r"taken/test lies below .*taken, which is an exist"):
+        check_results_location("taken/test", tmp_path)
+    with pytest.raises(StudyConfigError, match="is an existing file"):
+        check_results_location(str(tmp_path / "taken"), "/")
+
+
+def test_integers_written_as_yaml_1_1_strings_are_numbers_on_every_path():
+    """``seeds: 1e1``, ``max_steps: 1e5``: strings in YAML 1.1, the integers on the workflow's
+    path (coercion, schema, design), granet gather's (design) and granet simulate's."""
+    jsonschema = pytest.importorskip("jsonschema")
+    from granet.cli.simulate import config_parameters
+    from granet.study.config import coerce_config_numbers
+
+    text = (ROOT / "config" / "test.yaml").read_text()
+    for old, new in (
+        ("seeds: 2\n", "seeds: 1e1\n"),
+        ("  A: [64, 128]", "  A: [6.4e1, 128]"),
+        ("  cell: square\n", "  cell: square\n  max_steps: 1e5\n  check_interval: 5e1\n"),
+        ("  seed_block: 2", "  seed_block: 2e0"),
+    ):
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    config = yaml.safe_load(text)
+    assert config["seeds"] == "1e1" and config["dem"]["max_steps"] == "1e5"
+    design = study_design(config)  # granet gather --config: the config as read
+    assert design.seeds == tuple(range(10)) and design.sizes["A"] == (64, 128)
+    assert design.seed_block == 2
+    assert config["seeds"] == "1e1"  # the caller's config is not changed
+    by_cli = config_parameters(yaml.safe_load(text), "A", {})
+    assert by_cli.max_steps == 100000 and by_cli.check_interval == 50
+    coerce_config_numbers(config)  # the workflow, before its schema
+    validator = jsonschema.Draft202012Validator(yaml.safe_load(SCHEMA.read_text()))
+    assert list(validator.iter_errors(config)) == []
+    assert config["seeds"] == 10 and config["dem"]["max_steps"] == 100000
+    assert simulation_parameters(config, "A") == by_cli
+    # not an exact integer, or not a plain number: left for the checks to refuse by name
+    for value in ("1.5e0", "1_0", "ten", "nan"):
+        with pytest.raises(
+            StudyConfigError, match=rf"seeds: expected an integer >= 1, got '{value}'"
+        ):
+            study_design({**yaml.safe_load(text), "seeds": value})

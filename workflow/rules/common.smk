@@ -5,7 +5,8 @@ from pathlib import Path
 import granet
 from granet.study.config import (
     StudyConfigError,
-    coerce_config_parameters,
+    check_results_location,
+    coerce_config_numbers,
     config_record,
     parameter_record,
     schema_error_message,
@@ -17,16 +18,19 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 
-# 0. DEM parameters coerced as granet simulate --config does (1e5, a string in YAML 1.1, is a
-# float), 1. JSON schema (fills in the workflow defaults), 2. semantic check (limits, stable time
-# steps): all before any job runs.
-coerce_config_parameters(config)
+# 0. numbers coerced as granet simulate --config reads them (1e5, a string in YAML 1.1, is a
+# number: DEM parameters, seeds, sizes, limits), 1. JSON schema (fills in the workflow defaults),
+# 2. semantic check (limits, stable time steps, the results folder inside the project directory,
+# not an existing file): all before any job runs.
+coerce_config_numbers(config)
 try:
     validate(config, "../schemas/config.schema.yaml")
 except WorkflowError as exc:
     raise WorkflowError(schema_error_message(config, "workflow/schemas/config.schema.yaml", exc))
 try:
     DESIGN = study_design(config)
+    # relative results folders are relative to the working directory (snakemake --directory)
+    check_results_location(DESIGN.results, Path.cwd())
 except StudyConfigError as exc:
     raise WorkflowError(f"invalid config: {exc}")
 
@@ -49,10 +53,14 @@ def source_files(*names):
 
 
 DEM_CODE = source_files("dem")
-NETWORK_CODE = source_files("network", "thresholds.py", "study/__init__.py", "study/blocks.py")
+# dem/parameters.py: the DEM parameters a metric block records and gather checks
+NETWORK_CODE = source_files(
+    "network", "thresholds.py", "study/__init__.py", "study/blocks.py", "dem/parameters.py"
+)
 GATHER_CODE = source_files(
     "thresholds.py",
     "io.py",
+    "dem/parameters.py",
     *(f"study/{name}.py" for name in ("__init__", "config", "design", "blocks", "statistics", "dataset")),
     "study/topology.py",
     "network/topology.py",
@@ -66,8 +74,9 @@ SAMPLE_PARAMETERS = {
 SEED_BLOCKS = DESIGN.seed_blocks()
 BATCHES = DESIGN.batches()
 
-# the folder of every output of the study (config workflow.results, default "results")
-RESULTS = config["workflow"]["results"].rstrip("/")
+# the folder of every output of the study (config workflow.results, default "results"),
+# normalised (results/ and ./results are results)
+RESULTS = DESIGN.results
 PACKING = f"{RESULTS}/packings/{{sample}}/N{{n}}/seed{{seed}}.nc"
 METRICS = f"{RESULTS}/metrics/{{sample}}/N{{n}}/block{{block}}/f{{batch}}.nc"
 

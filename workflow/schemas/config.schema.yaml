@@ -89,7 +89,14 @@ properties:
         type: string
         minLength: 1
         default: "results"
-        description: "folder of the study's outputs (packings, metrics, dataset, figures, logs)"
+        description: >-
+          folder of the study's outputs (packings, metrics, dataset, figures, logs), inside the
+          project directory: a relative path that stays below it, no control characters (an
+          absolute path only with allow_absolute_results)
+      allow_absolute_results:
+        type: boolean
+        default: false
+        description: "true: results may be an absolute path, outside the project directory"
       figure_packing:
         description: "the packing drawn in Fig. 1; null: first sample, largest N, first seed"
         oneOf:

@@ -7,6 +7,7 @@ A metric job (rule ``metrics``) analyses the packings of a seed block with
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -15,15 +16,18 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from granet.dem.parameters import SimulationParameters
 from granet.io import load_metrics, write_metrics
 from granet.network import analyze_packing
 
 __all__ = [
+    "DEM_PARAMETER_ATTRS",
     "PACKING_QUANTITIES",
     "REQUIRED_PACKING_QUANTITIES",
     "analyze_block",
     "attr_equal",
     "block_from_metrics",
+    "dem_parameters",
     "load_block",
     "pad_pairs",
     "write_block",
@@ -47,6 +51,27 @@ PACKING_QUANTITIES: dict[str, tuple[str, str, str]] = {
 #: per-packing quantities that every block must carry (the rest are copied when present)
 REQUIRED_PACKING_QUANTITIES = ("packing_fraction", "pressure", "mean_force")
 
+#: the metrics attributes that record the DEM parameters of the packing (``packing_<field>`` of
+#: ``granet.dem.SimulationParameters``); a block keeps them, so that gather can tell packings of
+#: other parameters apart
+DEM_PARAMETER_ATTRS = tuple(
+    f"packing_{field.name}" for field in dataclasses.fields(SimulationParameters)
+)
+
+
+def dem_parameters(attrs: dict[str, Any]) -> dict[str, Any]:
+    """The DEM parameters a metrics or block file records: field name -> plain value (str, int
+    or float; bools are stored as 0/1). Empty for a packing of unknown origin (imported), and
+    for a block of an earlier granet, which did not keep them."""
+    found = {}
+    for attr in DEM_PARAMETER_ATTRS:
+        if attr in attrs:
+            value = attrs[attr]
+            found[attr.removeprefix("packing_")] = (
+                value if isinstance(value, str) else np.asarray(value).item()
+            )
+    return found
+
 
 def block_from_metrics(
     metrics: Sequence[xr.Dataset], seeds: Sequence[int], sample: str, n: int
@@ -55,8 +80,10 @@ def block_from_metrics(
 
     The per-packing attributes listed in :data:`PACKING_QUANTITIES` (packing fraction, wall
     pressure, <F>, ...) become variables along ``seed``; those in
-    :data:`REQUIRED_PACKING_QUANTITIES` must be present. Attributes equal in every packing
-    (analysis options, fit ranges) are kept.
+    :data:`REQUIRED_PACKING_QUANTITIES` must be present, and none may be infinite. Attributes
+    equal in every packing (analysis options, fit ranges) are kept, and so are the DEM
+    parameters (:data:`DEM_PARAMETER_ATTRS`) that every packing records; packings that record
+    different DEM parameters are refused.
 
     Parameters
     ----------
@@ -86,15 +113,21 @@ def block_from_metrics(
                         f"(needed for {name})"
                     )
                 continue
-            ds[name] = xr.DataArray(
-                np.float64(ds.attrs[attr]),
-                attrs={"units": units, "long_name": long_name},
-            )
+            value = np.float64(ds.attrs[attr])
+            # NaN marks an undefined quantity; an infinite one is a broken input, otherwise
+            # refused only when the dataset is written, as if the dataset were at fault
+            if np.isinf(value):
+                raise ValueError(
+                    f"metrics of {sample} N={n} seed {seed}: attribute {attr!r} is {value} "
+                    f"(expected a finite {name} or NaN)"
+                )
+            ds[name] = xr.DataArray(value, attrs={"units": units, "long_name": long_name})
         parts.append(ds.expand_dims(seed=[int(seed)]))
+    _check_same_parameters(parts, seeds, f"metrics of {sample} N={n}")
     common = {
         key: value
         for key, value in parts[0].attrs.items()
-        if not key.startswith("packing_")
+        if (not key.startswith("packing_") or key in DEM_PARAMETER_ATTRS)
         and key not in ("mean_force", "n_bulk", "source", "granet_kind")
         and all(attr_equal(p.attrs.get(key), value) for p in parts[1:])
     }
@@ -107,6 +140,18 @@ def block_from_metrics(
         if var.dtype.kind == "f":
             var.attrs["allow_nan"] = 1
     return block
+
+
+def _check_same_parameters(parts: Sequence[xr.Dataset], seeds: Sequence[int], where: str) -> None:
+    """Refuse packings of one block that record different values of a DEM parameter."""
+    first = dem_parameters(parts[0].attrs)
+    for part, seed in zip(parts[1:], seeds[1:], strict=True):
+        for name, value in dem_parameters(part.attrs).items():
+            if name in first and first[name] != value:
+                raise ValueError(
+                    f"{where}: seed {seeds[0]} was made with {name} = {first[name]!r}, seed "
+                    f"{seed} with {name} = {value!r} (packings of other DEM parameters)"
+                )
 
 
 def pad_pairs(datasets: Sequence[xr.Dataset]) -> list[xr.Dataset]:
@@ -174,12 +219,15 @@ def load_block(path: str | os.PathLike) -> xr.Dataset:
             raise ValueError(
                 f"{path}: a metrics file without a seed dim needs attribute(s) {', '.join(missing)}"
             )
-        return block_from_metrics(
-            [block],
-            [int(block.attrs["packing_seed"])],
-            str(block.attrs["packing_sample"]),
-            int(block.attrs["n_bulk"]),
-        )
+        try:
+            return block_from_metrics(
+                [block],
+                [int(block.attrs["packing_seed"])],
+                str(block.attrs["packing_sample"]),
+                int(block.attrs["n_bulk"]),
+            )
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from exc
     for key in ("sample", "N"):
         if key not in block.attrs:
             raise ValueError(f"{path}: a metric block needs attribute {key!r}")

@@ -22,13 +22,16 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import posixpath
+import re
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from granet.dem.parameters import coerce_parameters, sample_parameters
+from granet.dem.parameters import SimulationParameters, coerce_parameters, sample_parameters
 from granet.limits import LIMIT_DEFAULTS
 
 try:  # the schema library is an optional extra of snakemake
@@ -40,7 +43,9 @@ __all__ = [
     "CONFIG_KEYS",
     "WORKFLOW_DEFAULTS",
     "StudyConfigError",
+    "check_results_location",
     "check_top_level_keys",
+    "coerce_config_numbers",
     "coerce_config_parameters",
     "config_record",
     "PRESET_KEYS",
@@ -53,6 +58,7 @@ __all__ = [
     "read_preset",
     "require_int",
     "require_mapping",
+    "results_folder",
     "schema_error_message",
     "simulation_overrides",
     "simulation_parameters",
@@ -79,6 +85,8 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "threshold_batch_width": 1.5,
     "figure_packing": None,
     "results": "results",  # folder of the study's outputs (the test study: results/test)
+    # an absolute results folder (outside the project directory) only when asked for by name
+    "allow_absolute_results": False,
 }
 
 
@@ -159,7 +167,8 @@ def coerce_config_parameters(config: dict[str, Any]) -> None:
     """Coerce, in place, the DEM parameters of ``dem:``, ``presets.*`` and ``samples.*`` as
     ``granet.dem.sample_parameters`` does (``granet.dem.parameters.coerce_parameters``: an int
     or a numeric string such as "1e5", which YAML 1.1 reads as a string, becomes a float where
-    the parameter is a float).
+    the parameter is a float), and a numeric string of an exact integer an int where the
+    parameter is an integer (``max_steps: 1e5``).
 
     A preset in the contract form has its ``overrides`` and each ``samples.<sample>`` coerced.
     The workflow calls this before its JSON schema, so that the schema sees the values the
@@ -167,7 +176,7 @@ def coerce_config_parameters(config: dict[str, Any]) -> None:
     to the workflow. Blocks of the wrong form are left for the schema to refuse.
     """
     if isinstance(config.get("dem"), Mapping):
-        config["dem"] = coerce_parameters(config["dem"])
+        config["dem"] = _coerce_dem(config["dem"])
     samples = config.get("samples")
     if isinstance(samples, Mapping):
         _coerce_table(samples)
@@ -177,10 +186,10 @@ def coerce_config_parameters(config: dict[str, Any]) -> None:
             if not isinstance(preset, Mapping):
                 continue
             if not _contract_form(preset):
-                presets[name] = coerce_parameters(preset)
+                presets[name] = _coerce_dem(preset)
                 continue
             if isinstance(preset.get("overrides"), Mapping):
-                preset["overrides"] = coerce_parameters(preset["overrides"])
+                preset["overrides"] = _coerce_dem(preset["overrides"])
             if isinstance(preset.get("samples"), Mapping):
                 _coerce_table(preset["samples"])
 
@@ -189,7 +198,153 @@ def _coerce_table(table: dict[str, Any]) -> None:
     """Coerce each mapping of a name -> DEM parameters table in place."""
     for name, values in table.items():
         if isinstance(values, Mapping):
-            table[name] = coerce_parameters(values)
+            table[name] = _coerce_dem(values)
+
+
+#: the integer DEM parameters (max_steps, check_interval), which coerce_parameters leaves as
+#: written
+INTEGER_PARAMETERS = tuple(
+    field.name for field in dataclasses.fields(SimulationParameters) if field.type in ("int", int)
+)
+
+#: a number as YAML 1.1 leaves it a string: 1e5, 2.5E+3 (no underscores, no inf or nan)
+_NUMERIC_TEXT = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def integer_text(value: Any) -> Any:
+    """``value`` as an int where it is a numeric string of an exact integer (``"1e5"``, which
+    YAML 1.1 reads as a string, is 100000); anything else as it is, for the checks to refuse by
+    name (``"1.5e0"``, ``"many"``, ``"1_0"``)."""
+    if not isinstance(value, str) or not _NUMERIC_TEXT.fullmatch(value.strip()):
+        return value
+    from decimal import Decimal
+
+    number = Decimal(value.strip())
+    # the exponent is bounded so that "1e999999999" is not expanded into a huge integer
+    if abs(number.adjusted()) > 30 or number != number.to_integral_value():
+        return value
+    return int(number)
+
+
+def _coerce_dem(values: Mapping[str, Any]) -> dict[str, Any]:
+    """A DEM parameter mapping coerced (``coerce_parameters``, then the integer parameters)."""
+    coerced = coerce_parameters(values)
+    for name in INTEGER_PARAMETERS:
+        if name in coerced:
+            coerced[name] = integer_text(coerced[name])
+    return coerced
+
+
+def coerce_config_numbers(config: dict[str, Any]) -> None:
+    """Coerce, in place, every number of a study config that YAML 1.1 may leave a string:
+    the DEM parameters (:func:`coerce_config_parameters`) and the integers of the design, seeds
+    (a count or each listed seed), each N of ``sizes``, ``limits.*``, ``workflow.seed_block`` and
+    ``workflow.figure_packing``'s size and seed, where the string is an exact integer (``1e5``).
+
+    The workflow calls this before its JSON schema, and :func:`granet.study.design.study_design`
+    on a copy of the config it checks, so that every path reads ``seeds: 1e1`` as 10. Values of
+    another form are left for the checks to refuse by name.
+    """
+    coerce_config_parameters(config)
+    if "seeds" in config:
+        seeds = config["seeds"]
+        config["seeds"] = (
+            [integer_text(s) for s in seeds] if isinstance(seeds, list) else integer_text(seeds)
+        )
+    sizes = config.get("sizes")
+    if isinstance(sizes, dict):
+        for sample, values in sizes.items():
+            if isinstance(values, list):
+                sizes[sample] = [integer_text(n) for n in values]
+    limits = config.get("limits")
+    if isinstance(limits, dict):
+        for key, value in limits.items():
+            limits[key] = integer_text(value)
+    workflow = config.get("workflow")
+    if isinstance(workflow, dict):
+        if "seed_block" in workflow:
+            workflow["seed_block"] = integer_text(workflow["seed_block"])
+        choice = workflow.get("figure_packing")
+        if isinstance(choice, dict):
+            for key in ("size", "seed"):
+                if key in choice:
+                    choice[key] = integer_text(choice[key])
+
+
+def results_folder(config: Mapping[str, Any]) -> str:
+    """The study's results folder, ``workflow.results`` (default ``results``), normalised.
+
+    Every output of the study is written under it, so it must be a folder inside the project
+    directory (the workflow's working directory): a relative path that stays below it once
+    normalised (not ``..``, ``../../etc`` or ``results/test/../..``, the project directory
+    itself), without control characters (a newline would split the file names of every job).
+    An absolute path is refused unless ``workflow.allow_absolute_results`` is true.
+
+    Raises
+    ------
+    StudyConfigError naming the key.
+    """
+    workflow = require_mapping(config, "workflow")
+    value = workflow.get("results", WORKFLOW_DEFAULTS["results"])
+    allow_absolute = workflow.get("allow_absolute_results", False)
+    if not isinstance(allow_absolute, bool):
+        raise StudyConfigError(
+            f"workflow.allow_absolute_results: expected true or false, got {allow_absolute!r}"
+        )
+    if not isinstance(value, str) or not value.strip():
+        raise StudyConfigError(
+            f"workflow.results: expected a folder inside the project directory, e.g. results, "
+            f"got {value!r}"
+        )
+    control = [c for c in value if ord(c) < 32 or ord(c) == 127]
+    if control:
+        raise StudyConfigError(
+            f"workflow.results: {value!r} holds the control character {control[0]!r}; expected "
+            "a folder name without newlines or other control characters"
+        )
+    folder = posixpath.normpath(value)
+    if posixpath.isabs(folder):
+        if not allow_absolute:
+            raise StudyConfigError(
+                f"workflow.results: {value!r} is an absolute path, outside the project "
+                "directory; expected a folder inside it, e.g. results (or set "
+                "workflow.allow_absolute_results: true to write there)"
+            )
+        if folder in ("/", "//"):
+            raise StudyConfigError(
+                f"workflow.results: {value!r} is the root directory; expected a folder"
+            )
+        return folder
+    if folder == ".":
+        raise StudyConfigError(
+            f"workflow.results: {value!r} is the project directory itself (it normalises to "
+            ".); expected a folder inside it, e.g. results"
+        )
+    if folder == ".." or folder.startswith("../"):
+        raise StudyConfigError(
+            f"workflow.results: {value!r} is outside the project directory (it normalises to "
+            f"{folder}); expected a folder inside it, e.g. results"
+        )
+    return folder
+
+
+def check_results_location(folder: str, root: str | os.PathLike) -> None:
+    """Refuse a results folder (:func:`results_folder`) that is, or lies below, an existing
+    file that is no directory (relative paths from ``root``, the project directory): every
+    output would fail only once its job has run.
+
+    Raises
+    ------
+    StudyConfigError naming ``workflow.results``.
+    """
+    path = Path(root) / folder  # an absolute folder replaces root
+    for part in (path, *path.parents):
+        if part.exists() and not part.is_dir():
+            where = "is" if part == path else f"lies below {part}, which is"
+            raise StudyConfigError(
+                f"workflow.results: {folder} {where} an existing file, not a folder; expected a "
+                "folder for the study's outputs (move the file or choose another folder)"
+            )
 
 
 #: the keys of a preset in the contract form (a preset without any of them is a mapping of DEM
@@ -462,7 +617,9 @@ def simulation_overrides(config: Mapping[str, Any], sample: str) -> tuple[dict, 
     overrides = samples[sample] or {}
     if not isinstance(overrides, Mapping):
         raise StudyConfigError(f"samples.{sample}: expected a mapping of DEM parameters")
-    return base, dict(overrides)
+    # coerced as the workflow coerces its config, for the paths that read the YAML as written
+    # (granet simulate --config, granet gather --config): max_steps: 1e5 is 100000 on each
+    return _coerce_dem(base), _coerce_dem(overrides)
 
 
 def simulation_parameters(config: Mapping[str, Any], sample: str):

@@ -20,9 +20,10 @@ import numpy as np
 import xarray as xr
 
 from granet import __version__
+from granet.dem.parameters import SimulationParameters
 from granet.io import git_commit, reduced_unit_attrs, write_netcdf_atomic
-from granet.study.blocks import attr_equal, load_block, pad_pairs
-from granet.study.config import config_record
+from granet.study.blocks import attr_equal, dem_parameters, load_block, pad_pairs
+from granet.study.config import config_record, simulation_parameters
 from granet.study.design import study_design
 from granet.study.statistics import pooled_cluster_exponent, seed_mean_sem
 from granet.study.topology import diagram_distances
@@ -45,31 +46,224 @@ DATASET_KIND = "granet-study"
 DISTRIBUTION_DIMS = ("k", "s", "l", "l_B", "R", "eps", "pair")
 
 
-def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
+#: |1000 f - round(1000 f)| above this is a threshold off the grid of thousandths (the tolerance
+#: of granet.thresholds.threshold_to_milli, far below the 1e-3 between neighbours)
+OFF_GRID_TOLERANCE = 1e-6
+
+#: thresholds listed in full in a message; longer lists are cut with a count
+LISTED_THRESHOLDS = 8
+
+
+def _thresholds_text(milli: Iterable[int]) -> str:
+    """Thresholds in thousandths as f/<F> values for a message: ``0.25, 0.5`` (cut when long)."""
+    values = sorted(int(m) for m in milli)
+    shown = ", ".join(f"{m / THRESHOLD_RESOLUTION:g}" for m in values[:LISTED_THRESHOLDS])
+    if len(values) > LISTED_THRESHOLDS:
+        shown += f", ... ({len(values)} in all)"
+    return shown
+
+
+def _refuse_repeated_files(block_paths: Sequence[str | os.PathLike]) -> None:
+    """Refuse a file given twice (by the same or another name, or through a link): its seeds and
+    thresholds would otherwise be reported as overlapping batches."""
+    seen: dict[Any, str] = {}
+    for path in block_paths:
+        try:
+            stat = os.stat(path)
+            identity: Any = (stat.st_dev, stat.st_ino)
+        except OSError:  # a missing file is reported by load_block, naming it
+            identity = Path(path).resolve()
+        if identity in seen:
+            also = "" if seen[identity] == str(path) else f" (also as {path})"
+            raise ValueError(f"gather: the metric file {seen[identity]} is given twice{also}")
+        seen[identity] = str(path)
+
+
+def _check_block_axes(path: str, block: xr.Dataset) -> xr.Dataset:
+    """Refuse a metric file whose coordinates cannot be placed in the study: a non-finite
+    coordinate, a threshold off the grid of thousandths, an f axis out of order or with a
+    repeated value, a repeated seed. Returns the block sorted by seed."""
+    for name, coord in block.coords.items():
+        values = coord.values
+        if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
+            bad = values[~np.isfinite(values)][0]
+            raise ValueError(f"{path}: coordinate {name!r} holds {bad} (expected finite values)")
+    f_values = block["f"].values.astype(np.float64)
+    scaled = f_values * THRESHOLD_RESOLUTION
+    off_grid = (np.abs(scaled - np.round(scaled)) > OFF_GRID_TOLERANCE) | (f_values < 0)
+    if np.any(off_grid):
+        listed = ", ".join(f"{v!r}" for v in f_values[off_grid][:LISTED_THRESHOLDS].tolist())
+        raise ValueError(
+            f"{path}: thresholds f/<F> = {listed} are off the study's grid (exact multiples of "
+            "0.001 from 0); analyse the packing at thresholds on that grid"
+        )
+    milli = np.round(scaled).astype(np.int64)
+    distinct, counts = np.unique(milli, return_counts=True)
+    repeated = distinct[counts > 1]
+    if repeated.size:
+        raise ValueError(
+            f"{path}: threshold f/<F> = {_thresholds_text(repeated)} appears more than once on "
+            "its f axis"
+        )
+    if np.any(np.diff(milli) < 0):
+        raise ValueError(
+            f"{path}: its f axis is not in ascending order (f/<F> = "
+            f"{', '.join(f'{v:g}' for v in f_values[:LISTED_THRESHOLDS])}"
+            f"{', ...' if f_values.size > LISTED_THRESHOLDS else ''}); metric files hold their "
+            "thresholds in ascending order"
+        )
+    seeds = [int(s) for s in block["seed"].values]
+    repeated_seeds = sorted({s for s in seeds if seeds.count(s) > 1})
+    if repeated_seeds:
+        raise ValueError(f"{path}: seed {repeated_seeds[0]} appears more than once")
+    return block.sortby("seed")
+
+
+def _check_same_variables(blocks: Sequence[tuple[str, xr.Dataset]]) -> None:
+    """Refuse metric files that do not all hold the same variables: a variable one file lacks
+    would become NaN for its seeds, as if undefined."""
+    held = [(path, set(block.data_vars)) for path, block in blocks]
+    every = set().union(*(names for _, names in held))
+    for name in sorted(every):
+        holders = [path for path, names in held if name in names]
+        lacking = [path for path, names in held if name not in names]
+        if not lacking:
+            continue
+        if len(holders) < len(lacking):
+            raise ValueError(
+                f"gather: {holders[0]} has variable {name!r}, which the other metric files lack "
+                "(files of another granet version or analysis)"
+            )
+        more = f" (so do {len(lacking) - 1} more files)" if len(lacking) > 1 else ""
+        raise ValueError(
+            f"gather: {lacking[0]} lacks variable {name!r}, which the other metric files have{more}"
+        )
+
+
+def _check_dem_parameters(
+    blocks: Sequence[tuple[str, xr.Dataset]], config: Mapping[str, Any] | None
+) -> None:
+    """Refuse metric files of packings made with other DEM parameters than the config's for
+    their sample, or than another file of the same sample (a friction-0.3 packing in a study of
+    friction 0.5). Files that record no DEM parameter (imported packings, older blocks) cannot be
+    checked and are accepted; a parameter a file does not record is accepted where the expected
+    value is the default (the file predates that knob)."""
+    defaults = SimulationParameters().to_attrs()
+    samples = config.get("samples") if config is not None else None
+    expected_by_sample: dict[str, dict[str, Any]] = {}
+    first_by_sample: dict[str, dict[str, tuple[str, Any]]] = {}
+    for path, block in blocks:
+        recorded = dem_parameters(block.attrs)
+        if not recorded:
+            continue
+        sample = str(block.attrs["sample"])
+        if isinstance(samples, Mapping) and sample in samples:
+            if sample not in expected_by_sample:
+                expected_by_sample[sample] = simulation_parameters(config, sample).to_attrs()
+            for name, value in expected_by_sample[sample].items():
+                if name not in recorded:
+                    if defaults.get(name) == value:
+                        continue
+                    raise ValueError(
+                        f"gather: {path} does not record the DEM parameter {name} (the config's "
+                        f"sample {sample} has {name} = {value!r})"
+                    )
+                if recorded[name] != value:
+                    raise ValueError(
+                        f"gather: {path} was made with {name} = {recorded[name]!r}, the config's "
+                        f"sample {sample} has {name} = {value!r} (a packing of other DEM "
+                        "parameters)"
+                    )
+        first = first_by_sample.setdefault(sample, {})
+        for name, value in recorded.items():
+            if name in first and first[name][1] != value:
+                raise ValueError(
+                    f"gather: sample {sample}: {first[name][0]} was made with {name} = "
+                    f"{first[name][1]!r}, {path} with {name} = {value!r} (packings of other DEM "
+                    "parameters)"
+                )
+            first.setdefault(name, (path, value))
+
+
+def _check_same_axes(parts: Sequence[tuple[str, xr.Dataset]], label: str) -> None:
+    """Refuse files of one (sample, N) whose distribution axes (k, s, R, ...; not seed, f or the
+    padded pair) differ: they were analysed with other options."""
+    first_path, first = parts[0]
+    for path, block in parts[1:]:
+        for dim in block.dims:
+            if dim in ("pair", "seed", "f") or dim not in first.dims:
+                continue
+            if not np.array_equal(block[dim].values, first[dim].values):
+                raise ValueError(
+                    f"gather: {label}: {first_path} and {path} have different {dim} axes "
+                    "(analysed with other options)"
+                )
+
+
+def _check_same_packings(members: Sequence[tuple[str, xr.Dataset]], label: str, seeds) -> None:
+    """Refuse threshold batches of the same seeds whose per-packing values (those without an f
+    dim: packing fraction, <F>, ...) differ: they are not the same packings."""
+    first_path, first = members[0]
+    for path, block in members[1:]:
+        for name, var in block.data_vars.items():
+            if "f" in var.dims or name not in first.data_vars:
+                continue
+            if not var.equals(first[name]):
+                raise ValueError(
+                    f"gather: {label}: {first_path} and {path} hold seeds {list(seeds)} with "
+                    f"different {name} (not the same packings)"
+                )
+
+
+def _combine_group(parts: list[tuple[str, xr.Dataset]], label: str) -> xr.Dataset:
     """Blocks of one (sample, N): concatenate threshold batches along f, then seed blocks."""
-    by_seeds: dict[tuple[int, ...], list[xr.Dataset]] = {}
-    for block in blocks:
-        by_seeds.setdefault(tuple(int(s) for s in block["seed"].values), []).append(block)
+    _check_same_axes(parts, label)
+    by_seeds: dict[tuple[int, ...], list[tuple[str, xr.Dataset]]] = {}
+    for path, block in parts:
+        by_seeds.setdefault(tuple(int(s) for s in block["seed"].values), []).append((path, block))
+    holder: dict[int, tuple[tuple[int, ...], str]] = {}
+    for seeds, members in by_seeds.items():
+        for seed in seeds:
+            if seed in holder and holder[seed][0] != seeds:
+                raise ValueError(
+                    f"gather: {label}: seed {seed} is in two seed blocks, {holder[seed][1]} "
+                    f"(seeds {list(holder[seed][0])}) and {members[0][0]} (seeds {list(seeds)})"
+                )
+            holder.setdefault(seed, (seeds, members[0][0]))
     seed_parts = []
-    f_grids = set()
-    for seeds, parts in sorted(by_seeds.items()):
-        parts = sorted(parts, key=lambda b: float(b["f"].min()))
+    f_grids: dict[tuple[int, ...], tuple[tuple[int, ...], str]] = {}
+    for seeds, members in sorted(by_seeds.items()):
+        _check_same_packings(members, label, seeds)
+        held: dict[int, str] = {}
+        for path, block in members:
+            for milli in np.round(block["f"].values * THRESHOLD_RESOLUTION).astype(np.int64):
+                if int(milli) in held:
+                    raise ValueError(
+                        f"gather: {label}: {held[int(milli)]} and {path} both hold seeds "
+                        f"{list(seeds)} at f/<F> = {int(milli) / THRESHOLD_RESOLUTION:g} (the "
+                        "same thresholds in two files)"
+                    )
+                held[int(milli)] = path
         joined = xr.concat(
-            parts,
+            [block for _, block in members],
             dim="f",
             data_vars="minimal",
             coords="minimal",
             compat="equals",
             join="exact",
             combine_attrs="drop_conflicts",
-        )
-        f_values = joined["f"].values
-        if np.any(np.diff(f_values) <= 0):
-            raise ValueError(f"{label} seeds {seeds}: overlapping threshold batches")
-        f_grids.add(tuple(np.round(f_values * THRESHOLD_RESOLUTION).astype(np.int64)))
+        ).sortby("f")  # batches may interleave (analyse outputs at any thresholds)
+        grid = tuple(sorted(held))
+        if f_grids and grid not in f_grids:
+            other, (other_seeds, other_path) = next(iter(f_grids.items()))
+            only = sorted(set(grid) ^ set(other))
+            raise ValueError(
+                f"gather: {label}: seeds {list(other_seeds)} ({other_path}) and seeds "
+                f"{list(seeds)} ({members[0][0]}) were analysed at different thresholds (f/<F> = "
+                f"{_thresholds_text(only)} in one only)"
+            )
+        f_grids.setdefault(grid, (seeds, members[0][0]))
         seed_parts.append(joined)
-    if len(f_grids) != 1:
-        raise ValueError(f"{label}: seed blocks were analysed on different threshold grids")
     group = xr.concat(
         pad_pairs(seed_parts),
         dim="seed",
@@ -79,8 +273,6 @@ def _combine_group(blocks: list[xr.Dataset], label: str) -> xr.Dataset:
     )
     if np.any(np.diff(group["seed"].values) <= 0):
         group = group.sortby("seed")
-        if np.any(np.diff(group["seed"].values) == 0):
-            raise ValueError(f"{label}: a seed appears in two blocks")
     return group
 
 
@@ -126,7 +318,7 @@ def gather(
     """
     if not block_paths:
         raise ValueError("gather: no metric block files given")
-    groups = _load_groups(block_paths)
+    groups = _load_groups(block_paths, config)
     samples, sizes, seeds, f_milli = _study_axes(groups, config)
     s_max = _largest_nonzero_size(groups.values())
     f_values = f_milli / THRESHOLD_RESOLUTION
@@ -170,15 +362,43 @@ def gather(
     if config is not None:
         ordered.attrs["config"] = config_record(config)
         ordered.attrs["preset"] = str(config.get("preset", "paper"))
+    _refuse_overflow(ordered)
     return ordered
 
 
-def _load_groups(block_paths: Sequence[str | os.PathLike]) -> dict[tuple[str, int], xr.Dataset]:
-    """The block files combined per (sample, N)."""
-    groups_in: dict[tuple[str, int], list[xr.Dataset]] = {}
-    for path in block_paths:
-        block = load_block(path)
-        groups_in.setdefault((str(block.attrs["sample"]), int(block.attrs["N"])), []).append(block)
+def _refuse_overflow(ds: xr.Dataset) -> None:
+    """Refuse a dataset with an infinite value: the inputs are finite (checked on reading), so it
+    is a seed mean or error that overflows float64. Named here, after the inputs, rather than by
+    the writer as if the output were at fault."""
+    for name, var in ds.data_vars.items():
+        if var.dtype.kind == "f" and np.isinf(var.values).any():
+            base = next((str(b) for b in ds.data_vars if name in (f"{b}_mean", f"{b}_sem")), name)
+            magnitude = np.abs(ds[base].values)
+            at = np.unravel_index(int(np.nanargmax(magnitude)), magnitude.shape)
+            where = " ".join(
+                f"{'' if dim == 'sample' else f'{dim}='}{ds[dim].values[i]}"
+                for dim, i in zip(ds[base].dims, at, strict=True)
+                if dim in ("sample", "N", "seed")
+            )
+            raise ValueError(
+                f"gather: {name} overflows float64: the metric files hold {base} values up to "
+                f"{float(magnitude[at]):.3g} (at {where})"
+            )
+
+
+def _load_groups(
+    block_paths: Sequence[str | os.PathLike], config: Mapping[str, Any] | None
+) -> dict[tuple[str, int], xr.Dataset]:
+    """The block files, each checked (:func:`_check_block_axes`, the same variables in all, the
+    DEM parameters of their packings), combined per (sample, N)."""
+    _refuse_repeated_files(block_paths)
+    blocks = [(str(path), _check_block_axes(str(path), load_block(path))) for path in block_paths]
+    _check_same_variables(blocks)
+    _check_dem_parameters(blocks, config)
+    groups_in: dict[tuple[str, int], list[tuple[str, xr.Dataset]]] = {}
+    for path, block in blocks:
+        key = (str(block.attrs["sample"]), int(block.attrs["N"]))
+        groups_in.setdefault(key, []).append((path, block))
     return {key: _combine_group(parts, f"{key[0]} N={key[1]}") for key, parts in groups_in.items()}
 
 
@@ -222,8 +442,14 @@ def _study_axes(
                 f"gather: {sample} N={n} has seeds {group_seeds}, the study has {seeds}"
             )
         if not np.array_equal(group_f, f_milli):
+            grid = "the config's threshold grid" if design is not None else "the other files' grid"
+            extra = sorted(set(group_f.tolist()) - set(f_milli.tolist()))
+            missing = sorted(set(f_milli.tolist()) - set(group_f.tolist()))
+            found = [f"f/<F> = {_thresholds_text(extra)} not in it"] if extra else []
+            found += [f"f/<F> = {_thresholds_text(missing)} of it missing"] if missing else []
             raise ValueError(
-                f"gather: {sample} N={n} was analysed at other thresholds than the study's grid"
+                f"gather: {sample} N={n} was analysed at other thresholds than {grid} "
+                f"({'; '.join(found)})"
             )
     return samples, sizes, seeds, f_milli
 
@@ -298,6 +524,8 @@ def _common_attrs(parts: Sequence[xr.Dataset]) -> dict[str, Any]:
         k: v
         for k, v in first.items()
         if k not in ("sample", "N", "granet_kind")
+        # the DEM parameters differ between samples; the config attribute records them
+        and not k.startswith("packing_")
         and all(attr_equal(p.attrs.get(k), v) for p in parts[1:])
     }
 

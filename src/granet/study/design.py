@@ -22,10 +22,13 @@ from granet.study.config import (
     WORKFLOW_DEFAULTS,
     StudyConfigError,
     check_top_level_keys,
+    coerce_config_numbers,
     contract_problems,
+    plain_config,
     read_preset,
     require_int,
     require_mapping,
+    results_folder,
     simulation_overrides,
     simulation_parameters,
     study_limits,
@@ -77,6 +80,8 @@ class StudyDesign:
     thresholds_milli : sorted threshold grid in thousandths of f/<F>
     seed_block : seeds per metric job (block b holds the seeds s with s // seed_block == b)
     batch_width_milli : width of a threshold batch in thousandths
+    results : the folder of the study's outputs, ``workflow.results`` normalised
+        (:func:`granet.study.config.results_folder`)
     """
 
     samples: tuple[str, ...]
@@ -85,6 +90,7 @@ class StudyDesign:
     thresholds_milli: tuple[int, ...]
     seed_block: int
     batch_width_milli: int
+    results: str = WORKFLOW_DEFAULTS["results"]
 
     @property
     def thresholds(self) -> np.ndarray:
@@ -138,12 +144,17 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     ``samples``; sizes are positive integers; seeds are non-negative integers (or a count);
     thresholds are exact thousandths in order; the preset exists and, where it states a
     contract, covers every (sample, N) that is run (:func:`check_preset_contract`); the workflow
-    knobs are valid;
+    knobs are valid, the results folder inside the project directory
+    (:func:`granet.study.config.results_folder`);
     sizes, seeds, thresholds and the number of jobs are within the limits (``limits:``,
     :mod:`granet.limits`; counted before anything is generated); and, with ``check_parameters``,
     ``granet.dem.sample_parameters`` accepts every sample that is run and its time step is within
     the stability limit the simulation enforces (:func:`check_stable_time_step`), so that a
     misspelled, out-of-range or unstable DEM parameter stops the workflow before any job runs.
+
+    Integers written as numeric strings (``seeds: 1e1``, a string in YAML 1.1) are read as
+    numbers (:func:`granet.study.config.coerce_config_numbers`, on a copy: ``config`` is left as
+    it is).
 
     Parameters
     ----------
@@ -159,6 +170,8 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
     StudyConfigError naming the offending key and the expected form.
     """
     check_top_level_keys(config, CONFIG_KEYS, "config")
+    config = plain_config(config)  # a copy, coerced: the caller's config is not changed
+    coerce_config_numbers(config)
     limits = study_limits(config)
     samples = require_mapping(config, "samples")
     if not samples:
@@ -221,6 +234,7 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
         raise StudyConfigError(str(exc)) from exc
     if width <= 0:
         raise StudyConfigError("workflow.threshold_batch_width: expected a width > 0")
+    results = results_folder(config)
 
     design = StudyDesign(
         samples=ordered_samples,
@@ -229,6 +243,7 @@ def study_design(config: Mapping[str, Any], check_parameters: bool = True) -> St
         thresholds_milli=tuple(int(t) for t in thresholds),
         seed_block=seed_block,
         batch_width_milli=width,
+        results=results,
     )
     # counted, not listed: seed_block 1 and a batch width of 0.001 could ask for 10^8 metric jobs
     runs = sum(len(design.sizes[s]) for s in design.samples)
