@@ -32,11 +32,15 @@ from granet.io import write_text_atomic
 from granet.study.statistics import crossing_threshold
 
 __all__ = [
+    "LOCAL_SLOPE_CENTRES",
+    "SLOPE_RANGES",
     "Claim",
     "Row",
     "CLAIMS",
     "evaluate",
+    "local_semilog_slopes",
     "render_report",
+    "slope_readings",
     "verdict",
     "write_report",
 ]
@@ -218,6 +222,64 @@ def semilog_slope(f: np.ndarray, y: np.ndarray, low: float, high: float) -> floa
         return math.nan
     slope = np.polyfit(f[keep], np.log(y[keep]), 1)[0]
     return float(-slope)
+
+
+#: the fit ranges of the nodes/N slope shown beside the paper's (1–2, the verdict row)
+SLOPE_RANGES = {"1_2": (1.0, 2.0), "1_3": (1.0, 3.0), "1.5_3": (1.5, 3.0)}
+#: centres and half width of the local nodes/N slope
+LOCAL_SLOPE_CENTRES = tuple(0.5 + 0.25 * i for i in range(10))
+LOCAL_SLOPE_HALF_WIDTH = 0.25
+
+
+def local_semilog_slopes(f: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """−d ln y / d f at each of :data:`LOCAL_SLOPE_CENTRES`: :func:`semilog_slope` over
+    centre ± :data:`LOCAL_SLOPE_HALF_WIDTH` (NaN where fewer than three points have y > 0)."""
+    return np.array(
+        [
+            semilog_slope(f, y, c - LOCAL_SLOPE_HALF_WIDTH, c + LOCAL_SLOPE_HALF_WIDTH)
+            for c in LOCAL_SLOPE_CENTRES
+        ]
+    )
+
+
+def slope_readings(ds: xr.Dataset) -> str:
+    """Markdown: the nodes/N slope of every case read over each of :data:`SLOPE_RANGES` (seed
+    mean ± SEM) and locally (seed mean at each centre). The paper's reading, 1–2, is the
+    verdict row of the claim; the others show how much the number depends on where it is read."""
+    f = _f(ds)
+    order = np.argsort(f)
+    head = " | ".join(f"{low:g}–{high:g}" for low, high in SLOPE_RANGES.values())
+    centres = ", ".join(f"{c:g}" for c in LOCAL_SLOPE_CENTRES)
+    lines = [
+        "## The nodes/N slope, read several ways",
+        "",
+        "−d ln(nodes/N)/d(f/<F>) by least squares over each range (seed mean ± SEM; 1–2 is the "
+        f"paper's reading and the verdict above), and locally over f ± {LOCAL_SLOPE_HALF_WIDTH:g} "
+        "(seed mean):",
+        "",
+        f"| case | {head} | local at f = {centres} |",
+        "|---|" + "---|" * (len(SLOPE_RANGES) + 1),
+    ]
+    if "node_fraction" not in ds:
+        return "\n".join(lines[:1] + ["", "(the dataset has no node_fraction)"]) + "\n"
+    for sample, n in _cases(ds):
+        curves = np.asarray(_per_seed(ds, "node_fraction", sample, n).values, dtype=np.float64)
+        curves = curves[:, order]
+        fitted = []
+        for low, high in SLOPE_RANGES.values():
+            value, error = _mean_sem(
+                np.array([semilog_slope(f[order], c, low, high) for c in curves])
+            )
+            fitted.append(_format(value, error))
+        local = np.nanmean([local_semilog_slopes(f[order], c) for c in curves], axis=0)
+        lines.append(
+            f"| {_label(sample, n)} | "
+            + " | ".join(fitted)
+            + " | "
+            + ", ".join(f"{v:.2f}" for v in local)
+            + " |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def _f(ds: xr.Dataset) -> np.ndarray:
@@ -751,7 +813,7 @@ def render_report(rows: Sequence[Row], ds: xr.Dataset) -> str:
             else:
                 head = "| | | |"
             lines.append(f"{head} `{variant}` | {values} | {result} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n\n" + slope_readings(ds)
 
 
 def write_report(dataset: str | os.PathLike, path: str | os.PathLike) -> Path:

@@ -36,7 +36,13 @@ from granet.network.graph import BulkContacts, bulk_contacts
 from granet.study import fidelity, sweep
 from granet.study.blocks import block_from_metrics, write_block
 from granet.study.dataset import gather as gather_blocks
-from granet.study.fidelity import semilog_slope
+from granet.study.fidelity import (
+    LOCAL_SLOPE_CENTRES,
+    LOCAL_SLOPE_HALF_WIDTH,
+    SLOPE_RANGES,
+    local_semilog_slopes,
+    semilog_slope,
+)
 from granet.study.tradeoff.measure import QUANTITIES as HEADLINE_QUANTITIES
 from granet.study.tradeoff.measure import headline_values
 
@@ -60,11 +66,6 @@ __all__ = [
 POINT_KIND = "granet-calibration-point"
 CLAIMS_KIND = "granet-calibration-claims"
 
-#: the fit ranges of the nodes/N slope: the paper's (the verdict row) and two beside it
-SLOPE_RANGES = {"1_2": (1.0, 2.0), "1_3": (1.0, 3.0), "1.5_3": (1.5, 3.0)}
-#: centres and half width of the local slope of nodes/N
-LOCAL_SLOPE_CENTRES = tuple(0.5 + 0.25 * i for i in range(10))
-LOCAL_SLOPE_HALF_WIDTH = 0.25
 #: thresholds at which the strong network's place in the cell is measured
 WALL_THRESHOLDS = (1.0, 2.0, 3.0)
 #: "near a wall": centre within this distance of a wall grain's centre [d]
@@ -214,13 +215,7 @@ def slope_measures(metrics: xr.Dataset) -> tuple[dict[str, float], np.ndarray]:
         f"node_fraction_slope_{key}": semilog_slope(f, nodes, low, high)
         for key, (low, high) in SLOPE_RANGES.items()
     }
-    local = np.array(
-        [
-            semilog_slope(f, nodes, c - LOCAL_SLOPE_HALF_WIDTH, c + LOCAL_SLOPE_HALF_WIDTH)
-            for c in LOCAL_SLOPE_CENTRES
-        ]
-    )
-    return ranges, local
+    return ranges, local_semilog_slopes(f, nodes)
 
 
 def run_point(
