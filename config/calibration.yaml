@@ -8,7 +8,11 @@ pressures: [100.0, 300.0, 1000.0, 3000.0]
 quasi_static: [0.005, 0.01, 0.02, 0.05]
 # every setting: the time step of the fast preset (the trade study's contract), checked once
 # at the study's own by time_step_check
-overrides: {time_step: 2.0e-4}
+overrides:
+  time_step: 2.0e-4
+  # a bound, not physics: the slowest walls (P* = 100, u = 0.005, v = 0.0016 d/tau) need about
+  # 2.6 million steps to close the cell, more than the study's 2 million allow
+  max_steps: 8000000
 # set once the grid is scored (docs/calibration.md): the runner-up at further cases, and the
 # paired time-step check of one point
 runner_up: null
