@@ -47,8 +47,15 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.ticker import NullFormatter
 
-from granet.io import atomic_output, load_packing
-from granet.study.dataset import open_dataset
+from granet.io import (
+    METRICS_KIND,
+    PACKING_KIND,
+    GranetFileError,
+    atomic_output,
+    load_packing,
+    open_checked,
+)
+from granet.study.dataset import DATASET_KIND
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
 REFERENCE_SLOPE = 1.9
@@ -599,6 +606,43 @@ def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
     return path
 
 
+#: dims and variables the figures read from a study dataset
+STUDY_DATASET_DIMS = ("sample", "N", "seed", "f")
+STUDY_DATASET_VARIABLES = ("run",)
+
+#: what to do instead, for the granet files that are not a study dataset
+_INSTEAD = {
+    PACKING_KIND: "give a packing as --packing",
+    METRICS_KIND: "combine metric files into a dataset with granet gather first",
+}
+
+
+def load_study_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """The study dataset in file ``path`` (``granet gather``), fully in memory.
+
+    Read with the checks of :func:`granet.io.open_checked` (missing, a directory, empty, not
+    netCDF). A granet file of another kind (a packing, a metrics file) is refused saying what it
+    is; a file with no ``granet_kind`` is read if it has the dims and variables the figures
+    use (:data:`STUDY_DATASET_DIMS`, :data:`STUDY_DATASET_VARIABLES`). Raises GranetFileError.
+    """
+    ds = open_checked(path)
+    kind = ds.attrs.get("granet_kind")
+    if kind == DATASET_KIND:
+        return ds
+    expected = f"expected a study dataset ({DATASET_KIND}, written by granet gather)"
+    if kind is not None:
+        instead = f": {_INSTEAD[kind]}" if kind in _INSTEAD else ""
+        raise GranetFileError(f"{path}: is a {kind} file, {expected}{instead}")
+    lacking = [name for name in STUDY_DATASET_DIMS if name not in ds.dims]
+    lacking += [name for name in STUDY_DATASET_VARIABLES if name not in ds]
+    if lacking:
+        raise GranetFileError(
+            f"{path}: is a netCDF file without granet_kind that lacks {', '.join(lacking)}, "
+            f"{expected}"
+        )
+    return ds
+
+
 def make_figures(
     dataset: xr.Dataset | str | os.PathLike,
     packing: xr.Dataset | str | os.PathLike,
@@ -624,7 +668,7 @@ def make_figures(
     The paths written, in figure order.
     """
     if not isinstance(dataset, xr.Dataset):
-        dataset = open_dataset(dataset)
+        dataset = load_study_dataset(dataset)
     if not isinstance(packing, xr.Dataset):
         packing = load_packing(packing)
     if reference_sample not in run_samples(dataset):

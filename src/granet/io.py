@@ -21,8 +21,9 @@ variable                  dims                meaning
 Only ``position``, ``radius``, ``contact_i``, ``contact_j`` and ``normal_force`` are required
 (:data:`REQUIRED_PACKING_VARIABLES`): a packing from another code or an experiment
 (:func:`packing_from_arrays`, ``granet import``) may lack the others. A missing ``wall`` means no
-wall grain, a missing ``overlap`` is not checked (the contact list is taken as given; the geometric
-overlap is :func:`contact_overlap`), a missing ``tangential_force`` reads as NaN. An optional
+wall grain; without ``overlap`` the contact list is taken as given, but a listed pair must touch
+to within a tolerance (:data:`GAP_TOLERANCE_RADII`; the geometric overlap is
+:func:`contact_overlap`); a missing ``tangential_force`` reads as NaN. An optional
 ``periodic_box`` (bound,) = (xlo, xhi, ylo, yhi) marks a cell periodic in x and y: every distance
 is then the minimum-image distance (:func:`minimum_image`), and a contact across the boundary is a
 contact like any other.
@@ -38,9 +39,12 @@ looks complete and an existing file is never half-overwritten.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import re
+import shutil
 import socket
+import stat
 import subprocess
 import tempfile
 import time
@@ -257,6 +261,70 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     return removed
 
 
+#: what mkstemp puts after the prefix of a temporary name (:func:`atomic_output`): 8 random
+#: characters, then the suffix
+_TEMPORARY_RANDOM_CHARS = 8
+_TEMPORARY_SUFFIX = ".tmp"
+
+#: the longest file name (bytes) when the file system does not say (Linux NAME_MAX)
+DEFAULT_NAME_MAX = 255
+
+#: errors of a write that ran out of room or failed on the device: reported as one line naming
+#: the output (:class:`OutputWriteError`), not as the library's traceback
+_WRITE_ERRNOS = frozenset(
+    code
+    for code in (
+        getattr(errno, name, None) for name in ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "EROFS")
+    )
+    if code is not None
+)
+
+
+class OutputWriteError(OSError):
+    """Writing an output failed (a full disk, a quota, an I/O error); the destination is left as
+    it was and the temporary file is removed."""
+
+
+def _temporary_prefix(path: Path) -> str:
+    return f".{path.name}.{_host_label()}.{os.getpid()}."
+
+
+def special_file_kind(path: str | os.PathLike) -> str | None:
+    """What ``path`` is when it exists and is neither a regular file nor a directory ("character
+    device", "named pipe (FIFO)", ...), following links; None otherwise. An output is written by
+    renaming a new file onto its path, which would replace such a node, not write into it."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):  # absent, a dangling link, or not a usable name
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    for test, kind in (
+        (stat.S_ISCHR, "character device"),
+        (stat.S_ISBLK, "block device"),
+        (stat.S_ISFIFO, "named pipe (FIFO)"),
+        (stat.S_ISSOCK, "socket"),
+    ):
+        if test(mode):
+            return kind
+    return "special file"
+
+
+def _free_space_note(folder: Path) -> str:
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        return ""
+    return f"; {free} bytes free on its file system"
+
+
+def _write_failure(path: Path, reason: str, folder: Path) -> OutputWriteError:
+    return OutputWriteError(
+        f"{path}: writing failed: {reason}{_free_space_note(folder)}; "
+        "the file at that path is unchanged"
+    )
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it onto ``path``.
@@ -265,14 +333,25 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     permissions a plain ``open()`` would give. If the body raises, the temporary file is removed
     and ``path`` is left as it was: a killed or failed writer never leaves a file that looks
     complete. Temporaries of ``path`` left by killed writers are removed first
-    (:func:`remove_stale_temporaries`).
+    (:func:`remove_stale_temporaries`). A ``path`` that is a device, a FIFO or another special
+    file is refused (GranetFileError): the rename would replace it. A write that fails for want
+    of room or on the device (ENOSPC, EDQUOT, EFBIG, EIO, EROFS) is raised as
+    :class:`OutputWriteError`, one line naming ``path``.
     """
     path = Path(path)
+    kind = special_file_kind(path)
+    if kind is not None:
+        raise GranetFileError(f"{path}: is a {kind}, not a regular file: refusing to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(path)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.name}.{_host_label()}.{os.getpid()}.", suffix=".tmp", dir=path.parent
-    )
+    try:
+        fd, tmp = tempfile.mkstemp(
+            prefix=_temporary_prefix(path), suffix=_TEMPORARY_SUFFIX, dir=path.parent
+        )
+    except OSError as exc:
+        raise GranetFileError(
+            f"{path}: cannot create a file in {path.parent}: {exc.strerror or exc}"
+        ) from None
     os.close(fd)
     try:
         yield Path(tmp)
@@ -281,29 +360,137 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
+    except OSError as exc:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if exc.errno in _WRITE_ERRNOS and not isinstance(exc, OutputWriteError):
+            raise _write_failure(path, exc.strerror or str(exc), path.parent) from None
+        raise
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
 
 
-def check_output_path(path: str | os.PathLike, option: str = "-o") -> Path:
-    """Refuse an output path that cannot be written, before any work is done.
+def _name_max(folder: Path) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return DEFAULT_NAME_MAX
 
-    The target must not be a directory, the nearest existing ancestor of it must be a writable
-    directory (missing folders are created at write time). Raises GranetFileError naming
-    ``option``; returns the path.
-    """
-    path = Path(path)
-    if path.is_dir():
-        raise GranetFileError(f"{option} {path}: is a directory, expected a file name")
-    parent = path.parent
+
+def _existing_folder(folder: Path, option: str, path: Path) -> tuple[Path, list[str]]:
+    """The nearest existing one of ``folder`` and its ancestors (a writable directory, else
+    GranetFileError naming ``option`` and ``path``) and the names of the folders below it that
+    the write will create."""
+    parent = folder
+    missing = []
     while not parent.exists() and parent != parent.parent:
+        missing.append(parent.name)
         parent = parent.parent
     if not parent.is_dir():
         raise GranetFileError(f"{option} {path}: {parent} is not a directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise GranetFileError(f"{option} {path}: cannot write in {parent}")
+    return parent, missing
+
+
+@contextlib.contextmanager
+def _long_names_refused(path: Path, option: str) -> Iterator[None]:
+    """Turn the ENAMETOOLONG of a look-up of ``path`` (a name above NAME_MAX, a path above
+    PATH_MAX) into a GranetFileError that says so."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.errno != errno.ENAMETOOLONG:
+            raise
+        long_parts = [part for part in path.parts if len(os.fsencode(part)) > DEFAULT_NAME_MAX]
+        what = (
+            f"the name {long_parts[0][:24]!r}... of {len(os.fsencode(long_parts[0]))} bytes is"
+            if long_parts
+            else "the path is"
+        )
+        raise GranetFileError(
+            f"{option} {path}: {what} longer than the file system allows ({exc.strerror})"
+        ) from None
+
+
+def _probe_file(folder: Path, prefix: str, option: str, path: Path) -> None:
+    """Create and remove a file in ``folder``: the one test that a file can be created there.
+    Permissions, read-only mounts and pseudo-file systems (/proc, /sys) all answer it."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=prefix, suffix=_TEMPORARY_SUFFIX, dir=folder)
+    except OSError as exc:
+        raise GranetFileError(
+            f"{option} {path}: cannot create a file in {folder}: {exc.strerror or exc}"
+        ) from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+#: prefix of the probe file of a folder that the write itself will create
+_PROBE_PREFIX = ".granet-output-check."
+
+
+def check_output_path(path: str | os.PathLike, option: str = "-o") -> Path:
+    """Refuse an output path that cannot be written, before any work is done.
+
+    Refused (GranetFileError naming ``option``): a directory; a device, FIFO, socket or other
+    special file (writing replaces the file at the path, see :func:`atomic_output`); a path below
+    something that is not a directory; a file name whose temporary name (:func:`atomic_output`)
+    would be longer than the file system's NAME_MAX; and a place where no file can be created:
+    the nearest existing ancestor must be a writable directory in which a probe file can be
+    created (and is removed at once), which also refuses read-only mounts and pseudo-file
+    systems such as /proc and /sys. Missing folders are created at write time. Returns the path.
+    """
+    path = Path(path)
+    with _long_names_refused(path, option):
+        return _check_output_path(path, option)
+
+
+def _check_output_path(path: Path, option: str) -> Path:
+    if path.is_dir():
+        raise GranetFileError(f"{option} {path}: is a directory, expected a file name")
+    kind = special_file_kind(path)
+    if kind is not None:
+        raise GranetFileError(
+            f"{option} {path}: is a {kind}, not a regular file: writing the output would replace it"
+        )
+    parent, missing = _existing_folder(path.parent, option, path)
+    name_max = _name_max(parent)
+    prefix = _temporary_prefix(path)
+    overhead = len(os.fsencode(prefix + _TEMPORARY_SUFFIX)) - len(os.fsencode(path.name))
+    overhead += _TEMPORARY_RANDOM_CHARS
+    temporary_length = len(os.fsencode(path.name)) + overhead
+    if temporary_length > name_max:
+        raise GranetFileError(
+            f"{option} {path}: the file name is too long: it is written under a temporary name "
+            f"of {temporary_length} bytes, above the {name_max} bytes the file system allows "
+            f"(use a name of at most {name_max - overhead} bytes)"
+        )
+    # the probe is the very temporary the write makes, or one in the nearest existing folder
+    _probe_file(parent, _PROBE_PREFIX if missing else prefix, option, path)
+    return path
+
+
+def check_output_folder(path: str | os.PathLike, option: str = "-o") -> Path:
+    """Refuse an output folder that cannot be made or written, before any work is done: a path
+    that exists and is not a directory, or a place where no file can be created (as for
+    :func:`check_output_path`). Returns the path."""
+    path = Path(path)
+    with _long_names_refused(path, option):
+        return _check_output_folder(path, option)
+
+
+def _check_output_folder(path: Path, option: str) -> Path:
+    if path.is_dir():
+        _probe_file(path, _PROBE_PREFIX, option, path)
+        return path
+    if path.exists():
+        kind = special_file_kind(path) or "file"
+        raise GranetFileError(f"{option} {path}: is a {kind}, expected a folder")
+    parent, _ = _existing_folder(path.parent, option, path)
+    _probe_file(parent, _PROBE_PREFIX, option, path)
     return path
 
 
@@ -320,7 +507,8 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool 
 
     Float variables must be finite unless they carry the attribute ``allow_nan=1`` (metrics that
     are undefined for a given threshold, e.g. a fractal dimension of a network too small to fit).
-    Inf is never allowed. On any error the destination is left untouched.
+    Inf is never allowed. On any error the destination is left untouched; a write that fails
+    (a full disk) raises :class:`OutputWriteError`, one line naming ``path``.
     """
     path = Path(path)
     _check_finite(ds, path)
@@ -330,7 +518,14 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool 
             if var.ndim > 0 and var.dtype.kind in "fiub":
                 encoding[name] = {"zlib": True, "complevel": 4, "shuffle": True}
     with atomic_output(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        except RuntimeError as exc:
+            # netCDF-C reports a failed write or close (a full disk among them) as a
+            # RuntimeError "NetCDF: HDF error" without the errno: report it with the free space
+            if not str(exc).startswith("NetCDF:"):
+                raise
+            raise _write_failure(path, str(exc), path.parent) from None
     return path
 
 
@@ -372,6 +567,23 @@ def open_checked(path: str | os.PathLike, kind: str | None = None) -> xr.Dataset
 #: the two by many orders of magnitude.
 OVERLAP_TOLERANCE = 1e-9
 
+#: a listed contact without a stored overlap may have its centres farther apart than r_i + r_j by
+#: at most GAP_TOLERANCE_RADII (r_i + r_j) + GAP_TOLERANCE_ROUNDING max(1 d, largest |coordinate|).
+#: The first term puts the bound at 1.5 (r_i + r_j), past the first neighbour shell of a dense
+#: disc packing (the first minimum of the pair correlation, about 1.4 diameters): a pair that far
+#: apart does not touch whatever the precision of its source, while an edited, shuffled or
+#: misnumbered table lists pairs many diameters apart. It is no tighter because sources with
+#: jittered positions list pairs apart by their jitter: contact lists found from images, and the
+#: jittered-lattice networks of granet.network.synthetic (periodic_square_packing, jitter 0.05 d:
+#: bond gaps up to 0.34 d at 10^6 grains). The second term is the rounding of numbers written as
+#: text (LAMMPS dumps default to 6 significant digits, 5e-6 of the largest coordinate per value,
+#: and a distance adds the rounding of four coordinates).
+GAP_TOLERANCE_RADII = 0.5
+GAP_TOLERANCE_ROUNDING = 2e-5
+
+#: dtype kinds of the numeric variables of a packing (bool, signed, unsigned, float)
+_NUMERIC_KINDS = "biuf"
+
 
 def _integer_indices(ds: xr.Dataset, name: str, path) -> np.ndarray:
     values = ds[name].values
@@ -390,16 +602,32 @@ def _integer_indices(ds: xr.Dataset, name: str, path) -> np.ndarray:
     )
 
 
+def _check_numeric(var: xr.DataArray, name: str, path) -> None:
+    """Refuse a variable that does not hold numbers (strings, objects, complex values): every
+    check and metric compares and sums its values."""
+    if var.dtype.kind not in _NUMERIC_KINDS:
+        example = var.values.flat[0] if var.size else None
+        shown = f", e.g. {example!r}" if example is not None else ""
+        raise GranetFileError(
+            f"{path}: variable {name!r} holds values of dtype {var.dtype}{shown}, expected numbers"
+        )
+
+
 def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> xr.Dataset:
     """Check that ``ds`` has the variables, dims and consistent values of a packing.
 
     Refused (GranetFileError naming ``path`` and the variable): a missing variable or wrong dims;
-    contact indices that are not integers, outside ``0..n_grain-1``, join a grain to itself, or
-    list a pair twice; a wall flag other than 0 and 1; a non-positive radius; a negative normal
-    force or overlap; a stored overlap that differs from r_i + r_j - |x_i - x_j| recomputed from
-    the positions by more than :data:`OVERLAP_TOLERANCE` (positions edited or shuffled after the
-    run); grains spread wider than the sum of all grain diameters (no packing of touching grains
-    in a cell walled by touching grains is that wide: a corrupt or absurd position such as 1e300).
+    a variable that does not hold numbers (e.g. forces stored as strings); contact indices that
+    are not integers, outside ``0..n_grain-1``, join a grain to itself, or list a pair twice; a
+    wall flag other than 0 and 1; a non-positive radius, or radii whose diameters do not sum to a
+    finite number (1e308); a negative normal force or overlap; a stored overlap that differs from
+    r_i + r_j - |x_i - x_j| recomputed from the positions by more than :data:`OVERLAP_TOLERANCE`
+    (positions edited or shuffled after the run); without a stored overlap, a contact whose
+    centres are farther apart than r_i + r_j by more than the tolerance of
+    :data:`GAP_TOLERANCE_RADII` and :data:`GAP_TOLERANCE_ROUNDING` (the pair does not touch);
+    grains spread wider than the sum of all grain diameters (no packing of touching grains in a
+    cell walled by touching grains is that wide: a corrupt or absurd position such as 1e300), or a
+    disc whose edge x +- r is not a finite number.
     Only :data:`REQUIRED_PACKING_VARIABLES` must be present; the checks of an optional variable
     run when it is. With a ``periodic_box`` (see :func:`packing_box`): overlaps are recomputed
     with minimum-image distances, grains may not lie more than a box length outside the box, and
@@ -415,6 +643,9 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
             raise GranetFileError(
                 f"{path}: variable {name!r} has dims {ds[name].dims}, expected {dims}"
             )
+    for name in PACKING_VARIABLES:
+        if name in ds and name not in ("contact_i", "contact_j"):  # indices: _integer_indices
+            _check_numeric(ds[name], name, path)
     n_grain = ds.sizes["grain"]
     ci = _integer_indices(ds, "contact_i", path)
     cj = _integer_indices(ds, "contact_j", path)
@@ -449,6 +680,15 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
     radius = np.asarray(ds["radius"].values, dtype=np.float64)
     if np.any(radius <= 0):
         raise GranetFileError(f"{path}: variable 'radius': non-positive radius")
+    with np.errstate(over="ignore"):
+        diameter_sum = 2.0 * float(radius.sum())
+    if not np.isfinite(diameter_sum):
+        # every bound derived from the radii (the span check, r_i + r_j, a LAMMPS box) overflows
+        k = int(np.argmax(radius))
+        raise GranetFileError(
+            f"{path}: variable 'radius': the sum of the grain diameters is not a finite number "
+            f"(largest radius {radius[k]:.6g} d at grain {k})"
+        )
     if box is not None and radius.size:
         shortest = float(min(box[1] - box[0], box[3] - box[2]))
         if not shortest > 4.0 * float(radius.max()):
@@ -459,8 +699,12 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
             )
     if np.any(ds["normal_force"].values < 0):
         raise GranetFileError(f"{path}: variable 'normal_force': negative normal force")
-    if not ci.size or "overlap" not in ds:
+    if not ci.size:
         _check_span(ds, radius, box, path)
+        return ds
+    if "overlap" not in ds:
+        position = _check_span(ds, radius, box, path)
+        _check_contact_gaps(position, radius, ci, cj, box, path)
         return ds
     overlap = np.asarray(ds["overlap"].values, dtype=np.float64)
     if np.any(overlap < 0):
@@ -503,19 +747,48 @@ def _check_span(ds: xr.Dataset, radius: np.ndarray, box, path) -> np.ndarray:
                 f"than a box length outside the periodic box {box.tolist()}"
             )
         return position
-    span = float(np.max(position.max(axis=0) - position.min(axis=0)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        span = float(np.max(position.max(axis=0) - position.min(axis=0)))
+        edges = np.concatenate([position - radius[:, None], position + radius[:, None]])
     if not span <= 2.0 * float(radius.sum()):
         raise GranetFileError(
             f"{path}: variable 'position': the grains span {span:.6g} d, more than the sum "
             f"of all grain diameters ({2.0 * float(radius.sum()):.6g} d)"
         )
+    if not np.all(np.isfinite(edges)):
+        # centres near the largest float: x +- r, the bounds of the cell, overflow
+        k = int(np.flatnonzero(~np.all(np.isfinite(edges), axis=1))[0]) % position.shape[0]
+        raise GranetFileError(
+            f"{path}: variable 'position': the disc of grain {k} at {position[k].tolist()} "
+            f"with radius {radius[k]:.6g} d reaches beyond the largest finite number"
+        )
     return position
+
+
+def _check_contact_gaps(position, radius, ci, cj, box, path) -> None:
+    """Refuse listed contacts whose centres are farther apart than r_i + r_j by more than the
+    tolerance of :data:`GAP_TOLERANCE_RADII` and :data:`GAP_TOLERANCE_ROUNDING`: they do not
+    touch, and counting them as contacts would make a different network."""
+    reach = radius[ci] + radius[cj]
+    gap = _pair_distance(position, ci, cj, box) - reach
+    scale = max(1.0, float(np.abs(position).max()))
+    tolerance = GAP_TOLERANCE_RADII * reach + GAP_TOLERANCE_ROUNDING * scale
+    apart = ~(gap <= tolerance)
+    if np.any(apart):
+        k = int(np.flatnonzero(apart)[0])
+        raise GranetFileError(
+            f"{path}: variables 'position', 'radius', 'contact_i', 'contact_j': contact {k} "
+            f"(grains {ci[k]}, {cj[k]}) does not touch: its centres are {reach[k] + gap[k]:.6g} d "
+            f"apart, {gap[k]:.6g} d more than r_i + r_j = {reach[k]:.6g} d (tolerance "
+            f"{tolerance[k]:.3g} d; {int(apart.sum())} such contact(s))"
+        )
 
 
 def packing_box(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> np.ndarray | None:
     """The periodic box (xlo, xhi, ylo, yhi) of a packing as float64 (4,), or None (no box).
 
-    Refused (GranetFileError): a box of other dims, non-finite bounds, or ``lo >= hi``.
+    Refused (GranetFileError): a box of other dims or values that are not numbers, non-finite
+    bounds or lengths (``hi - lo`` overflowing), or ``lo >= hi``.
     """
     if "periodic_box" not in ds:
         return None
@@ -525,11 +798,19 @@ def packing_box(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> np.nda
             f"{path}: variable 'periodic_box' has dims {var.dims} and size {var.size}, "
             f"expected {PERIODIC_BOX_DIMS} of size 4 (xlo, xhi, ylo, yhi)"
         )
+    _check_numeric(var, "periodic_box", path)
     box = np.asarray(var.values, dtype=np.float64)
     if not (np.all(np.isfinite(box)) and box[0] < box[1] and box[2] < box[3]):
         raise GranetFileError(
             f"{path}: variable 'periodic_box' = {box.tolist()}: expected finite bounds "
             "xlo < xhi, ylo < yhi"
+        )
+    with np.errstate(over="ignore"):
+        lengths = np.array([box[1] - box[0], box[3] - box[2]])
+    if not np.all(np.isfinite(lengths)):
+        raise GranetFileError(
+            f"{path}: variable 'periodic_box' = {box.tolist()}: the box lengths "
+            f"{lengths.tolist()} are not finite numbers"
         )
     return box
 

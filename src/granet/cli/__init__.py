@@ -2,8 +2,9 @@
 
 Each subcommand lives in its own module with two functions, ``add_parser(subparsers)`` and
 ``run(args) -> int``; this module registers them, runs them (:func:`main`: user errors as one
-line, no traceback), reads their YAML files (:func:`read_yaml`) and guards their outputs
-(:func:`refuse_overwriting_input`). Imports are lazy so that ``granet --help`` does not pay for
+line, no traceback), reads their YAML files (:func:`read_yaml`), checks their input files
+(:func:`check_input_file`) and guards their outputs (:func:`refuse_overwriting_input`,
+:func:`refuse_same_output`). Imports are lazy so that ``granet --help`` does not pay for
 numba.
 """
 
@@ -33,9 +34,7 @@ def read_yaml(path: str | Path, option: str = "--config") -> Any:
     ``{}``). Raises FileNotFoundError or ValueError naming the option, the file and the error."""
     import yaml
 
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{option} {path}: file not found")
+    path = check_input_file(path, option)
     try:
         with open(path) as handle:
             content = yaml.safe_load(handle)
@@ -44,17 +43,56 @@ def read_yaml(path: str | Path, option: str = "--config") -> Any:
     return {} if content is None else content
 
 
+def check_input_file(path: str | Path, option: str) -> Path:
+    """``path`` as a Path if it names a file that can be read; else FileNotFoundError ("file not
+    found") or ValueError ("is a directory", "is a <kind>, not a regular file") naming
+    ``option``. Devices and FIFOs are refused: reading one may block or never end."""
+    from granet.io import special_file_kind
+
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{option} {path}: is a directory, expected a file")
+    if not path.exists():
+        raise FileNotFoundError(f"{option} {path}: file not found")
+    kind = special_file_kind(path)
+    if kind is not None:
+        raise ValueError(f"{option} {path}: is a {kind}, not a regular file")
+    return path
+
+
+def _same_file(first: str | Path, second: str | Path) -> bool:
+    """Whether two paths name one file: by resolved path, or as the same inode (a hard link).
+    A path that cannot be looked up (a name too long) names no existing file: False, and the
+    output check says what is wrong with it."""
+    try:
+        if Path(first).resolve() == Path(second).resolve():
+            return True
+        return Path(first).exists() and Path(second).exists() and os.path.samefile(first, second)
+    except OSError:
+        return False
+
+
 def refuse_overwriting_input(input_path: str, output_path: str, option: str = "-o") -> None:
     """Raise ValueError when ``output_path`` names the same file as ``input_path`` (by resolved
     path, or as the same inode through a link): writing the output would destroy the input."""
-    source, target = Path(input_path), Path(output_path)
-    same = source.resolve() == target.resolve()
-    if not same and source.exists() and target.exists():
-        same = os.path.samefile(source, target)
-    if same:
+    if _same_file(input_path, output_path):
         raise ValueError(
             f"{option} {output_path} is the input file {input_path}: it would be replaced"
         )
+
+
+def refuse_same_output(outputs: list[tuple[str | None, str]]) -> None:
+    """Raise ValueError when two of ``outputs`` ((path or None, option) pairs) name one file (by
+    resolved path, or as the same inode through a link): the second write would replace the
+    first."""
+    given = [(path, option) for path, option in outputs if path is not None]
+    for k, (first, first_option) in enumerate(given):
+        for second, second_option in given[k + 1 :]:
+            if _same_file(first, second):
+                raise ValueError(
+                    f"{first_option} {first} and {second_option} {second} name the same file: "
+                    "one output would replace the other"
+                )
 
 
 def _one_line(exc: Exception) -> str:
@@ -105,7 +143,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except (ValueError, OSError) as exc:  # granet.io.GranetFileError is a ValueError
-        print(f"{command}: error: {exc}", file=sys.stderr)
+        # one line whatever the message holds (a library's error may span several)
+        print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except MemoryError:
         print(f"{command}: error: out of memory", file=sys.stderr)

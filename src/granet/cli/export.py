@@ -29,18 +29,23 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from granet.cli import refuse_overwriting_input
+    from granet.cli import refuse_overwriting_input, refuse_same_output
     from granet.io import check_output_path, load_packing
-    from granet.network.graph import check_threshold
+    from granet.thresholds import parse_thresholds
 
     if args.graphml is None and args.lammps_data is None:
         raise ValueError("nothing to export: give --graphml and/or --lammps-data")
     outputs = [(args.graphml, "--graphml"), (args.lammps_data, "--lammps-data")]
+    refuse_same_output(outputs)
     for path, option in outputs:
         if path is not None:
             refuse_overwriting_input(args.packing, path, option)
             check_output_path(path, option)
-    check_threshold(args.threshold)
+    # the bounds granet analyze applies to its thresholds (granet.limits.MAX_THRESHOLD among them)
+    try:
+        parse_thresholds(args.threshold)
+    except ValueError as exc:
+        raise ValueError(f"--threshold {args.threshold!r}: {exc}") from None
     packing = load_packing(args.packing)
     if args.graphml is not None:
         from granet.interop.graphml import write_graphml

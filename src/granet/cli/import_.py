@@ -59,10 +59,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from granet.cli import refuse_overwriting_input
+    from granet.cli import check_input_file, refuse_overwriting_input
     from granet.io import check_output_path, write_packing
 
-    for source in (args.particles, args.contacts):
+    for source, option in ((args.particles, "--particles"), (args.contacts, "--contacts")):
+        check_input_file(source, option)
         refuse_overwriting_input(source, args.output)
     check_output_path(args.output, "-o")
     if args.format == "csv":

@@ -65,13 +65,17 @@ def run(args: argparse.Namespace) -> int:
         write_dataset(dataset, args.output)
         print(f"wrote {args.output}: {dict(dataset.sizes)}")
         return 0
-    from granet.figures import make_figures
+    from granet.figures import load_study_dataset, make_figures
+    from granet.io import check_output_folder, load_packing, special_file_kind
 
     if Path(args.output).exists() and not Path(args.output).is_dir():
-        raise ValueError(f"-o {args.output}: is a file, expected a folder for the figures")
+        kind = special_file_kind(args.output) or "file"
+        raise ValueError(f"-o {args.output}: is a {kind}, expected a folder for the figures")
+    check_output_folder(args.output, "-o")
+    # both inputs are read before anything is drawn: a wrong file costs no figure
     written = make_figures(
-        args.dataset,
-        args.packing,
+        load_study_dataset(args.dataset),
+        load_packing(args.packing),
         args.output,
         reference_sample=args.reference_sample,
         formats=tuple(args.formats or ("png", "pdf")),

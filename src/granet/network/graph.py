@@ -202,6 +202,24 @@ def check_threshold(threshold: float) -> float:
     return value
 
 
+def mean_normal_force(force: np.ndarray) -> float:
+    """<F> = (1 / C) sum_c F_c of finite forces (float64 (C,)), without overflow.
+
+    The plain mean wherever it is finite, so that every result of ordinary forces stays
+    bit-identical. Only where the sum overflows (forces near the largest float, e.g. 1e307 in
+    an absurd unit) is it taken as max|F| * mean(F / max|F|): the same <F> to rounding, finite,
+    and exactly proportional to a change of unit by a power of two, so f/<F> does not depend on
+    the force unit.
+    """
+    force = np.asarray(force, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        mean = float(force.mean())
+    if np.isfinite(mean) or not np.all(np.isfinite(force)):
+        return mean
+    scale = float(np.abs(force).max())
+    return float((force / scale).mean()) * scale
+
+
 def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
     """Read a packing (file or dataset) and keep its bulk grains and bulk–bulk contacts.
 
@@ -252,7 +270,7 @@ def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
     pair_key = low * bulk.size + high
     if np.unique(pair_key).size != pair_key.size:
         raise ValueError(f"{label}: a pair of grains is listed as more than one contact")
-    mean_force = float(normal_force.mean())
+    mean_force = mean_normal_force(normal_force)
     if not mean_force > 0:
         raise ValueError(f"{label}: mean bulk-bulk normal force <F> = {mean_force} is not positive")
     position = np.asarray(ds["position"].values, dtype=np.float64)

@@ -51,7 +51,7 @@ import numpy as np
 import xarray as xr
 from numba import njit
 
-from granet.network.graph import BulkContacts, bulk_contacts, check_threshold
+from granet.network.graph import BulkContacts, bulk_contacts, check_threshold, mean_normal_force
 
 #: wrapping events of :meth:`PercolationSweep.wrapping`
 WRAP_KINDS = ("x", "y", "either", "both", "cross")
@@ -525,7 +525,7 @@ def percolation_sweep_edges(
         raise ValueError("repeated edge in edge list")
     if not np.all(np.isfinite(force)):
         raise ValueError("edge forces must be finite")
-    mean_force = float(force.mean()) if mean_force is None else float(mean_force)
+    mean_force = mean_normal_force(force) if mean_force is None else float(mean_force)
     if not (np.isfinite(mean_force) and mean_force > 0):
         raise ValueError(f"the force scale mean_force must be finite and > 0, got {mean_force}")
     if box is not None:
