@@ -103,6 +103,32 @@ def test_bad_thresholds_of_every_form_are_refused(spec, words):
     assert isinstance(info.value, ValueError)
 
 
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("2,1", ["1 after 2", "out of order"]),
+        ("0,1,1", ["1 after 1", "repeated"]),
+        ("1_0", ["'1_0'", "underscore", "reading 10"]),
+        ("0:1_0:1", ["'1_0'", "underscore"]),
+    ],
+)
+def test_text_lists_out_of_order_or_with_underscores_are_refused(text, words):
+    with pytest.raises(ThresholdError) as info:
+        parse_thresholds(text)
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_numbers_keep_the_order_given_and_text_lists_stay_as_read():
+    # a sequence of numbers is the caller's own (analyze_packing keeps its order); only text,
+    # which a person types, must be increasing
+    assert parse_thresholds([1.0, 0.5]).tolist() == [1.0, 0.5]
+    assert parse_thresholds(" 0, 0.25,1e0 ").tolist() == [0.0, 0.25, 1.0]
+    # NaN in a list is named as such, not as out of order
+    with pytest.raises(ThresholdError, match="finite"):
+        parse_thresholds("0,nan,1")
+
+
 def test_milli_refuses_values_off_the_grid():
     with pytest.raises(ThresholdError, match="0.001"):
         threshold_milli([0.5, 0.0005])

@@ -138,8 +138,9 @@ def refit_dimension(
 def refit_table(ds: xr.Dataset, name: str, ranges=None, f: float = 0.0) -> str:
     """A Markdown table of ``name`` at threshold ``f`` for each fit range: mean ± sem over seeds.
 
-    Rows are the (sample, N) of the dataset; ``ranges`` defaults to the stored range. The stored
-    range is marked with an asterisk.
+    Rows are the (sample, N) of the dataset with a value; ``ranges`` defaults to the stored range.
+    The stored range is marked with an asterisk. A non-finite or negative ``f``, and ranges over
+    which every value is NaN (no row to show), are refused with a ValueError saying so.
     """
     try:
         stored = stored_fit_range(ds, name)
@@ -148,6 +149,9 @@ def refit_table(ds: xr.Dataset, name: str, ranges=None, f: float = 0.0) -> str:
             raise
         stored = None  # explicit ranges need no stored one (it only earns the asterisk)
     ranges = [stored] if not ranges else [tuple(float(v) for v in r) for r in ranges]
+    if not np.isfinite(f) or f < 0:
+        # NaN would pass the nearest-threshold test below and pick f = 0
+        raise ValueError(f"f/<F> = {f!r}: expected a finite threshold >= 0")
     if "f" not in ds.dims:
         raise ValueError("the dataset has no f dimension")
     f_values = ds["f"].values
@@ -162,13 +166,7 @@ def refit_table(ds: xr.Dataset, name: str, ranges=None, f: float = 0.0) -> str:
         if "seed" in at_f.dims
         else "fitted value ± the fit's standard error"
     )
-    lines = [
-        f"{name} at f/<F> = {f_values[nearest]:g}, fit range over {DIMENSIONS[name].scale}"
-        f" (* stored); {spread}",
-        "",
-        "| sample | N | " + " | ".join(heads) + " |",
-        "|---|---|" + "---|" * len(heads),
-    ]
+    rows = []
     samples = at_f["sample"].values if "sample" in at_f.dims else [None]
     sizes = at_f["N"].values if "N" in at_f.dims else [None]
     for sample in samples:
@@ -186,5 +184,21 @@ def refit_table(ds: xr.Dataset, name: str, ranges=None, f: float = 0.0) -> str:
                 continue  # a (sample, N) the study did not run
             label = "" if sample is None else str(sample)
             size = "" if n is None else str(int(n))
-            lines.append(f"| {label} | {size} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+            rows.append(f"| {label} | {size} | " + " | ".join(cells) + " |")
+    if not rows:
+        scale = DIMENSIONS[name].scale
+        values = at_f[scale].values
+        shown = ", ".join(f"{low:g}–{high:g}" for low, high in ranges)
+        raise ValueError(
+            f"{name} at f/<F> = {f_values[nearest]:g}: every refitted value is NaN over the fit "
+            f"range(s) {shown} (a fit needs 3 usable points; {scale} runs from "
+            f"{values.min():g} to {values.max():g} in the dataset)"
+        )
+    lines = [
+        f"{name} at f/<F> = {f_values[nearest]:g}, fit range over {DIMENSIONS[name].scale}"
+        f" (* stored); {spread}",
+        "",
+        "| sample | N | " + " | ".join(heads) + " |",
+        "|---|---|" + "---|" * len(heads),
+    ]
+    return "\n".join(lines + rows)

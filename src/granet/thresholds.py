@@ -5,7 +5,8 @@ A contact is an edge of the network at threshold f when its normal force exceeds
 :func:`parse_thresholds`:
 
 * numbers: a scalar or a sequence ``[0, 0.5, 1]`` (``granet.network.analyze_packing``);
-* text: ``"start:stop:step"`` (stop included) or a comma list ``"0,0.5,1"`` (``granet analyze``);
+* text: ``"start:stop:step"`` (stop included) or an increasing comma list ``"0,0.5,1"``
+  (``granet analyze``); numbers written as float does, without ``_`` (``1_0`` is refused);
 * a config mapping ``{ranges: [{start, stop, step}, ...], values: [...]}`` (``config.yaml
   thresholds:``, ``config/tradeoff.yaml``), every number an exact multiple of 0.001.
 
@@ -192,7 +193,8 @@ def _range_milli(item: Any, key: str) -> range:
 
 
 def _parse_text(text: str, limit: int, knob: str) -> np.ndarray:
-    """``start:stop:step`` (stop included) or a comma list ``0,0.5,1`` as f/<F> values.
+    """``start:stop:step`` (stop included) or a comma list ``0,0.5,1`` (strictly increasing) as
+    f/<F> values.
 
     The range form gives ``start + i * step`` for i = 0, 1, ... while the value is <= stop (to
     within 1e-9 step), rounded to 12 decimals so that 0:3:0.05 gives exactly 0.05, 0.1, ...
@@ -206,12 +208,9 @@ def _parse_text(text: str, limit: int, knob: str) -> np.ndarray:
         parts = text.split(":")
         if len(parts) != 3:
             raise ThresholdError(f"--thresholds {text!r}: expected start:stop:step")
-        try:
-            start, stop, step = (float(p) for p in parts)
-        except ValueError:
-            raise ThresholdError(
-                f"--thresholds {text!r}: start, stop and step must be numbers"
-            ) from None
+        start, stop, step = (
+            _text_number(part, text, "start, stop and step must be numbers") for part in parts
+        )
         if not (np.isfinite(start) and np.isfinite(stop) and np.isfinite(step)) or step <= 0:
             raise ThresholdError(f"--thresholds {text!r}: step must be positive and values finite")
         if stop < start:
@@ -222,12 +221,35 @@ def _parse_text(text: str, limit: int, knob: str) -> np.ndarray:
         _check_size(count, limit, f"--thresholds {text!r}", knob)
         return np.round(start + step * np.arange(count), 12)
     _check_size(text.count(",") + 1, limit, "--thresholds (a comma list)", knob)
+    parts = text.split(",")
+    values = [_text_number(part, text, "expected numbers separated by commas") for part in parts]
+    # a list out of order is a slip (2,1 for 1,2) and would give an f axis that gather cannot
+    # join with the others
+    for index in range(1, len(values)):
+        pair = values[index - 1 : index + 1]
+        # NaN and Inf are left to parse_thresholds, which names them as such
+        if all(math.isfinite(v) for v in pair) and not pair[1] > pair[0]:
+            problem = "repeated" if pair[1] == pair[0] else "out of order"
+            raise ThresholdError(
+                f"--thresholds {text!r}: {parts[index].strip()} after "
+                f"{parts[index - 1].strip()} is {problem} (expected increasing values)"
+            )
+    return np.asarray(values, dtype=np.float64)
+
+
+def _text_number(part: str, text: str, expected: str) -> float:
+    """One number of a ``--thresholds`` text, refusing what ``float`` would read but a person
+    would not mean: ``1_0`` (float drops the underscore and reads 10)."""
     try:
-        return np.asarray([float(p) for p in text.split(",")], dtype=np.float64)
+        value = float(part)
     except ValueError:
+        raise ThresholdError(f"--thresholds {text!r}: {expected}") from None
+    if "_" in part:
         raise ThresholdError(
-            f"--thresholds {text!r}: expected numbers separated by commas"
-        ) from None
+            f"--thresholds {text!r}: {part.strip()!r} holds an underscore, which float would "
+            f"drop (reading {value:g}); write the number without it"
+        )
+    return value
 
 
 def parse_thresholds(
@@ -238,7 +260,8 @@ def parse_thresholds(
     Parameters
     ----------
     spec : a number or a sequence of numbers (kept in the order given); a text
-        ``"start:stop:step"`` or ``"0,0.5,1"`` (:func:`_parse_text`); or a config mapping
+        ``"start:stop:step"`` or ``"0,0.5,1"`` (:func:`_parse_text`; the list increasing); or a
+        config mapping
         ``{ranges, values}`` (:func:`threshold_grid`; ascending, each value the nearest double to
         its exact thousandth, i.e. milli / 1000).
     limit : the most thresholds a text or a mapping may describe (default

@@ -6,14 +6,16 @@ Example::
 
 A ``--thresholds`` text giving more than ``--max-thresholds`` values
 (:data:`granet.limits.MAX_THRESHOLDS` by default) is refused from its start, stop and step, before
-any value is generated or the packing is read.
+any value is generated or the packing is read; so is a ``--cbb-trials`` above ``--max-cbb-trials``
+(:data:`granet.limits.MAX_CBB_TRIALS`), and a ``--seed`` whose box coverings would draw seeds past
+2^64 - 1 or across 2^63 (:func:`granet.limits.check_seed_span`). Integers may be written ``1e5``.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from granet.limits import MAX_THRESHOLDS
+from granet.limits import MAX_CBB_TRIALS, MAX_THRESHOLDS
 from granet.thresholds import DEFAULT_THRESHOLD_TEXT, parse_thresholds
 
 #: the CLI's name for the one threshold parser (text form ``start:stop:step`` or ``0,0.5,1``)
@@ -34,20 +36,29 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="f/<F> values: start:stop:step (stop included) or a comma list "
         f"(default {DEFAULT_THRESHOLD_TEXT})",
     )
+    # integers are read by granet.limits.integer_value in run (1e5 is a number; one-line refusals)
     parser.add_argument(
         "--max-thresholds",
-        type=int,
         default=MAX_THRESHOLDS,
         help=f"most thresholds --thresholds may give (default granet.limits.MAX_THRESHOLDS = "
         f"{MAX_THRESHOLDS}; raise it on a machine with the memory and time for more)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the box-covering orders")
     parser.add_argument(
-        "--cbb-trials", type=int, default=1, help="compact-box-burning realisations (minimum kept)"
+        "--seed",
+        default=0,
+        help="seed of the box-covering orders (the coverings draw it and the next ones, which "
+        "must end by 2^64 - 1 and not cross 2^63)",
     )
     parser.add_argument(
-        "--threads", type=int, default=1, help="worker threads (same results; default 1)"
+        "--cbb-trials", default=1, help="compact-box-burning realisations (minimum kept)"
     )
+    parser.add_argument(
+        "--max-cbb-trials",
+        default=MAX_CBB_TRIALS,
+        help=f"most --cbb-trials accepted (default granet.limits.MAX_CBB_TRIALS = "
+        f"{MAX_CBB_TRIALS}; raise it on a machine with the time for more)",
+    )
+    parser.add_argument("--threads", default=1, help="worker threads (same results; default 1)")
     parser.set_defaults(func=run)
     return parser
 
@@ -55,18 +66,31 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> int:
     from granet.cli import refuse_overwriting_input
     from granet.io import check_output_path, write_metrics
-    from granet.limits import check_seed
+    from granet.limits import check_count, check_seed_span, integer_value
     from granet.network import analyze_packing
+    from granet.network.analyze import AnalysisOptions
 
-    check_seed(args.seed, "--seed")
-    if args.max_thresholds < 1:
-        raise ValueError(f"--max-thresholds must be a positive integer, got {args.max_thresholds}")
+    seed = integer_value(args.seed, "--seed")
+    max_thresholds = integer_value(args.max_thresholds, "--max-thresholds")
+    if max_thresholds < 1:
+        raise ValueError(f"--max-thresholds must be a positive integer, got {max_thresholds}")
+    max_cbb_trials = integer_value(args.max_cbb_trials, "--max-cbb-trials")
+    if max_cbb_trials < 1:
+        raise ValueError(f"--max-cbb-trials must be a positive integer, got {max_cbb_trials}")
+    cbb_trials = integer_value(args.cbb_trials, "--cbb-trials")
+    if cbb_trials >= 1:  # below 1: refused by analyze_packing's own check, naming cbb_trials
+        check_count(cbb_trials, max_cbb_trials, "--cbb-trials", "--max-cbb-trials")
+    threads = integer_value(args.threads, "--threads")
+    defaults = AnalysisOptions()
+    # the coverings draw seed, seed + 1, ... (greedy orders and CBB realisations)
+    draws = max(cbb_trials, defaults.cbb_min_trials, defaults.greedy_orders, 1)
+    check_seed_span(seed, draws, "--seed", "the box coverings")
     # the grid first: a refused --thresholds text costs nothing, not even reading the packing
-    thresholds = parse_thresholds(args.thresholds, args.max_thresholds, "--max-thresholds")
+    thresholds = parse_thresholds(args.thresholds, max_thresholds, "--max-thresholds")
     refuse_overwriting_input(args.packing, args.output)
     check_output_path(args.output, "-o")
     metrics = analyze_packing(
-        args.packing, thresholds, seed=args.seed, cbb_trials=args.cbb_trials, threads=args.threads
+        args.packing, thresholds, seed=seed, cbb_trials=cbb_trials, threads=threads
     )
     write_metrics(metrics, args.output)
     return 0

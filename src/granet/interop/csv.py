@@ -4,8 +4,10 @@ Particles: a header and rows ``id,x,y,radius[,wall]`` (columns by name, in any o
 columns ignored); ``x, y, radius`` in units of the large disc diameter d (the radii of the
 Euclidean measures are in d); ``wall`` 0/1. Contacts: ``i,j,normal_force[,tangential_force]``,
 ``i, j`` particle ids, each touching pair once. Forces in any unit (the metrics use f/<F>). Blank
-lines and ``#`` comments are skipped. The contacts are taken as given (no geometric check: the
-centres of measured grains may leave small gaps between touching grains).
+lines and ``#`` comments are skipped. Files are UTF-8, with or without a byte-order mark; lines
+are split by the :mod:`csv` module, so quoted fields (``"id","x",...`` as R and pandas write
+them) are read. Ids are 64-bit integers, read exactly. The contacts are taken as given (no
+geometric check: the centres of measured grains may leave small gaps between touching grains).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import xarray as xr
 
 from granet.interop.tables import (
     check_pairs,
+    csv_rows,
     index_of_ids,
     parse_rows,
     read_lines,
@@ -26,15 +29,18 @@ from granet.io import GranetFileError, packing_from_arrays
 
 PARTICLE_COLUMNS = ("id", "x", "y", "radius")
 CONTACT_COLUMNS = ("i", "j", "normal_force")
+#: columns read as exact integers (ids and the wall flag), never through a float
+INTEGER_COLUMNS = ("id", "wall", "i", "j")
 
 
 def read_csv_table(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()):
-    """A comma-separated table with a header line (see :func:`granet.interop.tables.parse_rows`)."""
+    """A comma-separated table with a header line (see :func:`granet.interop.tables.parse_rows`);
+    the columns of :data:`INTEGER_COLUMNS` are int64."""
     lines = read_lines(path)
     if not lines:
         raise GranetFileError(f"{path}: empty file, expected a header line")
-    header = [name.strip() for name in lines[0][1].split(",")]
-    return parse_rows(path, header, lines[1:], ",", required, optional)
+    (_, header), *rows = csv_rows(path, lines)
+    return parse_rows(path, header, rows, required, optional, INTEGER_COLUMNS)
 
 
 def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> xr.Dataset:

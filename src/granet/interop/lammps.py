@@ -11,6 +11,7 @@ Reading (LAMMPS 22 Jul 2025 formats, GRANULAR package, ``pair_style gran/hooke/h
   pair within the pair cutoff, touching or not: pairs whose centres are not closer than
   ``r_i + r_j`` (minimum image in a periodic box) are dropped.
 
+Atom ids (``id``, ``patom1``, ``patom2``) are read as exact 64-bit integers, never through a float.
 Both files hold one or more snapshots (``ITEM: TIMESTEP``); the last one of each is read and
 both must be of the same timestep. ``ITEM: BOX BOUNDS pp pp ...`` (x and y periodic) gives a
 periodic packing; fixed or shrink-wrapped bounds (``ff``, ``ss``, ``fm`` ...) a packing without
@@ -29,7 +30,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granet.interop.tables import Table, check_pairs, index_of_ids, parse_rows, unique_ids
+from granet.interop.tables import (
+    Table,
+    check_pairs,
+    index_of_ids,
+    parse_rows,
+    unique_ids,
+    whitespace_rows,
+)
 from granet.io import GranetFileError, packing_box, packing_from_arrays, write_text_atomic
 from granet.network.graph import wrap_into_box
 
@@ -54,6 +62,8 @@ def read_snapshot(path: str | Path, item: str) -> Snapshot:
     """The last snapshot of a LAMMPS text dump whose table section is ``ITEM: <item> ...``
     (``ATOMS`` for ``dump custom``, ``ENTRIES`` for ``dump local``)."""
     path = Path(path)
+    if path.is_dir():
+        raise GranetFileError(f"{path}: is a directory, expected a LAMMPS text dump")
     if not path.is_file():
         raise GranetFileError(f"{path}: no such file")
     lines = path.read_text(errors="replace").splitlines()
@@ -130,31 +140,35 @@ def read_lammps_atoms(path: str | Path) -> tuple[Table, np.ndarray | None, int]:
     header = list(snapshot.header)
     if "x" not in header and "xu" in header and "yu" in header:
         header = [{"xu": "x", "yu": "y"}.get(name, name) for name in header]
-    table = parse_rows(path, header, snapshot.rows, None, ("id", "x", "y", "radius"))
+    rows = whitespace_rows(snapshot.rows)
+    table = parse_rows(path, header, rows, ("id", "x", "y", "radius"), (), ("id",))
     return table, _box_of(snapshot, path), snapshot.timestep
 
 
 def read_lammps_contacts(path: str | Path, columns=DEFAULT_LOCAL_COLUMNS) -> tuple[Table, int]:
     """The pairs of the last snapshot of a ``dump local``: columns ``columns`` (1-based: patom1,
     patom2, force and optionally p4) named ``patom1, patom2, force, p4``; (table, timestep)."""
-    snapshot = read_snapshot(path, "ENTRIES")
     columns = tuple(int(c) for c in columns)
     if len(columns) not in (3, 4) or len(set(columns)) != len(columns):
         raise GranetFileError(
-            f"local columns {columns}: expected 3 or 4 distinct column numbers "
-            "(patom1 patom2 force [p4])"
+            f"local columns {' '.join(map(str, columns))}: expected 3 or 4 distinct column "
+            "numbers (patom1 patom2 force [p4])"
         )
+    snapshot = read_snapshot(path, "ENTRIES")
     width = len(snapshot.header)
-    if max(columns) > width or min(columns) < 1:
-        raise GranetFileError(
-            f"{path}: column {max(columns)} asked for, the entries have {width} columns "
-            f"({' '.join(snapshot.header)})"
-        )
+    for name, column in zip(LOCAL_NAMES, columns, strict=False):
+        if not 1 <= column <= width:
+            raise GranetFileError(
+                f"{path}: column {column} asked for {name}, the entries have {width} columns, "
+                f"numbered 1 to {width} ({' '.join(snapshot.header)})"
+            )
     header = [f"unused_{k}" for k in range(width)]
     for name, column in zip(LOCAL_NAMES, columns, strict=False):
         header[column - 1] = name
     required = LOCAL_NAMES[: len(columns)]
-    return parse_rows(path, header, snapshot.rows, None, required), snapshot.timestep
+    rows = whitespace_rows(snapshot.rows)
+    table = parse_rows(path, header, rows, required, (), ("patom1", "patom2"))
+    return table, snapshot.timestep
 
 
 def read_lammps_packing(
