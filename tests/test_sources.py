@@ -134,3 +134,23 @@ def test_docs_list_every_variable_of_the_dataset():
     expected = set(VARIABLES) | set(PACKING_QUANTITIES) | set(POOLED_EXPONENT_VARIABLES)
     expected |= {"run", "diagram_distance", "diagram_distance_p_value"}
     assert expected <= listed, sorted(expected - listed)
+
+
+def test_the_defaults_in_docs_dem_are_the_codes():
+    text = (ROOT / "docs" / "dem.md").read_text()
+    table = text.split("## The defaults of the protocol", 1)[1].split("\n## ", 1)[0]
+    rows = {}
+    for line in table.splitlines():
+        cells = [cell.strip() for cell in line.strip("|").split("|")]
+        if line.startswith("| ") and len(cells) == 2 and cells[0] != "knob":
+            rows[cells[0]] = cells[1]
+    defaults = SimulationParameters()
+    factor = SAMPLES["D"]["pressure_factor"]
+    assert rows.pop("sample D `pressure_factor`") == (
+        f"{factor:g} (P* = {factor * defaults.target_pressure:g} m g/d)"
+    )
+    assert rows.pop("`stopping`") == defaults.stopping
+    assert rows.pop("`max_steps`") == str(defaults.max_steps)
+    assert len(rows) >= 6, rows
+    for knob, cell in rows.items():
+        assert float(cell.split()[0]) == getattr(defaults, knob.strip("`")), (knob, cell)
