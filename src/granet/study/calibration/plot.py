@@ -20,26 +20,30 @@ def plot(ds: xr.Dataset, path: str | Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     pressures = [float(p) for p in ds["pressure"].values]
     numbers = [float(u) for u in ds["quasi_static"].values]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
     panels = (
         (ds["score"].values, "statements reproduced (+ ½ partly)", "viridis", "{:g}"),
-        (ds["cpu_per_packing"].values, "CPU per packing [s]", "magma_r", "{:.0f}"),
+        (ds["cpu_per_packing"].values, "CPU per packing [s]", "magma_r", "{:.3g}"),
     )
     for ax, (values, title, cmap, fmt) in zip(axes[:2], panels, strict=True):
         image = ax.imshow(values, origin="lower", cmap=cmap, aspect="auto")
+        middle = np.nanmean([np.nanmin(values), np.nanmax(values)])
         for i in range(len(pressures)):
             for j in range(len(numbers)):
                 if np.isfinite(values[i, j]):
+                    # dark text on the light half of the colour map
+                    light = (values[i, j] > middle) == (cmap == "viridis")
                     ax.text(
                         j,
                         i,
                         fmt.format(values[i, j]),
                         ha="center",
                         va="center",
-                        color="w",
+                        color="k" if light else "w",
                         fontsize=9,
                     )
         ax.set_xticks(range(len(numbers)), [f"{u:g}" for u in numbers])
@@ -74,7 +78,10 @@ def plot(ds: xr.Dataset, path: str | Path) -> Path:
         )
     except ValueError:
         pass
-    ax.set_xscale("log")
+    costs = [p.cpu for p in points if np.isfinite(p.cpu) and p.cpu > 0]
+    if costs and max(costs) > 10 * min(costs):
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.set_xlabel("CPU per packing [s]")
     ax.set_ylabel("statements reproduced (+ ½ partly)")
     ax.set_title("the trade: labels P*/u")
