@@ -16,6 +16,7 @@ variable                  dims                meaning
 ``normal_force``          (contact,)          magnitude of the normal force [m g]
 ``tangential_force``      (contact,)          signed tangential force [m g]
 ``overlap``               (contact,)          r_i + r_j - |x_i - x_j| [d], > 0 for touching pairs
+``particle_id``           (grain,)            id of the grain in its source (imported packings)
 ========================  ==================  =====================================================
 
 Only ``position``, ``radius``, ``contact_i``, ``contact_j`` and ``normal_force`` are required
@@ -26,7 +27,9 @@ to within a tolerance (:data:`GAP_TOLERANCE_RADII`; the geometric overlap is
 :func:`contact_overlap`); a missing ``tangential_force`` reads as NaN. An optional
 ``periodic_box`` (bound,) = (xlo, xhi, ylo, yhi) marks a cell periodic in x and y: every distance
 is then the minimum-image distance (:func:`minimum_image`), and a contact across the boundary is a
-contact like any other.
+contact like any other. An optional ``particle_id`` (:data:`PARTICLE_ID`, int64, unique) keeps the
+ids an imported packing's grains had in their source (LAMMPS atom ids, the ``id`` of a CSV table);
+the exports carry them (GraphML node attributes, LAMMPS data file atom ids).
 
 Global attributes hold every parameter of the run, the seed, the granet version, the git commit, the
 final packing fraction, wall pressure, kinetic energy per grain, step count and wall-clock seconds.
@@ -82,6 +85,10 @@ REQUIRED_PACKING_VARIABLES = ("position", "radius", "contact_i", "contact_j", "n
 #: dims of the optional periodic box variable: (xlo, xhi, ylo, yhi)
 PERIODIC_BOX_DIMS = ("bound",)
 
+#: the optional (grain,) variable of the ids the grains had in their source (int64, unique);
+#: not in PACKING_VARIABLES, which lists what a granet simulation writes
+PARTICLE_ID = "particle_id"
+
 
 #: the CF conventions version the files follow (attributes only: granet's reduced units are not
 #: UDUNITS units, so they are given as "1" with the reduced unit named in ``units_note``)
@@ -114,6 +121,7 @@ PACKING_DESCRIPTIONS: dict[str, tuple[str, str | None]] = {
     "tangential_force": ("tangential force", "m g"),
     "overlap": ("disc overlap", "d"),
     "periodic_box": ("periodic box bounds (xlo, xhi, ylo, yhi)", "d"),
+    PARTICLE_ID: ("particle id in the source of the packing", None),
 }
 
 
@@ -627,13 +635,14 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
     :data:`GAP_TOLERANCE_RADII` and :data:`GAP_TOLERANCE_ROUNDING` (the pair does not touch);
     grains spread wider than the sum of all grain diameters (no packing of touching grains in a
     cell walled by touching grains is that wide: a corrupt or absurd position such as 1e300), or a
-    disc whose edge x +- r is not a finite number.
+    disc whose edge x +- r is not a finite number; a ``particle_id`` that is not (grain,)
+    integers or gives one id to two grains.
     Only :data:`REQUIRED_PACKING_VARIABLES` must be present; the checks of an optional variable
     run when it is. With a ``periodic_box`` (see :func:`packing_box`): overlaps are recomputed
     with minimum-image distances, grains may not lie more than a box length outside the box, and
     the box sides must exceed two of the largest diameters.
     Cost O(N + C) for N grains and C contacts, plus a sort of the pair keys when the contacts are
-    not listed in order.
+    not listed in order and a sort of the particle ids.
     """
     missing = [name for name in REQUIRED_PACKING_VARIABLES if name not in ds]
     if missing:
@@ -677,6 +686,7 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
             f"{path}: variable 'wall' holds {wall[k].item()!r} at grain {k}; "
             "expected 0 (bulk) or 1 (wall)"
         )
+    _check_particle_ids(ds, path)
     radius = np.asarray(ds["radius"].values, dtype=np.float64)
     if np.any(radius <= 0):
         raise GranetFileError(f"{path}: variable 'radius': non-positive radius")
@@ -727,6 +737,31 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
                 "contact(s)): the positions do not match the contact list"
             )
     return ds
+
+
+def _check_particle_ids(ds: xr.Dataset, path) -> None:
+    """Refuse a ``particle_id`` of other dims, of values that are not integers, or giving one id
+    to two grains (the exports name grains by it)."""
+    if PARTICLE_ID not in ds:
+        return
+    var = ds[PARTICLE_ID]
+    if var.dims != ("grain",):
+        raise GranetFileError(
+            f"{path}: variable {PARTICLE_ID!r} has dims {var.dims}, expected ('grain',)"
+        )
+    if var.dtype.kind not in "iu":
+        raise GranetFileError(
+            f"{path}: variable {PARTICLE_ID!r} has dtype {var.dtype}, expected integer ids"
+        )
+    ids = var.values
+    order = np.argsort(ids, kind="stable")
+    same = np.flatnonzero(ids[order][1:] == ids[order][:-1])
+    if same.size:
+        a, b = sorted(order[same[0] : same[0] + 2].tolist())
+        raise GranetFileError(
+            f"{path}: variable {PARTICLE_ID!r}: id {ids[a].item()} is given to grains {a} and "
+            f"{b}; particle ids are unique"
+        )
 
 
 def _check_span(ds: xr.Dataset, radius: np.ndarray, box, path) -> np.ndarray:
@@ -858,6 +893,7 @@ def packing_from_arrays(
     wall=None,
     tangential_force=None,
     box=None,
+    particle_id=None,
     attrs: dict | None = None,
 ) -> xr.Dataset:
     """A validated packing dataset from plain arrays (another DEM code, an experiment).
@@ -873,6 +909,8 @@ def packing_from_arrays(
     wall : optional (N,) 0/1 flags of the wall grains (default: no wall grain)
     tangential_force : optional (C,) tangential forces (not used by the metrics)
     box : optional periodic bounds (xlo, xhi, ylo, yhi); None for a cell that is not periodic
+    particle_id : optional (N,) integer ids of the grains in their source (e.g. LAMMPS atom
+        ids), unique; stored as int64 ``particle_id``
     attrs : optional global attributes (e.g. where the data came from)
 
     Returns
@@ -934,6 +972,8 @@ def packing_from_arrays(
         data["tangential_force"] = (("contact",), tangential)
     if box is not None:
         data["periodic_box"] = (PERIODIC_BOX_DIMS, np.asarray(box, dtype=np.float64).reshape(-1))
+    if particle_id is not None:
+        data[PARTICLE_ID] = (("grain",), _int64_ids(particle_id, n_grain, label))
     ds = xr.Dataset(data, attrs=dict(attrs or {}))
     describe_packing(ds)
     for name in ("normal_force", "tangential_force"):
@@ -941,6 +981,34 @@ def packing_from_arrays(
             ds[name].attrs["units_note"] = "as given by the source (the metrics use f/<F> only)"
     _check_finite(ds, label)
     return validate_packing(ds, label)
+
+
+def _int64_ids(particle_id, n_grain: int, label: str) -> np.ndarray:
+    """``particle_id`` as int64 (N,), refusing other shapes and values that are not integers
+    within int64."""
+    ids = np.asarray(particle_id)
+    if ids.shape != (n_grain,):
+        raise GranetFileError(f"{label}: particle_id has shape {ids.shape}, expected ({n_grain},)")
+    if ids.dtype.kind == "f":
+        whole = np.isfinite(ids) & (ids == np.floor(ids))
+        if not np.all(whole):
+            k = int(np.flatnonzero(~whole)[0])
+            raise GranetFileError(
+                f"{label}: particle_id {ids[k].item()!r} at grain {k} is not an integer"
+            )
+        outside = (ids < -(2.0**63)) | (ids >= 2.0**63)  # 2^63 itself is no int64
+    elif ids.dtype.kind == "u":
+        outside = ids > np.iinfo(np.int64).max
+    elif ids.dtype.kind == "i":
+        outside = np.zeros(ids.shape, dtype=bool)
+    else:
+        raise GranetFileError(f"{label}: particle_id has dtype {ids.dtype}, expected integers")
+    if np.any(outside):
+        k = int(np.flatnonzero(outside)[0])
+        raise GranetFileError(
+            f"{label}: particle_id {ids[k].item()!r} at grain {k} does not fit in a 64-bit integer"
+        )
+    return ids.astype(np.int64)
 
 
 def write_packing(ds: xr.Dataset, path: str | os.PathLike) -> Path:

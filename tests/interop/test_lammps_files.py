@@ -143,6 +143,9 @@ def test_data_file_text_keeps_the_periodic_box_and_the_grains(tmp_path):
     text = lammps_data_text(ds)
     assert "3 atoms" in text and "0.0 6.0 xlo xhi" in text and "Atoms # sphere" in text
     rows = [line.split() for line in text.splitlines()[-3:]]
-    assert [row[0] for row in rows] == ["1", "2", "3"]
+    assert [row[0] for row in rows] == ["3", "5", "7"]  # the atom ids of the dump
     np.testing.assert_array_equal([float(row[4]) for row in rows], ds["position"].values[:, 0])
     assert {float(row[2]) for row in rows} == {1.0}  # the diameter
+    renumbered = lammps_data_text(ds, renumber=True)
+    assert [line.split()[0] for line in renumbered.splitlines()[-3:]] == ["1", "2", "3"]
+    assert lammps_data_text(ds.drop_vars("particle_id")) == renumbered

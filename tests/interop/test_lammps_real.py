@@ -111,3 +111,38 @@ def test_granet_packing_exported_to_lammps_gives_back_k_n_delta(tmp_path):
     np.testing.assert_allclose(
         back["normal_force"].values[order_lammps], expected, rtol=1e-9, atol=0
     )
+
+
+def test_ids_and_wall_types_round_trip_through_lammps(tmp_path):
+    # a granet packing (walls of type 2 in the data file) with sparse atom ids: LAMMPS reads the
+    # data file and dumps its atoms with their types; imported with the wall type, the packing
+    # has the same ids and walls and writes the same data file, byte for byte
+    from granet.dem import sample_parameters
+    from granet.dem.protocol import simulate_packing
+    from granet.interop.lammps import lammps_data_text
+
+    params = sample_parameters("A")
+    packing = simulate_packing(params, 32, seed=1)
+    ids = 5 + 3 * np.arange(packing.sizes["grain"])
+    packing = packing.assign(particle_id=("grain", ids))
+    data = write_lammps_data(packing, tmp_path / "packing.data")
+    script = [
+        "units lj",
+        "dimension 2",
+        "boundary f f p",
+        "atom_style sphere",
+        "atom_modify map array",
+        "comm_modify vel yes",
+        "read_data packing.data",
+        f"pair_style gran/hooke/history {params.normal_stiffness!r} 0.0 0.0 0.0 0.5 1",
+        "pair_coeff * *",
+        "neighbor 0.2 bin",
+        *[line.replace("id x y radius", "id type x y radius") for line in DUMP_LINES],
+        "run 0",
+    ]
+    run_lmp(tmp_path, script)
+    back = read_lammps_packing(tmp_path / "atoms.dump", tmp_path / "contacts.dump", wall_types=[2])
+    assert back["particle_id"].values.tolist() == ids.tolist()
+    np.testing.assert_array_equal(back["wall"].values, packing["wall"].values)
+    assert back["wall"].values.any() and not back["wall"].values.all()
+    assert lammps_data_text(back) == data.read_text()

@@ -4,6 +4,7 @@ Examples::
 
     granet export packing.nc --graphml network.graphml --threshold 1
     granet export packing.nc --lammps-data packing.data
+    granet export packing.nc --lammps-data packing.data --renumber-atoms
 """
 
 from __future__ import annotations
@@ -24,6 +25,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--threshold", type=float, default=0.0, help="f/<F> of the GraphML network (default 0)"
     )
     parser.add_argument("--lammps-data", help="LAMMPS data file (atom_style sphere) to write")
+    parser.add_argument(
+        "--renumber-atoms",
+        action="store_true",
+        help="--lammps-data: atom ids 1..N in grain order, not the packing's particle ids",
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -35,6 +41,8 @@ def run(args) -> int:
 
     if args.graphml is None and args.lammps_data is None:
         raise ValueError("nothing to export: give --graphml and/or --lammps-data")
+    if args.renumber_atoms and args.lammps_data is None:
+        raise ValueError("--renumber-atoms is for --lammps-data")
     outputs = [(args.graphml, "--graphml"), (args.lammps_data, "--lammps-data")]
     refuse_same_output(outputs)
     for path, option in outputs:
@@ -54,5 +62,5 @@ def run(args) -> int:
     if args.lammps_data is not None:
         from granet.interop.lammps import write_lammps_data
 
-        write_lammps_data(packing, args.lammps_data)
+        write_lammps_data(packing, args.lammps_data, renumber=args.renumber_atoms)
     return 0

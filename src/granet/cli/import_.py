@@ -6,6 +6,8 @@ Examples::
     granet import --format csv --particles P.csv --contacts C.csv --box 0 40 0 40 --periodic \\
         -o packing.nc
     granet import --format lammps --particles atoms.dump --contacts contacts.dump -o packing.nc
+    granet import --format lammps --particles atoms.dump --contacts contacts.dump \\
+        --wall-type 2 -o packing.nc
 
 The formats are described in docs/interop.md (and :mod:`granet.interop`).
 """
@@ -26,7 +28,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument(
         "--particles",
         required=True,
-        help="csv: id,x,y,radius[,wall]; lammps: dump custom with id x y radius",
+        help="csv: id,x,y,radius[,wall]; lammps: dump custom with id x y radius (and type "
+        "for --wall-type)",
     )
     parser.add_argument(
         "--contacts",
@@ -54,6 +57,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="lammps: 1-based columns of patom1 patom2 force [p4] in the dump local entries "
         "(default 1 2 3 4)",
     )
+    # integers are read by granet.limits.integer_value in run (1e5 is a number; one-line refusals)
+    parser.add_argument(
+        "--wall-type",
+        nargs="+",
+        default=None,
+        metavar="T",
+        help="lammps: atom types of the wall grains (the atoms dump needs a type column); "
+        "default: no wall grain",
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -71,6 +83,11 @@ def run(args) -> int:
 
         if args.local_columns is not None:
             raise ValueError("--local-columns is for --format lammps")
+        if args.wall_type is not None:
+            raise ValueError(
+                "--wall-type is for --format lammps (a CSV table flags wall grains in its wall "
+                "column)"
+            )
         if args.periodic and args.box is None:
             raise ValueError("--periodic needs --box XLO XHI YLO YHI")
         if args.box is not None and not args.periodic:
@@ -81,10 +98,12 @@ def run(args) -> int:
         packing = read_csv_packing(args.particles, args.contacts, box=args.box)
     else:
         from granet.interop.lammps import DEFAULT_LOCAL_COLUMNS, read_lammps_packing
+        from granet.limits import integer_value
 
         if args.box is not None or args.periodic:
             raise ValueError("--box/--periodic are for --format csv (a dump has its own bounds)")
         columns = args.local_columns or DEFAULT_LOCAL_COLUMNS
-        packing = read_lammps_packing(args.particles, args.contacts, columns)
+        wall_types = [integer_value(text, "--wall-type") for text in args.wall_type or ()]
+        packing = read_lammps_packing(args.particles, args.contacts, columns, wall_types)
     write_packing(packing, args.output)
     return 0

@@ -7,6 +7,9 @@
   from a granet packing;
 * :mod:`granet.interop.graphml`: the threshold network as GraphML.
 
+An imported packing keeps its grains' ids (``particle_id``); the GraphML nodes and the LAMMPS
+data file's atoms carry them, and GraphML also carries a periodic box.
+
 Every reader refuses a bad file with the file and the line or column named
 (:class:`granet.io.GranetFileError`) and returns a validated packing
 (:func:`granet.io.packing_from_arrays`). The exact LAMMPS input lines are in docs/interop.md.

@@ -91,7 +91,7 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
         raise GranetFileError(
             f"{particles}: line {grains.line[k]}, column 'radius': non-positive radius"
         )
-    ds = packing_from_arrays(
+    return packing_from_arrays(
         np.column_stack([grains.columns["x"], grains.columns["y"]]),
         radius,
         first,
@@ -100,11 +100,10 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
         wall=wall,
         tangential_force=pairs.columns.get("tangential_force"),
         box=box,
+        particle_id=ids,
         attrs={
             "source_format": "csv",
             "source_particles": Path(particles).name,
             "source_contacts": Path(contacts).name,
         },
     )
-    ds["particle_id"] = ("grain", ids, {"long_name": "particle id in the source file"})
-    return ds
