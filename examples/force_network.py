@@ -27,14 +27,12 @@ matplotlib.use("Agg")  # files only, no window
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
-from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
 
 from granet.dem import sample_parameters  # noqa: E402
 from granet.dem.protocol import simulate_packing  # noqa: E402
+from granet.figures import draw_force_network, new_figure  # noqa: E402
 from granet.interop.graphml import write_graphml  # noqa: E402
 from granet.io import write_packing  # noqa: E402
-from granet.network import threshold_graph  # noqa: E402
 
 THRESHOLD = 1.0  # f/<F>: the network of the contacts carrying more than the mean force
 
@@ -61,27 +59,14 @@ def plot_mean_degree(dataset: Path, out: Path) -> Path:
 
 
 def plot_force_network(packing: xr.Dataset, out: Path) -> Path:
-    """The discs (wall grains dark) and the edges of the network at f/<F> = THRESHOLD."""
-    graph = threshold_graph(packing, THRESHOLD)
-    position = packing["position"].values
-    figure, ax = plt.subplots(figsize=(5, 5), layout="constrained")
-    colours = np.where(packing["wall"].values[:, None] == 1, [[0.4] * 3], [[0.85] * 3])
-    discs = [Circle(xy, r) for xy, r in zip(position, packing["radius"].values, strict=True)]
-    ax.add_collection(PatchCollection(discs, facecolors=colours, edgecolors="white", lw=0.3))
-    edges = list(graph.edges(data="normal_force"))
-    segments = [[position[a], position[b]] for a, b, _ in edges]
-    force = np.array([f for _, _, f in edges])
-    ax.add_collection(LineCollection(segments, linewidths=3.0 * force / force.max(), colors="k"))
-    # frame the bulk: the rows of wall grains reach far past the corners of the cell
-    bulk = position[packing["wall"].values == 0]
-    ax.set_xlim(bulk[:, 0].min() - 1.5, bulk[:, 0].max() + 1.5)
-    ax.set_ylim(bulk[:, 1].min() - 1.5, bulk[:, 1].max() + 1.5)
-    ax.set_aspect("equal")
-    ax.set_axis_off()
-    ax.set_title(f"force network at f/<F> = {THRESHOLD:g}: {graph.number_of_edges()} edges")
+    """The discs (wall grains dark) and the edges of the network at f/<F> = THRESHOLD, drawn as
+    ``granet plot`` and Fig. 1 draw them (granet.figures.draw_force_network)."""
+    figure = new_figure(5, 5)
+    ax = figure.add_subplot()
+    drawn, _ = draw_force_network(ax, packing, THRESHOLD)
+    ax.set_title(f"force network at f/<F> = {THRESHOLD:g}: {drawn} edges")
     path = out / "force_network.png"
     figure.savefig(path, dpi=120)
-    plt.close(figure)
     return path
 
 

@@ -44,7 +44,7 @@ import xarray as xr
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import NullFormatter
 
 from granet.io import (
@@ -53,8 +53,11 @@ from granet.io import (
     GranetFileError,
     atomic_output,
     load_packing,
+    minimum_image,
     open_checked,
+    packing_box,
 )
+from granet.network.graph import bulk_contacts, wrap_into_box
 from granet.study.dataset import DATASET_KIND
 
 #: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
@@ -172,49 +175,162 @@ def _exponential_reference(ax, ds, name, series, slope: float, start: float = 1.
 # the figures
 
 
-def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure:
-    """Fig. 1: a packing with its force chains.
+#: disc colours of the force-network drawings (RGBA): bulk grains faint, wall grains darker
+BULK_COLOUR = (0.85, 0.85, 0.88, 1.0)
+WALL_COLOUR = (0.35, 0.35, 0.4, 1.0)
 
-    Discs are drawn at their radius (bulk light, wall grains dark); every contact is a line between
-    the two centres with width w = w_max F_n / max(F_n), so the thickness is proportional to the
-    normal force (w_max = 2.5 points for 2000 grains, scaled as 1/sqrt(N), at most 4 points). The
-    view frames the bulk and the wall grains next to it.
+
+def default_line_width(n_bulk: int) -> float:
+    """The widest contact line of a force-network drawing [points]: 2.5 for 2000 bulk grains,
+    scaled as 1/sqrt(N) so that lines keep to the discs, at most 4."""
+    return min(4.0, 2.5 * np.sqrt(2000.0 / max(int(n_bulk), 1)))
+
+
+def draw_force_network(
+    ax, packing: xr.Dataset, threshold: float | None = None, max_line_width: float | None = None
+) -> tuple[int, int]:
+    """Draw a packing's discs and its force network on ``ax`` (Fig. 1, ``granet plot``).
+
+    Discs are drawn at their radius (bulk grains light, wall grains darker). Each contact is a
+    line between the two centres of width w = w_max F_n / max(F_n), the maximum taken over every
+    contact that could be drawn, so the widths of drawings at different thresholds compare;
+    w_max is :func:`default_line_width` unless given.
+
+    ``threshold`` None draws every contact (bulk and wall grains); a number f draws the network
+    at f/<F> = f: the bulk–bulk contacts with F_n > f <F>, <F> their mean (all of them at f = 0;
+    :meth:`granet.network.graph.BulkContacts.edge_mask`, the edges granet analyze counts).
+
+    In a periodic cell (``periodic_box``) the discs are wrapped into the box and drawn also where
+    they reach across an edge; a contact through the boundary is drawn from each disc towards
+    the nearest image of the other (minimum image), and everything is clipped to the box, so no
+    line spans the box. Without a box the view frames the bulk and the wall grains next to it.
+
+    Returns (contacts drawn, contacts that could be drawn: every contact, or every bulk–bulk
+    contact with a threshold).
     """
     position = np.asarray(packing["position"].values, dtype=float)
     radius = np.asarray(packing["radius"].values, dtype=float)
-    wall = np.asarray(packing["wall"].values).astype(bool)
-    ci = np.asarray(packing["contact_i"].values, dtype=np.int64)
-    cj = np.asarray(packing["contact_j"].values, dtype=np.int64)
-    force = np.asarray(packing["normal_force"].values, dtype=float)
+    if "wall" in packing:
+        wall = np.asarray(packing["wall"].values).astype(bool)
+    else:
+        wall = np.zeros(radius.size, dtype=bool)
+    box = packing_box(packing)
+    if box is not None:
+        position = wrap_into_box(position, box)
+    if threshold is None:
+        ci = np.asarray(packing["contact_i"].values, dtype=np.int64)
+        cj = np.asarray(packing["contact_j"].values, dtype=np.int64)
+        force = np.asarray(packing["normal_force"].values, dtype=float)
+        largest = float(force.max()) if force.size else 0.0
+        available = int(force.size)
+    else:
+        contacts = bulk_contacts(packing)
+        edges = contacts.edge_mask(threshold)
+        ci = contacts.grain[contacts.first[edges]]
+        cj = contacts.grain[contacts.second[edges]]
+        force = contacts.normal_force[edges]
+        largest = float(contacts.normal_force.max())
+        available = int(contacts.normal_force.size)
 
-    figure = new_figure(6.0, 6.0)
-    ax = figure.add_subplot()
-    colours = np.where(wall[:, None], [[0.35, 0.35, 0.4, 1.0]], [[0.85, 0.85, 0.88, 1.0]])
+    colours = np.where(wall[:, None], [WALL_COLOUR], [BULK_COLOUR])
     discs = PatchCollection(
         [Circle((x, y), r) for (x, y), r in zip(position, radius, strict=True)],
         facecolors=colours,
         edgecolors="none",
     )
     ax.add_collection(discs)
-    if force.size and force.max() > 0:
-        if max_line_width is None:
-            max_line_width = min(4.0, 2.5 * np.sqrt(2000.0 / max(int((~wall).sum()), 1)))
-        segments = np.stack([position[ci], position[cj]], axis=1)
-        widths = max_line_width * force / force.max()
-        keep = widths > 0
-        chains = LineCollection(
-            segments[keep], linewidths=widths[keep], colors="black", capstyle="round"
+    clip = None
+    if box is not None:
+        clip = Rectangle(
+            (box[0], box[2]),
+            box[1] - box[0],
+            box[3] - box[2],
+            fill=False,
+            edgecolor="0.6",
+            linewidth=0.5,
+            transform=ax.transData,
         )
+        ax.add_patch(clip)
+        # set after add_collection, which would replace a rectangular clip with the axes
+        discs.set_clip_path(clip)
+        images, image_colours = _periodic_disc_images(position, radius, box)
+        if images:
+            copies = PatchCollection(images, facecolors=colours[image_colours], edgecolors="none")
+            ax.add_collection(copies)
+            copies.set_clip_path(clip)
+
+    drawn = 0
+    if force.size and largest > 0:
+        if max_line_width is None:
+            max_line_width = default_line_width(int((~wall).sum()))
+        start = position[ci]
+        delta = minimum_image(position[cj] - start, box)
+        widths = max_line_width * force / largest
+        keep = widths > 0
+        drawn = int(np.count_nonzero(keep))
+        segments = np.stack([start, start + delta], axis=1)[keep]
+        line_widths = widths[keep]
+        if box is not None:
+            # the other half of a contact through the boundary, drawn from the second disc
+            crossing = keep & np.any(position[cj] - start != delta, axis=1)
+            end = position[cj[crossing]]
+            segments = np.concatenate([segments, np.stack([end, end - delta[crossing]], axis=1)])
+            line_widths = np.concatenate([line_widths, widths[crossing]])
+        chains = LineCollection(segments, linewidths=line_widths, colors="black", capstyle="round")
         ax.add_collection(chains)
-    # frame the bulk and the wall grains next to it; wall rows may reach far past the corners
-    bulk = ~wall if (~wall).any() else np.ones_like(wall)
-    low = (position[bulk] - radius[bulk, None]).min(axis=0)
-    high = (position[bulk] + radius[bulk, None]).max(axis=0)
-    margin = 2.2 * float(radius.max()) + 0.01 * (high - low).max()
-    ax.set_xlim(low[0] - margin, high[0] + margin)
-    ax.set_ylim(low[1] - margin, high[1] + margin)
+        if clip is not None:
+            chains.set_clip_path(clip)
+
+    if box is not None:
+        margin = 0.02 * max(box[1] - box[0], box[3] - box[2])
+        ax.set_xlim(box[0] - margin, box[1] + margin)
+        ax.set_ylim(box[2] - margin, box[3] + margin)
+    else:
+        # frame the bulk and the wall grains next to it; wall rows may reach far past the corners
+        bulk = ~wall if (~wall).any() else np.ones_like(wall)
+        low = (position[bulk] - radius[bulk, None]).min(axis=0)
+        high = (position[bulk] + radius[bulk, None]).max(axis=0)
+        margin = 2.2 * float(radius.max()) + 0.01 * (high - low).max()
+        ax.set_xlim(low[0] - margin, high[0] + margin)
+        ax.set_ylim(low[1] - margin, high[1] + margin)
     ax.set_aspect("equal")
     ax.set_axis_off()
+    return drawn, available
+
+
+def _periodic_disc_images(
+    position: np.ndarray, radius: np.ndarray, box: np.ndarray
+) -> tuple[list[Circle], np.ndarray]:
+    """The periodic images of the discs that reach into the box across an edge, and the index
+    of the disc each image copies."""
+    length = np.array([box[1] - box[0], box[3] - box[2]])
+    images, index = [], []
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            if sx == 0 and sy == 0:
+                continue
+            shifted = position + length * np.array([sx, sy])
+            inside = (
+                (shifted[:, 0] - radius < box[1])
+                & (shifted[:, 0] + radius > box[0])
+                & (shifted[:, 1] - radius < box[3])
+                & (shifted[:, 1] + radius > box[2])
+            )
+            for k in np.flatnonzero(inside):
+                images.append(Circle(tuple(shifted[k]), radius[k]))
+                index.append(k)
+    return images, np.asarray(index, dtype=np.int64)
+
+
+def figure01(packing: xr.Dataset, max_line_width: float | None = None) -> Figure:
+    """Fig. 1: a packing with its force chains.
+
+    Every contact is drawn, with line width proportional to the normal force
+    (:func:`draw_force_network`, which ``granet plot`` draws at a threshold).
+    """
+    figure = new_figure(6.0, 6.0)
+    ax = figure.add_subplot()
+    draw_force_network(ax, packing, max_line_width=max_line_width)
     title = "compressed packing, line width ∝ normal force"
     if "packing_fraction" in packing.attrs:
         title += f" (φ = {float(packing.attrs['packing_fraction']):.3f})"

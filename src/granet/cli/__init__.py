@@ -11,9 +11,11 @@ numba.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +28,8 @@ SUBCOMMANDS = {
     "refit": "granet.cli.refit",
     "import": "granet.cli.import_",
     "export": "granet.cli.export",
+    "info": "granet.cli.info",
+    "plot": "granet.cli.plot",
 }
 
 
@@ -93,6 +97,56 @@ def refuse_same_output(outputs: list[tuple[str | None, str]]) -> None:
                     f"{first_option} {first} and {second_option} {second} name the same file: "
                     "one output would replace the other"
                 )
+
+
+#: progress bars of granet analyze and granet gather: percent, count, elapsed and remaining time
+PROGRESS_BAR_FORMAT = (
+    "{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} {unit} [{elapsed}<{remaining}{postfix}]"
+)
+
+
+def stderr_is_terminal() -> bool:
+    """Whether stderr is a terminal: progress bars are drawn there only, never into a log."""
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):  # replaced by an object without isatty, or closed
+        return False
+
+
+@contextlib.contextmanager
+def calls_reported(
+    module_name: str,
+    function_name: str,
+    before: Callable[..., None] | None = None,
+    after: Callable[..., None] | None = None,
+) -> Iterator[None]:
+    """Within the block, every call of the module-level function ``module_name.function_name``
+    runs ``before(*args, **kwargs)`` first and ``after(result, *args, **kwargs)`` once it
+    returns; the function is restored on leaving.
+
+    For progress bars over library functions that take no progress callback: the library calls
+    the function through its module, so the wrapped one is what runs. A function that is not
+    there leaves the bar where it is, and the work unchanged.
+    """
+    module = importlib.import_module(module_name)
+    original = getattr(module, function_name, None)
+    if original is None:
+        yield
+        return
+
+    def reported(*args, **kwargs):
+        if before is not None:
+            before(*args, **kwargs)
+        result = original(*args, **kwargs)
+        if after is not None:
+            after(result, *args, **kwargs)
+        return result
+
+    setattr(module, function_name, reported)
+    try:
+        yield
+    finally:
+        setattr(module, function_name, original)
 
 
 def _one_line(exc: Exception) -> str:

@@ -14,9 +14,15 @@ any value is generated or the packing is read; so is a ``--cbb-trials`` above ``
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
 
+from granet.cli import PROGRESS_BAR_FORMAT, calls_reported, stderr_is_terminal
 from granet.limits import MAX_CBB_TRIALS, MAX_THRESHOLDS
 from granet.thresholds import DEFAULT_THRESHOLD_TEXT, parse_thresholds
+
+#: the module whose per-threshold and topology steps the progress bar follows
+ANALYSIS_MODULE = "granet.network.analyze"
 
 #: the CLI's name for the one threshold parser (text form ``start:stop:step`` or ``0,0.5,1``)
 parse_threshold_list = parse_thresholds
@@ -89,8 +95,66 @@ def run(args) -> int:
     thresholds = parse_thresholds(args.thresholds, max_thresholds, "--max-thresholds")
     refuse_overwriting_input(args.packing, args.output)
     check_output_path(args.output, "-o")
-    metrics = analyze_packing(
-        args.packing, thresholds, seed=seed, cbb_trials=cbb_trials, threads=threads
-    )
-    write_metrics(metrics, args.output)
+    bar = AnalysisProgress(args.packing, thresholds) if stderr_is_terminal() else None
+    try:
+        with bar.watching() if bar is not None else contextlib.nullcontext():
+            metrics = analyze_packing(
+                args.packing, thresholds, seed=seed, cbb_trials=cbb_trials, threads=threads
+            )
+        write_metrics(metrics, args.output)
+        if bar is not None:
+            bar.done()
+    finally:
+        if bar is not None:
+            bar.close()
     return 0
+
+
+class AnalysisProgress:
+    """A tqdm bar on stderr over the thresholds of one analysis, then the persistence diagrams.
+
+    Thresholds with the same edge count have one network, computed once: the bar advances by
+    all of them when it is done."""
+
+    def __init__(self, packing: str, thresholds):
+        from collections import Counter
+
+        import numpy as np
+        from tqdm import tqdm
+
+        from granet.network.graph import bulk_contacts
+
+        # the networks granet.network.analyze_packing computes, one per distinct edge count
+        contacts = bulk_contacts(packing)
+        self.thresholds_of = Counter(
+            int(np.count_nonzero(contacts.edge_mask(value))) for value in thresholds
+        )
+        self.bar = tqdm(
+            total=len(thresholds),
+            desc=f"analyze {packing}",
+            unit="thresholds",
+            file=sys.stderr,
+            leave=True,
+            bar_format=PROGRESS_BAR_FORMAT,
+        )
+
+    def network_done(self, result, contacts, network, *args) -> None:
+        self.bar.update(self.thresholds_of.get(network.n_edges, 0))
+
+    def topology_started(self, *args) -> None:
+        self.bar.set_postfix_str("persistence diagrams")
+
+    @contextlib.contextmanager
+    def watching(self):
+        with (
+            calls_reported(ANALYSIS_MODULE, "_threshold_metrics", after=self.network_done),
+            calls_reported(ANALYSIS_MODULE, "_topology_metrics", before=self.topology_started),
+        ):
+            yield
+        self.bar.set_postfix_str("writing")
+
+    def done(self) -> None:
+        self.bar.set_postfix_str("done")
+
+    def close(self) -> None:
+        self.bar.close()

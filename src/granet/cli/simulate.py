@@ -139,15 +139,23 @@ def check_stable_time_step(params, sample: str, n: int) -> None:
 
 
 class _ProgressBar:
-    """tqdm bar on stderr: phase, simulated time, packing fraction, pressure, ETA."""
+    """tqdm bar on stderr: percent done, phase, simulated time, packing fraction, pressure,
+    ETA."""
 
     def __init__(self, description: str):
         from tqdm import tqdm
 
-        self.bar = tqdm(total=1000, desc=description, file=sys.stderr, unit="‰", leave=True)
+        self.bar = tqdm(
+            total=100,
+            desc=description,
+            file=sys.stderr,
+            leave=True,
+            bar_format="{desc}: {percentage:5.1f}%|{bar}| {elapsed}<{remaining}{postfix}",
+        )
 
     def __call__(self, info: dict) -> None:
-        self.bar.n = int(1000 * info["progress"])
+        # tenths of a percent: the bar moves between reports of a slow run
+        self.bar.n = round(100 * info["progress"], 1)
         self.bar.set_postfix_str(
             f"{info['phase']} t={info['time']:.2f} phi={info['packing_fraction']:.3f} "
             f"P={info['pressure']:.1f} Ek={info['kinetic_energy']:.1e}",

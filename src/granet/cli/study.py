@@ -9,7 +9,14 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
 from pathlib import Path
+
+from granet.cli import PROGRESS_BAR_FORMAT, calls_reported, stderr_is_terminal
+
+#: the module whose file reads and diagram distances the progress bar of gather follows
+GATHER_MODULE = "granet.study.dataset"
 
 
 def add_parser(subparsers) -> None:
@@ -61,8 +68,16 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.output, "-o")
         # an empty config file means no config, as before
         config = (read_yaml(args.config, "--config") or None) if args.config else None
-        dataset = gather(args.metrics, config)
-        write_dataset(dataset, args.output)
+        bar = GatherProgress(len(args.metrics)) if stderr_is_terminal() else None
+        try:
+            with bar.watching() if bar is not None else contextlib.nullcontext():
+                dataset = gather(args.metrics, config)
+            write_dataset(dataset, args.output)
+            if bar is not None:
+                bar.done()
+        finally:
+            if bar is not None:
+                bar.close()
         print(f"wrote {args.output}: {dict(dataset.sizes)}")
         return 0
     from granet.figures import load_study_dataset, make_figures
@@ -82,3 +97,43 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"wrote {len(written)} files to {args.output}")
     return 0
+
+
+class GatherProgress:
+    """A tqdm bar on stderr over the metric files gathered: one step per file read, then the
+    combination (seed statistics, the distances between persistence diagrams)."""
+
+    def __init__(self, n_files: int):
+        from tqdm import tqdm
+
+        self.bar = tqdm(
+            total=n_files,
+            desc="gather",
+            unit="files",
+            file=sys.stderr,
+            leave=True,
+            bar_format=PROGRESS_BAR_FORMAT,
+        )
+
+    def file_read(self, *args) -> None:
+        self.bar.update(1)
+        if self.bar.n == self.bar.total:
+            self.bar.set_postfix_str("combining")
+
+    def distances_started(self, *args, **kwargs) -> None:
+        self.bar.set_postfix_str("persistence-diagram distances")
+
+    @contextlib.contextmanager
+    def watching(self):
+        with (
+            calls_reported(GATHER_MODULE, "load_block", after=self.file_read),
+            calls_reported(GATHER_MODULE, "diagram_distances", before=self.distances_started),
+        ):
+            yield
+        self.bar.set_postfix_str("writing")
+
+    def done(self) -> None:
+        self.bar.set_postfix_str("done")
+
+    def close(self) -> None:
+        self.bar.close()
