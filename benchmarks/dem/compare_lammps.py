@@ -1,7 +1,11 @@
 """Step-by-step comparison of granet.dem with LAMMPS on the same states; prints a table.
 
     .venv/bin/python benchmarks/dem/compare_lammps.py [--n 512] [--steps 2000] [--stir 0.1]
+    .venv/bin/python benchmarks/dem/compare_lammps.py --law hertz_mindlin
 
+``--law hooke`` (the default) compares granet's Hooke law with ``pair gran/hooke/history``,
+``--law hertz_mindlin`` its Hertz–Mindlin law with ``pair_style granular`` (``hertz``,
+``damping viscoelastic``, ``tangential mindlin``: granet.testing.lammps.GranularHertzMindlin).
 Cases (all with damping proportional to the reduced mass, LAMMPS' convention, and no clamp of the
 attractive dashpot, as LAMMPS' default):
 
@@ -54,9 +58,13 @@ HEADER = (
 )
 
 
+#: the LAMMPS coefficients of each law, by granet's name of the law
+LAWS = {"hooke": lammps.GranularLaw, "hertz_mindlin": lammps.GranularHertzMindlin}
+
+
 def compare(
     system: lammps.DiscSystem,
-    law: lammps.GranularLaw,
+    law: lammps.GranularLaw | lammps.GranularHertzMindlin,
     steps: int,
     time_step: float = 1e-4,
     lmp: str | None = None,
@@ -80,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=2000, help="steps of the dense runs")
     parser.add_argument("--stir", type=float, default=0.1, help="stirring speed [d/tau]")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--law", choices=sorted(LAWS), default="hooke", help="the contact law")
     parser.add_argument(
         "--packing",
         action="append",
@@ -93,22 +102,24 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     started = time.perf_counter()
     print(HEADER)
-    law = lammps.GranularLaw()
+    law_of = LAWS[args.law]
+    law = law_of()
     collision_steps = 600  # the contact lasts ~ 0.008 tau = 80 steps; 0.05 d gap closes in 250
     head_on = two_discs()
     diff, reference, final = compare(head_on, law, collision_steps, lmp=lmp)
     print(diff.row("head-on", 2, collision_steps, law.friction))
     lines = [
-        f"restitution head-on: formula {restitution_formula(law, 1.0, head_on.mass[1]):.6f}, "
-        f"LAMMPS {restitution(head_on, reference.system(head_on)):.6f}, "
+        f"restitution head-on: LAMMPS {restitution(head_on, reference.system(head_on)):.6f}, "
         f"granet {restitution(head_on, final):.6f}"
     ]
+    if args.law == "hooke":
+        lines[0] += f", formula {restitution_formula(law, 1.0, head_on.mass[1]):.6f}"
     oblique = two_discs(impact_parameter=0.3, spin=3.0)
     diff, _, _ = compare(oblique, law, collision_steps, lmp=lmp)
     print(diff.row("oblique", 2, collision_steps, law.friction))
     dense = lammps.stir(lammps.dense_packing(args.n, seed=args.seed), args.stir, args.seed)
     for friction in (0.0, 0.5):
-        friction_law = lammps.GranularLaw(friction=friction)
+        friction_law = law_of(friction=friction)
         diff, _, _ = compare(dense, friction_law, args.steps, lmp=lmp)
         print(diff.row("dense, stirred", dense.n, args.steps, friction))
     still = lammps.dense_packing(args.n, seed=args.seed)
@@ -121,13 +132,14 @@ def main(argv: list[str] | None = None) -> int:
             ("packing, as is", packing),
         ):
             for friction in (0.0, 0.5):
-                friction_law = lammps.GranularLaw(friction=friction)
+                friction_law = law_of(friction=friction)
                 diff, _, _ = compare(system, friction_law, args.steps, lmp=lmp)
                 print(diff.row(label, system.n, args.steps, friction))
         lines.append(f"packing file {path}: {packing.n} grains, {int(packing.fixed.sum())} walls")
     print()
     print("\n".join(lines))
     statistics = lammps.contact_statistics(still)
+    print(f"law: {args.law}, LAMMPS {' / '.join(law.pair_lines())}")
     print(
         f"dense state: {still.n} grains, {int(still.fixed.sum())} fixed, mean overlap "
         f"{statistics['mean_overlap']:.2e} d, {statistics['contacts_per_bulk_grain']:.2f} "

@@ -32,11 +32,11 @@ from granet.testing import lammps  # noqa: E402
 
 @njit
 def _loop_forces(steps, position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs,
-                 history, normal, tangential, coefficients, time_step, force, torque):  # fmt: skip
+                 history, normal, tangential, law, time_step, force, torque):  # fmt: skip
     for _ in range(steps):
         contact_forces(
             position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-            normal, tangential, coefficients, time_step, True, False, force, torque,
+            normal, tangential, law, time_step, True, False, force, torque,
         )  # fmt: skip
 
 
@@ -79,7 +79,7 @@ def profile(system: lammps.DiscSystem, steps: int, time_step: float = 1e-4) -> d
     normal = np.zeros(pair_i.shape[0])
     tangential = np.zeros(pair_i.shape[0])
     arguments = (work.position, work.velocity, work.omega, work.radius, work.mass, pair_i,
-                 pair_j, n_pairs, history, normal, tangential, law.coefficients(), time_step,
+                 pair_j, n_pairs, history, normal, tangential, law.kernel_parameters(), time_step,
                  force, torque)  # fmt: skip
     _loop_forces(1, *arguments)
     started = time.process_time()

@@ -1,4 +1,5 @@
-"""granet's DEM against LAMMPS ``pair gran/hooke/history`` (opt-in: ``pip install '.[bench]'``).
+"""granet's DEM against LAMMPS ``pair gran/hooke/history`` and, for the Hertz–Mindlin law,
+``pair_style granular`` (opt-in: ``pip install '.[bench]'``).
 
 The harness (granet.testing.lammps) is first checked on its own: a LAMMPS run of a few discs
 must equal, to round-off, a direct transcription of the LAMMPS equations (pair_reference.py); a
@@ -181,6 +182,43 @@ def test_the_comparison_sees_a_changed_law(stirred_packing):
     the round-off tolerances used above: the comparison can fail."""
 
     law = lammps.GranularLaw()
+    clamped = dataclasses.replace(lammps.granet_law(law), limit_damping=True)
+    reference, final = run_both(stirred_packing, law, 1000, granet_law=clamped)
+    dx, dv, _ = largest_differences(reference, final)
+    assert dx > 1e-8 and dv > 1e-6
+
+
+# --- the Hertz–Mindlin law against LAMMPS pair_style granular ---------------------------------
+
+
+@pytest.mark.parametrize("impact_parameter, spin", [(0.0, 0.0), (0.3, 3.0)])
+def test_hertz_mindlin_collision_agrees_to_round_off(impact_parameter, spin):
+    system = lammps.two_discs(impact_parameter=impact_parameter, spin=spin)
+    reference, final = run_both(system, lammps.GranularHertzMindlin(), 600)
+    dx, dv, dw = largest_differences(reference, final)
+    assert dx < 1e-14 and dv < 1e-12 and dw < 1e-12
+    assert final.velocity[0, 0] - final.velocity[1, 0] < 0  # the discs separate
+    if impact_parameter:
+        assert abs(final.omega[1]) > 0.1  # friction spun the second disc
+
+
+@pytest.mark.parametrize("friction, limit_damping", [(0.0, False), (0.5, False), (0.5, True)])
+def test_hertz_mindlin_dense_packing_agrees_to_round_off(stirred_packing, friction, limit_damping):
+    """2000 steps of the stirred packing under pair_style granular (hertz, damping
+    viscoelastic, tangential mindlin) and under granet's Hertz–Mindlin law."""
+    law = lammps.GranularHertzMindlin(friction=friction, limit_damping=limit_damping)
+    reference, final = run_both(stirred_packing, law, 2000)
+    moved = np.linalg.norm(reference.position - stirred_packing.position, axis=1).max()
+    assert moved > 1e-3  # contacts really changed during the run
+    dx, dv, dw = largest_differences(reference, final)
+    assert dx < 1e-10, f"max |dx| = {dx:.3g} d"
+    assert dv < 1e-8, f"max |dv| = {dv:.3g} d/tau"
+    assert dw < 1e-7, f"max |domega| = {dw:.3g} 1/tau"
+
+
+def test_the_hertz_mindlin_comparison_sees_a_changed_law(stirred_packing):
+    """granet clipping the attractive dashpot where LAMMPS does not: far above round-off."""
+    law = lammps.GranularHertzMindlin()
     clamped = dataclasses.replace(lammps.granet_law(law), limit_damping=True)
     reference, final = run_both(stirred_packing, law, 1000, granet_law=clamped)
     dx, dv, _ = largest_differences(reference, final)

@@ -1,12 +1,25 @@
-"""granet.dem.law: head-on collisions against the damped oscillator, the Coulomb cap, stick/slip."""
+"""granet.dem.law: head-on collisions against the damped oscillator, the Coulomb cap, stick/slip;
+the Hertz–Mindlin law against the Hertz collision, its Mindlin spring, its stability limit and a
+packing made with it."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from granet.dem import ContactLaw, State, advance
-from granet.dem.law import contact_forces
+from granet.dem import (
+    ContactLaw,
+    SimulationError,
+    SimulationParameters,
+    State,
+    advance,
+    sample_parameters,
+    simulate_packing,
+    stability_limit,
+)
+from granet.dem.law import LAWS, HertzMindlinLaw, contact_forces
+from granet.dem.parameters import CONTACT_LAWS
 
 from .engine_states import boxed_state
 
@@ -111,7 +124,7 @@ def _pair_forces(law, position, velocity, omega, history, update=True, time_step
     contact_forces(
         np.asarray(position, float), np.asarray(velocity, float), np.asarray(omega, float),
         radius, mass, np.array([0]), np.array([1]), 1, history, normal, tangential,
-        law.coefficients(), time_step, update, True, force, torque,
+        law.kernel_parameters(), time_step, update, True, force, torque,
     )  # fmt: skip
     return force, torque, normal[0], tangential[0]
 
@@ -176,3 +189,187 @@ def test_frictionless_law_has_no_tangential_path():
         ContactLaw(damping="viscous")
     with pytest.raises(ValueError, match="normal_stiffness"):
         ContactLaw(normal_stiffness=0.0)
+
+
+def test_laws_are_selected_by_name_and_read_by_name():
+    """Every law the parameters can name is registered under that name; the parameters select
+    it, and its kernel parameters carry the two fields the engine reads."""
+    assert tuple(LAWS) == CONTACT_LAWS
+    for name, law_class in LAWS.items():
+        assert law_class.name == name
+        law = ContactLaw.from_parameters(SimulationParameters(contact_law=name))
+        assert type(law) is law_class
+        kernel = law.kernel_parameters()
+        assert {"reduced_mass", "tangential"} <= set(kernel._fields)
+        assert kernel.tangential == law.tangential
+        assert kernel.reduced_mass == (law.damping == "reduced_mass")
+
+
+def test_the_hooke_stiffness_is_k_n_at_every_force():
+    law = ContactLaw(normal_stiffness=3e5)
+    for force in (1.0, 3000.0, 1e6):
+        assert law.contact_stiffness(force, 0.5) == 3e5
+
+
+# --- the Hertz–Mindlin law ------------------------------------------------------------------
+
+#: a Hertz–Mindlin law of the stiffness of the paper's Hooke law at δ ≈ 0.02 d (P* = 3000 m g/d)
+HERTZ = HertzMindlinLaw(
+    normal_stiffness=1.5e6,
+    tangential_stiffness=1.5e6 * 2.0 / 7.0,
+    normal_damping=1000.0,
+    tangential_damping=1000.0,
+)
+
+
+def _one_pair(law, radius, overlap, history, velocity=((0.0, 0.0), (0.0, 0.0)), update=False):
+    """Forces on two discs of ``radius`` touching along x with ``overlap``, n = (-1, 0)."""
+    radius = np.asarray(radius, float)
+    position = np.array([[0.0, 0.0], [radius.sum() - overlap, 0.0]])
+    force = np.zeros((2, 2))
+    torque = np.zeros(2)
+    normal = np.zeros(1)
+    tangential = np.zeros(1)
+    contact_forces(
+        position, np.asarray(velocity, float), np.zeros(2), radius, np.ones(2), np.array([0]),
+        np.array([1]), 1, history, normal, tangential, law.kernel_parameters(), 1e-4, update,
+        True, force, torque,
+    )  # fmt: skip
+    return force, torque, normal[0], tangential[0]
+
+
+def test_hertz_normal_force_grows_as_the_overlap_to_the_three_halves():
+    radius = (0.5, 7.0 / 18.0)
+    effective = radius[0] * radius[1] / sum(radius)
+    for overlap in (1e-3, 4e-3, 1.6e-2):
+        force, _, normal, _ = _one_pair(HERTZ, radius, overlap, np.zeros((1, 2)))
+        expected = HERTZ.normal_stiffness * math.sqrt(effective * overlap) * overlap
+        assert normal == pytest.approx(expected, rel=1e-12)
+        assert force[0, 0] == pytest.approx(-expected, rel=1e-12)  # pushes grain 0 along -x
+    # the stiffness the law reports is the slope dF/dδ = 3/2 k_n a of the Hertz spring
+    force_at = HERTZ.normal_stiffness * math.sqrt(0.25 * 0.02) * 0.02
+    slope = 1.5 * HERTZ.normal_stiffness * math.sqrt(0.25 * 0.02)
+    assert HERTZ.contact_stiffness(force_at, 0.5) == pytest.approx(slope, rel=1e-12)
+
+
+def test_mindlin_spring_stiffens_with_the_contact_radius_and_acts_at_the_contact_point():
+    """The same displacement ξ loads the Mindlin spring k_t a ξ, a = √(R_eff δ): four times the
+    overlap, twice the force; the torque's lever arm is r − δ/2."""
+    radius = (0.5, 0.5)
+    shear = 1e-5
+    forces = []
+    for overlap in (1e-3, 4e-3):
+        force, torque, _, tangential = _one_pair(HERTZ, radius, overlap, np.array([[0.0, shear]]))
+        contact_radius = math.sqrt(0.25 * overlap)
+        assert force[0, 1] == pytest.approx(-HERTZ.tangential_stiffness * contact_radius * shear)
+        assert torque[0] == pytest.approx(-(0.5 - 0.5 * overlap) * tangential, rel=1e-12)
+        assert torque[1] == pytest.approx(torque[0], rel=1e-12)
+        forces.append(force[0, 1])
+    assert forces[1] == pytest.approx(2.0 * forces[0], rel=1e-12)
+
+
+def test_hertz_head_on_collision_has_the_hertz_duration_and_peak_overlap():
+    """An elastic head-on collision (no dashpot, no friction): m_eff δ'' = −K δ^(3/2),
+    K = k_n √R_eff, peaks at δ_max = (5 m_eff v²/(4 K))^(2/5), lasts 2.9432 δ_max / v
+    (2·(2/5) B(2/5, 1/2)), and gives the speed back."""
+    law = HertzMindlinLaw(
+        normal_stiffness=1.5e6, normal_damping=0.0, tangential_damping=0.0, friction=0.0
+    )
+    masses = (1.0, 49.0 / 81.0)
+    reduced = masses[0] * masses[1] / sum(masses)
+    stiffness = law.normal_stiffness * math.sqrt(0.25)  # two discs of radius 0.5
+    peak = (5.0 * reduced / (4.0 * stiffness)) ** 0.4
+    duration = 2.0 * 0.4 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9) * peak
+    time_step = 1e-5
+    _, contacts = _head_on(law, masses, 1.0, round(0.5 * duration / time_step), time_step)
+    assert contacts.overlap[0] == pytest.approx(peak, rel=1e-4)
+    steps = int(2 * duration / time_step)
+    state, contacts = _head_on(law, masses, 1.0, steps, time_step)
+    assert len(contacts) == 0
+    assert state.velocity[1, 0] - state.velocity[0, 0] == pytest.approx(1.0, rel=1e-6)
+    measured = (_contact_steps(law, masses, time_step, steps) - 1) * time_step
+    assert measured == pytest.approx(duration, rel=1e-3)
+
+
+def test_mindlin_spring_keeps_its_length_as_the_contact_turns():
+    """The spring is turned into the new contact plane, its length kept (LAMMPS' Mindlin
+    model), where the Hooke law's projection shortens it by cos θ per step."""
+    law = dataclasses.replace(HERTZ, friction=10.0)
+    history = np.array([[0.0, 2e-5]])
+    length = float(np.linalg.norm(history[0]))
+    position = np.zeros((2, 2))
+    for step in range(1, 200):
+        angle = 1e-3 * step
+        position[1] = 0.999 * math.cos(angle), 0.999 * math.sin(angle)
+        force = np.zeros((2, 2))
+        contact_forces(
+            position, np.zeros((2, 2)), np.zeros(2), np.full(2, 0.5), np.ones(2), np.array([0]),
+            np.array([1]), 1, history, np.zeros(1), np.zeros(1), law.kernel_parameters(), 1e-4,
+            True, True, force, np.zeros(2),
+        )  # fmt: skip
+        normal = position[1] / 0.999
+        assert abs(history[0] @ normal) < 1e-9 * length
+        assert np.linalg.norm(history[0]) == pytest.approx(length, rel=1e-12)
+
+
+def test_hertz_mindlin_force_never_exceeds_the_cap_in_a_stirred_box():
+    state = boxed_state(side=8, spacing=0.99, speed=1.0, spin=10.0, seed=3)
+    law = dataclasses.replace(HERTZ, friction=0.3)
+    seen = sliding = 0
+    for _ in range(20):
+        state, contacts = advance(state, law, 50)
+        cap = 0.3 * contacts.normal_force
+        assert np.all(np.abs(contacts.tangential_force) <= cap * (1 + 1e-12) + 1e-12)
+        assert np.all(contacts.normal_force >= 0)  # limit_damping: no attraction
+        seen += len(contacts)
+        sliding += int(np.sum(np.abs(contacts.tangential_force) >= cap * (1 - 1e-9)))
+    assert seen > 50 and sliding > 0
+
+
+def test_hertz_mindlin_stability_limit_is_that_of_the_stiffest_contact_allowed():
+    """Two small discs overlapping by their radius r: a = r/√2, m_eff = m/2; the limit is
+    0.3 · 2/max(ω_max, c_max), and a time step above it is refused."""
+    state = boxed_state(side=4)
+    moving = ~state.fixed
+    mass, radius = state.mass[moving], state.radius[moving]
+    per_mass = np.max(radius / mass)
+    omega_max = math.sqrt(1.5 * HERTZ.normal_stiffness * math.sqrt(2.0) * per_mass)
+    dashpot = 3.0 * HERTZ.tangential_damping * math.sqrt(2.0) * per_mass  # absolute damping
+    limit = stability_limit(HERTZ, mass, radius=radius)
+    assert limit == pytest.approx(0.3 * 2.0 / max(omega_max, dashpot), rel=1e-12)
+    with pytest.raises(SimulationError, match="stability limit"):
+        advance(state, HERTZ, 10, time_step=1.01 * limit)
+    advance(state, HERTZ, 10, time_step=limit)
+
+
+def test_hertz_mindlin_is_selected_by_the_parameters_only():
+    params = SimulationParameters(contact_law="hertz_mindlin", normal_stiffness=1.5e6)
+    law = ContactLaw.from_parameters(params)
+    assert isinstance(law, HertzMindlinLaw) and law.normal_stiffness == 1.5e6
+    assert HertzMindlinLaw.from_parameters(params) == law
+    with pytest.raises(ValueError, match="hooke"):
+        HertzMindlinLaw.from_parameters(SimulationParameters())
+
+
+@pytest.mark.parametrize("cell", ["square", "periodic"])
+def test_a_sample_of_the_hertz_mindlin_law_jams_with_hertz_contacts(cell):
+    """The calibrated protocol with ``contact_law: hertz_mindlin`` (as a sample sets it): a
+    jammed packing whose contacts carry the Hertz force of their overlap."""
+    overrides = {
+        "contact_law": "hertz_mindlin", "normal_stiffness": HERTZ.normal_stiffness,
+        "normal_damping": HERTZ.normal_damping, "tangential_damping": HERTZ.tangential_damping,
+        "cell": cell,
+    }  # fmt: skip
+    params = sample_parameters("H", samples={"H": overrides})
+    packing = simulate_packing(params, 64, seed=0)
+    assert packing.attrs["contact_law"] == "hertz_mindlin"
+    assert packing.attrs["kinetic_energy_per_grain"] < params.kinetic_energy_tolerance
+    if cell == "square":  # (the walls' number: the periodic cell has none)
+        assert packing.attrs["quasi_static_number"] == params.quasi_static_number
+    radius = packing.radius.values
+    ri, rj = radius[packing.contact_i.values], radius[packing.contact_j.values]
+    overlap = packing.overlap.values
+    hertz = params.normal_stiffness * np.sqrt(ri * rj / (ri + rj) * overlap) * overlap
+    # at rest the dashpots are idle: the force of almost every contact is its Hertz force
+    assert np.median(np.abs(packing.normal_force.values / hertz - 1.0)) < 1e-2
+    assert np.mean(packing.normal_force.values) == pytest.approx(np.mean(hertz), rel=1e-2)

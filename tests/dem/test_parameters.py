@@ -48,6 +48,7 @@ def test_order_defaults_base_sample_overrides():
         ({"fraction_large": 1.5}, "fraction_large"),
         ({"initial_packing_fraction": 0.0}, "initial_packing_fraction"),
         ({"cell": "hexagon"}, "cell"),
+        ({"contact_law": "hertz"}, "contact_law"),
         ({"damping": "viscous"}, "damping"),
         ({"normal_damping": "strong"}, "normal_damping"),
         ({"max_steps": 10.5}, "max_steps"),
@@ -60,6 +61,35 @@ def test_order_defaults_base_sample_overrides():
 def test_bad_values_name_the_parameter(overrides, message):
     with pytest.raises(ValueError, match=message):
         sample_parameters("A", overrides)
+
+
+def test_servo_speed_and_quasi_static_number_scale_with_the_laws_stiffness():
+    """The Hooke law's stiffness is k_n: v_s = servo_gain P*/√k_n and u = v √k_n/(P* d), the
+    expressions of the servo and of docs/calibration.md, to the bit."""
+    params = SimulationParameters()
+    assert params.contact_law == "hooke"
+    assert params.contact_stiffness == params.normal_stiffness
+    k_n = params.normal_stiffness
+    assert params.servo_speed == params.servo_gain * params.pressure / math.sqrt(k_n)
+    assert params.quasi_static_number == params.wall_speed * math.sqrt(k_n) / params.pressure
+    stiffer = params.replace(normal_stiffness=4 * k_n)
+    assert stiffer.servo_speed == pytest.approx(params.servo_speed / 2)
+
+
+def test_a_sample_selects_the_hertz_mindlin_law_and_its_stiffness_scale():
+    """Two large discs (R_eff = d/4) carrying P* d overlap by δ = (P* d/(k_n √R_eff))^(2/3);
+    their stiffness 3/2 k_n √(R_eff δ) sets the servo speed and the quasi-static number."""
+    samples = {"H": {"contact_law": "hertz_mindlin", "normal_stiffness": "1.5e6"}}
+    params = sample_parameters("H", samples=samples)
+    assert params.contact_law == "hertz_mindlin" and params.normal_stiffness == 1.5e6
+    overlap = (params.pressure / (1.5e6 * math.sqrt(0.25))) ** (2.0 / 3.0)
+    stiffness = 1.5 * 1.5e6 * math.sqrt(0.25 * overlap)
+    assert params.contact_stiffness == pytest.approx(stiffness, rel=1e-12)
+    speed = params.servo_gain * params.pressure / math.sqrt(stiffness)
+    assert params.servo_speed == pytest.approx(speed, rel=1e-12)
+    number = params.wall_speed * math.sqrt(stiffness) / params.pressure
+    assert params.quasi_static_number == pytest.approx(number, rel=1e-12)
+    assert params.to_attrs()["contact_law"] == "hertz_mindlin"
 
 
 def test_unknown_sample():

@@ -210,6 +210,7 @@ $defs:
       normal_damping: {type: number, minimum: 0}
       tangential_damping: {type: number, minimum: 0}
       damping: {type: string, enum: [absolute, reduced_mass]}
+      contact_law: {type: string, enum: [hooke, hertz_mindlin]}
       limit_damping: {type: boolean}
       frictionless_reduction: {type: boolean}
       time_step: {type: number, exclusiveMinimum: 0}

@@ -19,11 +19,12 @@ Steps 4 and 1 of consecutive steps are fused into one pass (the same bits) where
 velocities are not read in between.
 
 Stability: the run is refused before it starts when dt > stability_fraction · min(2/ω_max,
-2/c_max), with ω_max = √(2 k_n / m_min) the frequency of two of the lightest moving grains in
-contact (velocity Verlet diverges for ω dt > 2) and c_max the fastest dashpot rate (an explicit
-dashpot diverges for c dt > 2); several contacts per grain lower the bound, hence the fraction,
-0.3 by default (measured: the protocol still relaxes at 2e-4 τ, heats up and never settles at
-3e-4 τ, with the paper's damping). During a run, a non-finite position or velocity, or an
+2/c_max), with ω_max the highest contact frequency of two moving grains (velocity Verlet
+diverges for ω dt > 2) and c_max the fastest dashpot rate (an explicit dashpot diverges for
+c dt > 2), both given by the contact law (``ContactLaw.stability_rates``; Hooke: ω_max =
+√(2 k_n / m_min), two of the lightest grains); several contacts per grain lower the bound, hence
+the fraction, 0.3 by default (measured: the protocol still relaxes at 2e-4 τ, heats up and never
+settles at 3e-4 τ, with the paper's damping). During a run, a non-finite position or velocity, or an
 overlap larger than the smaller radius of a pair, stops it with an error naming the step and
 the grain(s).
 """
@@ -52,7 +53,7 @@ from granet.dem.neighbours import (
     spatial_order,
     wrap_positions,
 )
-from granet.dem.state import State
+from granet.dem.state import State, disc_radius
 from granet.io import minimum_image
 
 # Status codes of the compiled kernels (module-level ints: numba reads them as compile-time
@@ -83,7 +84,7 @@ class Contacts:
     Attributes
     ----------
     i, j : (c,) int64 grain indices.
-    normal_force : (c,) F_n = k_n δ − damping [m g] (> 0 repulsive; ≥ 0 with limit_damping).
+    normal_force : (c,) F_n, spring and dashpot [m g] (> 0 repulsive; ≥ 0 with limit_damping).
     tangential_force : (c,) F_t·t, F_t the tangential force on grain i, t = (−n_y, n_x),
         n = (x_i − x_j)/|x_i − x_j| [m g].
     overlap : (c,) δ = r_i + r_j − |x_i − x_j| [d].
@@ -105,52 +106,59 @@ class Contacts:
         return int(self.i.shape[0])
 
 
-def stability_rates(law: ContactLaw, mass: np.ndarray) -> tuple[float, float]:
-    """(ω_max, c_max): the fastest oscillation and the fastest damping of one contact [1/τ].
-
-    ω_max = √(k_n / m_eff) for two of the lightest moving grains (m_eff = m_min/2). c_max is the
-    largest velocity-relaxation rate of a dashpot: γ_n/m_eff for the normal one, and, when there
-    is friction, 3 γ_s/m_eff for the tangential one (the factor 3 = 1 + m r²/I: the contact point
-    of a disc also moves by turning); with ``damping: reduced_mass`` m_eff cancels (γ_n, 3 γ_s).
-    """
-    reduced = 0.5 * float(np.min(mass))
-    omega_max = np.sqrt(law.normal_stiffness / reduced)
-    scale = 1.0 if law.damping == "reduced_mass" else 1.0 / reduced
-    rate = law.normal_damping * scale
-    if law.friction > 0:
-        rate = max(rate, 3.0 * law.tangential_damping * scale)
-    return float(omega_max), float(rate)
+def _radii(mass: np.ndarray, radius: np.ndarray | None) -> np.ndarray:
+    # grains given by their masses alone are discs of granet's density (state.disc_mass)
+    return disc_radius(mass) if radius is None else np.asarray(radius, dtype=np.float64)
 
 
-def stability_limit(law: ContactLaw, mass: np.ndarray, stability_fraction: float = 0.3) -> float:
+def stability_rates(
+    law: ContactLaw, mass: np.ndarray, radius: np.ndarray | None = None
+) -> tuple[float, float]:
+    """(ω_max, c_max): the fastest oscillation and the fastest damping of one contact between
+    moving grains of masses ``mass`` and radii ``radius`` [1/τ], as the contact law gives them
+    (:meth:`granet.dem.law.ContactLaw.stability_rates`). ``radius`` None: discs of granet's
+    density (mass 1 for diameter 1)."""
+    return law.stability_rates(np.asarray(mass, dtype=np.float64), _radii(mass, radius))
+
+
+def stability_limit(
+    law: ContactLaw,
+    mass: np.ndarray,
+    stability_fraction: float = 0.3,
+    *,
+    radius: np.ndarray | None = None,
+) -> float:
     """The largest accepted time step: stability_fraction · min(2/ω_max, 2/c_max).
 
     Velocity Verlet diverges for ω dt > 2 and an explicit dashpot for c dt > 2 (see
     :func:`stability_rates`); several contacts per grain add up, hence the fraction. ``mass``
-    are the masses of the moving grains (an empty array gives +inf).
+    (and ``radius``) are those of the moving grains (an empty array gives +inf).
     """
     if mass.size == 0:
         return float("inf")
-    omega_max, rate = stability_rates(law, mass)
+    omega_max, rate = stability_rates(law, mass, radius)
     bound = 2.0 / omega_max if rate == 0 else min(2.0 / omega_max, 2.0 / rate)
     return float(stability_fraction * bound)
 
 
 def check_time_step(
-    law: ContactLaw, mass: np.ndarray, time_step: float, stability_fraction: float = 0.3
+    law: ContactLaw,
+    mass: np.ndarray,
+    time_step: float,
+    stability_fraction: float = 0.3,
+    *,
+    radius: np.ndarray | None = None,
 ) -> None:
     """Raise :class:`SimulationError` when ``time_step`` is above :func:`stability_limit`."""
     if not (np.isfinite(time_step) and time_step > 0):
         raise SimulationError(f"time step must be finite and > 0, got {time_step!r}")
-    limit = stability_limit(law, mass, stability_fraction)
+    limit = stability_limit(law, mass, stability_fraction, radius=radius)
     if time_step > limit:
-        omega_max, rate = stability_rates(law, mass)
+        rates = law.stability_text(np.asarray(mass, dtype=np.float64), _radii(mass, radius))
         raise SimulationError(
             f"time step {time_step:g} is above the stability limit {limit:.4g} "
-            f"(= {stability_fraction:g} x min(2/omega_max, 2/c_max), contact frequency "
-            f"omega_max = sqrt(2 k_n / m_min) = {omega_max:.4g}/tau, dashpot rate "
-            f"c_max = {rate:.4g}/tau, with k_n = {law.normal_stiffness:g}, "
-            f"m_min = {float(np.min(mass)):.4g}); use time_step <= {limit:.4g}"
+            f"(= {stability_fraction:g} x min(2/omega_max, 2/c_max), {rates}); "
+            f"use time_step <= {limit:.4g}"
         )
 
 
@@ -248,7 +256,7 @@ def opening_pass(
 @njit(cache=True)
 def listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass):
     """The per-pair reduced masses that :func:`listed_contact_forces` reads (empty unless the law
-    damps with the reduced mass)."""
+    damps with the reduced mass: its kernel parameters' ``reduced_mass``)."""
     out = np.empty(pair_i.shape[0] if reduced_mass else 0)
     if reduced_mass:
         pair_reduced_masses(mass, pair_i, pair_j, n_pairs, out)
@@ -285,7 +293,7 @@ def refresh_pairs(
 @njit(cache=True)
 def setup_forces(
     position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-    pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
+    pair_normal_force, pair_tangential_force, pair_mass, law, time_step, force, torque,
     box,
 ):  # fmt: skip
     """The force evaluation before a run's first step (LAMMPS' ``setup``): forces, torques and
@@ -295,8 +303,8 @@ def setup_forces(
     value (else −1)."""
     bad = listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, time_step, False, True,
-        force, torque, pair_mass, coefficients[5] != 0.0, box,
+        pair_normal_force, pair_tangential_force, law, time_step, False, True,
+        force, torque, pair_mass, law.reduced_mass, box,
     )  # fmt: skip
     if bad >= 0:
         return OVERLAP_BLOW_UP, bad
@@ -306,7 +314,7 @@ def setup_forces(
 @njit(cache=True)
 def verlet_step(
     deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
-    velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+    velocity_kick, omega_kick, law, time_step, skin, reference,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     pair_mass, force, torque, box,
 ):  # fmt: skip
@@ -341,8 +349,8 @@ def verlet_step(
     ``where``) or :data:`OVERLAP_BLOW_UP` (listed pair ``where``), and the (possibly rebuilt)
     pair list.
     """
-    rotate = coefficients[7] != 0.0
-    reduced_mass = coefficients[5] != 0.0
+    rotate = law.tangential
+    reduced_mass = law.reduced_mass
     half_skin = 0.5 * skin
     squeezed = False
     if box is not None:
@@ -382,7 +390,7 @@ def verlet_step(
         )  # fmt: skip
     bad = listed_contact_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, coefficients, time_step, True, close,
+        pair_normal_force, pair_tangential_force, law, time_step, True, close,
         force, torque, pair_mass, reduced_mass, box,
     )  # fmt: skip
     status = STEPPED
@@ -407,7 +415,7 @@ def _advance_kernel(
     moving,
     velocity_kick,
     omega_kick,
-    coefficients,
+    law,
     time_step,
     skin,
     steps,
@@ -424,13 +432,13 @@ def _advance_kernel(
     pair_normal_force = np.zeros(size)
     pair_tangential_force = np.zeros(size)
     reference = position.copy()
-    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, coefficients[5] != 0.0)
+    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, law.reduced_mass)
     # fixed grains never move here: nothing is driven
     driven = np.zeros(0, np.int64)
     done = 0
     status, where = setup_forces(
         position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, pair_mass, coefficients, time_step, force, torque,
+        pair_normal_force, pair_tangential_force, pair_mass, law, time_step, force, torque,
         box,
     )  # fmt: skip
     if status == STEPPED:
@@ -441,7 +449,7 @@ def _advance_kernel(
                 pair_normal_force, pair_tangential_force, pair_mass,
             ) = verlet_step(
                 step > 1, step == steps, position, velocity, omega, radius, mass, fixed, moving,
-                driven, velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+                driven, velocity_kick, omega_kick, law, time_step, skin, reference,
                 pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
                 pair_tangential_force, pair_mass, force, torque, box,
             )  # fmt: skip
@@ -655,7 +663,10 @@ def advance(
     if not (np.isfinite(neighbour_skin) and neighbour_skin > 0):
         raise ValueError(f"neighbour_skin must be > 0, got {neighbour_skin!r}")
     moving_mask = ~state.fixed
-    check_time_step(law, state.mass[moving_mask], time_step, stability_fraction)
+    check_time_step(
+        law, state.mass[moving_mask], time_step, stability_fraction,
+        radius=state.radius[moving_mask],
+    )  # fmt: skip
     reach = 2.0 * float(np.max(state.radius, initial=0.5)) + neighbour_skin
     periodic = None
     if box is not None:
@@ -678,7 +689,7 @@ def advance(
         pair_normal_force, pair_tangential_force,
     ) = _advance_kernel(
         work.position, work.velocity, work.omega, work.radius, work.mass, work.fixed, moving,
-        velocity_kick, omega_kick, law.coefficients(), float(time_step), float(neighbour_skin),
+        velocity_kick, omega_kick, law.kernel_parameters(), float(time_step), float(neighbour_skin),
         steps, pair_i, pair_j, row_start, n_pairs, history, force, torque, periodic,
     )  # fmt: skip
     if status != STEPPED:

@@ -19,6 +19,8 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 DAMPING_CONVENTIONS = ("absolute", "reduced_mass")
+#: the contact laws (granet.dem.law.LAWS: the law of each name)
+CONTACT_LAWS = ("hooke", "hertz_mindlin")
 #: the cell of the protocol: walls of grains (square, circle; granet.dem.protocol) or a periodic
 #: box without walls (granet.dem.periodic)
 CELLS = ("square", "circle", "periodic")
@@ -37,10 +39,16 @@ class SimulationParameters:
     diameter_large : diameter of the large discs [d] (defines the unit d; mass 1 m).
     diameter_small : diameter of the small discs [d]; the paper's 9:7 diameter ratio.
     fraction_large : number fraction of large discs, in [0, 1] (exactly round(fraction_large · N)).
+    contact_law : the contact law, by name (granet.dem.law): ``"hooke"`` (linear springs, the
+        paper's) or ``"hertz_mindlin"`` (springs ∝ √δ: granet.dem.law.HertzMindlinLaw). The
+        knobs below are its parameters, in its units.
     friction : Coulomb coefficient μ ≥ 0 (tangential force capped at μ |F_n|).
-    normal_stiffness : k_n [m g / d].
-    tangential_stiffness_ratio : k_s / k_n (> 0; the paper's 2/7).
-    normal_damping : γ_n; damping force γ_n v_n (absolute) or m_eff γ_n v_n (reduced_mass).
+    normal_stiffness : k_n (Hooke: F_n = k_n δ, [m g / d]; Hertz–Mindlin: F_n = k_n a δ with the
+        contact radius a = √(R_eff δ), [m g / d²]).
+    tangential_stiffness_ratio : k_s / k_n (> 0; the paper's 2/7; Hertz–Mindlin: k_t / k_n,
+        the Mindlin spring k_t a).
+    normal_damping : γ_n; damping force γ_n v_n (absolute) or m_eff γ_n v_n (reduced_mass),
+        times a with Hertz–Mindlin.
     tangential_damping : γ_s, same convention as γ_n.
     damping : ``"absolute"`` (the paper's γ in m √(g/d)) or ``"reduced_mass"`` (LAMMPS
         gran/hooke/history, γ in 1/τ).
@@ -54,8 +62,8 @@ class SimulationParameters:
     -----------
     time_step : dt [τ].
     stability_fraction : a run is refused when dt > stability_fraction · min(2/ω_max, 2/c_max),
-        ω_max = √(2 k_n / m_min) the highest two-grain contact frequency, c_max the fastest
-        dashpot rate (granet.dem.integrate.stability_rates).
+        ω_max the highest two-grain contact frequency (Hooke: √(2 k_n / m_min)), c_max the
+        fastest dashpot rate, both from the contact law (granet.dem.integrate.stability_rates).
     neighbour_skin : Verlet-list skin [d]; lists are rebuilt when a grain moved more than skin/2.
 
     Protocol
@@ -84,7 +92,8 @@ class SimulationParameters:
         Periodic cell: the same two rules on the box and the virial pressure.
     servo_gain : dimensionless loop gain of the pressure servo that holds the walls at the
         target once the pressure reached half of it: maximum servo speed
-        servo_gain · P*/√(k_n m) [d/τ] (see granet.dem.protocol; keep it well below 1).
+        servo_gain · P*/√(k m) [d/τ] (:attr:`servo_speed`, k = :attr:`contact_stiffness`; see
+        granet.dem.protocol; keep it well below 1).
         Periodic cell: the servo on the box side, see granet.dem.periodic.
     target_pressure : 2D wall pressure of the jammed state [m g / d], before pressure_factor
         (periodic cell: the virial pressure of the contacts).
@@ -100,6 +109,7 @@ class SimulationParameters:
     diameter_large: float = 1.0
     diameter_small: float = 7.0 / 9.0
     fraction_large: float = 0.15
+    contact_law: str = "hooke"
     friction: float = 0.5
     normal_stiffness: float = 1.0e5
     tangential_stiffness_ratio: float = 2.0 / 7.0
@@ -141,16 +151,35 @@ class SimulationParameters:
         return self.target_pressure * self.pressure_factor
 
     @property
+    def contact_stiffness(self) -> float:
+        """k = dF_n/dδ of a contact between two large discs carrying the force scale P d of the
+        target, from the contact law [m g / d] (Hooke: k_n, whatever the force). The scale of
+        :attr:`servo_speed` and :attr:`quasi_static_number`."""
+        # (the law module imports this one)
+        from granet.dem.law import ContactLaw
+
+        law = ContactLaw.from_parameters(self)
+        return law.contact_stiffness(self.pressure * self.diameter_large, 0.5 * self.diameter_large)
+
+    @property
     def quasi_static_number(self) -> float:
-        """u = v √(k_n m) / (P d) of the final compression: the force with which a wall grain
+        """u = v √(k m) / (P d) of the final compression: the force with which a wall grain
         moving at ``wall_speed`` hits a grain, against the force scale P d of the target
-        (m = 1, the mass of a large disc; d its diameter; P = :attr:`pressure`). The walls are
-        quasi-static for u ≪ 1 (docs/calibration.md)."""
+        (m = 1, the mass of a large disc; d its diameter; P = :attr:`pressure`;
+        k = :attr:`contact_stiffness`). The walls are quasi-static for u ≪ 1
+        (docs/calibration.md)."""
         return (
             self.wall_speed
-            * math.sqrt(self.normal_stiffness)
+            * math.sqrt(self.contact_stiffness)
             / (self.pressure * self.diameter_large)
         )
+
+    @property
+    def servo_speed(self) -> float:
+        """v_s = servo_gain · P/√(k m), the largest speed of the pressure servo [d/τ] (m = 1,
+        k = :attr:`contact_stiffness`): the loop gain against a sound crossing time is then
+        servo_gain (granet.dem.protocol; granet.dem.periodic drives its box side with it)."""
+        return self.servo_gain * self.pressure / math.sqrt(self.contact_stiffness)
 
     def to_attrs(self) -> dict[str, Any]:
         """The parameters as netCDF-safe attributes (bools as 0/1 ints)."""
@@ -206,6 +235,7 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
 }
 
 _CHOICES = {
+    "contact_law": CONTACT_LAWS,
     "damping": DAMPING_CONVENTIONS,
     "cell": CELLS,
     "wall_motion": WALL_MOTIONS,

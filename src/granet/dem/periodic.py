@@ -27,13 +27,14 @@ relaxation, the packing file (``cell: periodic``; every grain is a bulk grain, n
    pressure_factor while the packing is dense (packing fraction ≥ far_packing_fraction) and
    quasi-static (kinetic pressure n·E_k < 0.01 P*, the hand-over test of the walled cells), the
    servo drives the box: ε̇ = ε̇_s · clip(1 − P/P*, −1, 1) (compression below the target,
-   expansion above), with ε̇_s = 2 v_s / L and v_s = servo_gain · P*/√(k_n m) the maximum speed
-   of the wall servo: the box side moves at most as fast as the side of a walled cell whose two
-   walls move at v_s (v_s = 0.19 d/τ at P* = 100 m g/d: ε̇_s = 0.015/τ at N = 1024, 0.0037/τ
-   at N = 16384; v_s ∝ P*). The remap loads every contact at once, so the pressure answers the
-   box without the walls' sound-crossing delay, but the non-affine relaxation of the packing,
-   whose slowest modes take a crossing time T = L/c (c ≈ d √(k_n/m)), does not: with this ε̇_s
-   the loop gain against that time, λT ≈ E ε̇_s T/P* = 2 servo_gain (stiffness E ≈ k_n), is
+   expansion above), with ε̇_s = 2 v_s / L and v_s = servo_gain · P*/√(k m) the maximum speed
+   of the wall servo (``SimulationParameters.servo_speed``): the box side moves at most as fast
+   as the side of a walled cell whose two walls move at v_s (v_s = 0.19 d/τ at P* = 100 m g/d:
+   ε̇_s = 0.015/τ at N = 1024, 0.0037/τ at N = 16384; v_s ∝ P*). The remap loads every contact
+   at once, so the pressure answers the box without the walls' sound-crossing delay, but the
+   non-affine relaxation of the packing, whose slowest modes take a crossing time T = L/c
+   (c ≈ d √(k/m)), does not: with this ε̇_s the loop gain against that time,
+   λT ≈ E ε̇_s T/P* = 2 servo_gain (stiffness E ≈ k), is
    independent of N and P*, as for the walls (granet.dem.protocol). Measured (sample A, seed 0,
    P* = 100): an
    N-independent ε̇_s (0.0105/τ, that of a 36 d box, N ≈ 2048, at every N) gave 29950, 43300
@@ -173,7 +174,7 @@ def remap(position, reference, box, scale):
 @njit(cache=True)
 def _periodic_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
-    coefficients, time_step, skin, max_chunk, check_interval,
+    law, time_step, skin, max_chunk, check_interval,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     pair_mass, force, torque, reference, box, rate,
     bulk_area, target, strain_rate_far, strain_rate, far_fraction, servo_speed,
@@ -190,7 +191,7 @@ def _periodic_kernel(
 
     Returns (status, where, steps, phase, pressure, kinetic energy per grain, packing fraction,
     pair arrays...) as granet.dem.protocol's kernel, status also :data:`BOX_TOO_SMALL`."""
-    rotate = coefficients[7] != 0.0
+    rotate = law.tangential
     touched = np.zeros(position.shape[0], np.bool_)
     status = STEPPED
     where = -1
@@ -219,7 +220,7 @@ def _periodic_kernel(
             pair_normal_force, pair_tangential_force, pair_mass,
         ) = verlet_step(
             deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
-            velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+            velocity_kick, omega_kick, law, time_step, skin, reference,
             pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
             pair_tangential_force, pair_mass, force, torque, box,
         )  # fmt: skip
@@ -337,7 +338,7 @@ class PeriodicRun:
         if np.any(state.fixed):
             raise ValueError("the periodic protocol moves every grain: the state has fixed grains")
         self.params = params
-        self.coefficients = ContactLaw.from_parameters(params).coefficients()
+        self.law = ContactLaw.from_parameters(params).kernel_parameters()
         self.stall_steps = int(stall_steps)
         self.hold_box = bool(hold_box)
         state = state.copy()
@@ -352,7 +353,7 @@ class PeriodicRun:
         self.velocity_kick = 0.5 * params.time_step / self.mass
         self.omega_kick = 0.5 * params.time_step / self.inertia
         self.bulk_area = float(np.sum(math.pi * self.radius**2))
-        self.servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
+        self.servo_speed = params.servo_speed
         if control is None:
             control = (np.zeros(5, np.int64), np.full(2, np.inf), math.inf, params.strain_rate_far)
         self.control = np.array(control[0], np.int64)
@@ -371,14 +372,14 @@ class PeriodicRun:
         self.pair_normal_force = np.zeros(size)
         self.pair_tangential_force = np.zeros(size)
         self.pair_mass = listed_pair_masses(
-            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.coefficients[5] != 0.0
+            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.law.reduced_mass
         )
         self.force = np.zeros((state.n, 2))
         self.torque = np.zeros(state.n)
         status, where = setup_forces(
             self.position, self.velocity, self.omega, self.radius, self.mass, self.pair_i,
             self.pair_j, self.n_pairs, self.history, self.pair_normal_force,
-            self.pair_tangential_force, self.pair_mass, self.coefficients, params.time_step,
+            self.pair_tangential_force, self.pair_mass, self.law, params.time_step,
             self.force, self.torque, self.box,
         )  # fmt: skip
         if status != STEPPED:
@@ -403,7 +404,7 @@ class PeriodicRun:
         ) = _periodic_kernel(
             self.position, self.velocity, self.omega, self.radius, self.mass, self.fixed,
             self.moving, self.velocity_kick, self.omega_kick,
-            self.coefficients, params.time_step, params.neighbour_skin, int(steps),
+            self.law, params.time_step, params.neighbour_skin, int(steps),
             params.check_interval,
             self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
             self.pair_normal_force, self.pair_tangential_force, self.pair_mass,

@@ -20,12 +20,13 @@
    the mean pressure on the four walls (``wall_motion = "together"``: one speed for all four,
    so the square cell stays square) or each wall's own pressure (``"independent"``, the
    protocol of granet 0.1: its cells ended up to 15 % longer one way than the other), with
-   v_s = servo_gain · P*/√(k_n m). If the jam gives way and the pressure falls below 0.1 P*, the
-   walls go back to wall_speed until the next hand-over. Under the servo rule a wall whose
-   pressure is above P* is always driven by the servo (it never pushes on past the target).
-   Why the servo is slow: the
+   v_s = servo_gain · P*/√(k m) (``SimulationParameters.servo_speed``; k the contact law's
+   stiffness at the force scale P* d, k_n for the Hooke law). If the jam gives way and the
+   pressure falls below 0.1 P*, the walls go back to wall_speed until the next hand-over. Under
+   the servo rule a wall whose pressure is above P* is always driven by the servo (it never
+   pushes on past the target). Why the servo is slow: the
    wall feels the packing's answer to its motion only after a sound crossing time T = L/c
-   (c ≈ d √(k_n/m)); with the packing's stiffness E ≈ k_n the loop gain of the servo is
+   (c ≈ d √(k/m)); with the packing's stiffness E ≈ k the loop gain of the servo is
    λT ≈ E v_s/(P* c) = servo_gain, and a delayed loop oscillates (pumping kinetic energy into
    the packing for ever) when λT approaches π/2. The servo stays on during relaxation, so the
    pressure is held while the grains settle (``stopping = "servo"``).
@@ -467,7 +468,7 @@ def relaxation_check(
 def _protocol_kernel(
     position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
     wall_grains, wall_of, wall_base, wall_direction, offset, speed,
-    coefficients, time_step, skin, max_chunk, check_interval,
+    law, time_step, skin, max_chunk, check_interval,
     pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
     pair_mass, force, torque, reference,
     circle, line0, face, bulk_area, target, wall_speed, wall_speed_far, far_fraction,
@@ -488,7 +489,7 @@ def _protocol_kernel(
     :data:`STALLED` (relaxation stalled); phase one of :data:`COMPRESS_FAST` ... :data:`DONE`.
     The checks fall on the steps of the run (``first_step`` before this chunk) that are multiples
     of ``check_interval``, so that chunks of any length give the same run."""
-    rotate = coefficients[7] != 0.0
+    rotate = law.tangential
     touched = np.zeros(position.shape[0], np.bool_)
     n_walls = offset.shape[0]
     wall_force = np.zeros(n_walls)
@@ -518,7 +519,7 @@ def _protocol_kernel(
             pair_normal_force, pair_tangential_force, pair_mass,
         ) = verlet_step(
             deferred, close, position, velocity, omega, radius, mass, fixed, moving, wall_grains,
-            velocity_kick, omega_kick, coefficients, time_step, skin, reference,
+            velocity_kick, omega_kick, law, time_step, skin, reference,
             pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
             pair_tangential_force, pair_mass, force, torque, None,
         )  # fmt: skip
@@ -705,7 +706,7 @@ class ProtocolRun:
         hold_walls: bool = False,
     ):
         self.params = params
-        self.coefficients = ContactLaw.from_parameters(params).coefficients()
+        self.law = ContactLaw.from_parameters(params).kernel_parameters()
         self.stall_steps = int(stall_steps)
         self.hold_walls = bool(hold_walls)
         state = state.copy()
@@ -723,7 +724,7 @@ class ProtocolRun:
         self.velocity_kick = 0.5 * params.time_step / self.mass
         self.omega_kick = 0.5 * params.time_step / self.inertia
         self._place_walls()
-        self.servo_speed = params.servo_gain * params.pressure / math.sqrt(params.normal_stiffness)
+        self.servo_speed = params.servo_speed
         if control is None:
             control = (np.zeros(5, np.int64), np.full(2, np.inf), math.inf)
         self.control = np.array(control[0], np.int64)
@@ -746,14 +747,14 @@ class ProtocolRun:
         self.pair_normal_force = np.zeros(size)
         self.pair_tangential_force = np.zeros(size)
         self.pair_mass = listed_pair_masses(
-            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.coefficients[5] != 0.0
+            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.law.reduced_mass
         )
         self.force = np.zeros((state.n, 2))
         self.torque = np.zeros(state.n)
         status, where = setup_forces(
             self.position, self.velocity, self.omega, self.radius, self.mass, self.pair_i,
             self.pair_j, self.n_pairs, self.history, self.pair_normal_force,
-            self.pair_tangential_force, self.pair_mass, self.coefficients, params.time_step,
+            self.pair_tangential_force, self.pair_mass, self.law, params.time_step,
             self.force, self.torque, None,
         )  # fmt: skip
         if status != STEPPED:
@@ -786,7 +787,7 @@ class ProtocolRun:
             self.position, self.velocity, self.omega, self.radius, self.mass, self.fixed,
             self.moving, self.velocity_kick, self.omega_kick,
             cell.grains, cell.wall_of, cell.base, cell.direction, cell.offset, cell.speed,
-            self.coefficients, params.time_step, params.neighbour_skin, int(steps),
+            self.law, params.time_step, params.neighbour_skin, int(steps),
             params.check_interval,
             self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
             self.pair_normal_force, self.pair_tangential_force, self.pair_mass,
@@ -884,7 +885,7 @@ def random_gas(params: SimulationParameters, n: int, seed: int) -> tuple[np.rand
     rng = np.random.default_rng(seed)
     bulk_radius = grain_radii(params, n, rng)
     bulk_mass = disc_mass(bulk_radius, params.diameter_large)
-    check_time_step(law, bulk_mass, params.time_step, params.stability_fraction)
+    check_time_step(law, bulk_mass, params.time_step, params.stability_fraction, radius=bulk_radius)
     circle = params.cell == "circle"
     bulk_area = float(np.sum(math.pi * bulk_radius**2))
     if circle:

@@ -13,6 +13,12 @@ def disc_mass(radius: np.ndarray, diameter_large: float = 1.0) -> np.ndarray:
     return (2.0 * radius / diameter_large) ** 2
 
 
+def disc_radius(mass: np.ndarray, diameter_large: float = 1.0) -> np.ndarray:
+    """The radius of a disc of mass ``mass``: the inverse of :func:`disc_mass`, d_L √m / 2."""
+    mass = np.asarray(mass, dtype=np.float64)
+    return 0.5 * diameter_large * np.sqrt(mass)
+
+
 def _as_float(array, shape: tuple[int, ...], name: str) -> np.ndarray:
     out = np.ascontiguousarray(np.asarray(array, dtype=np.float64))
     if out.shape != shape:

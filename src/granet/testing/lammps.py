@@ -1,11 +1,13 @@
 """LAMMPS as the reference of granet's DEM: disc systems run in LAMMPS, the same systems in granet.
 
 Support code for tests/dem/test_lammps.py and the scripts under benchmarks/dem/ (not part of the
-stable API). :func:`run_lammps` runs a 2D disc system in LAMMPS (``pair gran/hooke/history``)
-and reads the result back; :func:`granet_state`, :func:`granet_law` and :func:`advance_granet`
-give granet the same system and law; :func:`dense_packing` (a jammed packing built by LAMMPS),
-:func:`stir`, :func:`contact_statistics`, :func:`two_discs` and the restitution helpers build
-and check the compared states.
+stable API). :func:`run_lammps` runs a 2D disc system in LAMMPS (``pair gran/hooke/history``,
+:class:`GranularLaw`, or ``pair_style granular`` with the Hertz–Mindlin model,
+:class:`GranularHertzMindlin`) and reads the result back; :func:`granet_state`,
+:func:`granet_law` and :func:`advance_granet` give granet the same system and law;
+:func:`dense_packing` (a jammed packing built by LAMMPS), :func:`stir`,
+:func:`contact_statistics`, :func:`two_discs` and the restitution helpers build and check the
+compared states.
 
 This is the reference side of the granet DEM checks: a set of discs (positions, velocities, angular
 velocities, radii, masses, which grains are held fixed) is written as a LAMMPS data file, an input
@@ -32,7 +34,20 @@ LAMMPS facts this module relies on (LAMMPS 22 Jul 2025, GRANULAR package; checke
   with ``m_eff = m_i m_j / (m_i + m_j)`` (damping proportional to the reduced mass, granet's
   ``damping: reduced_mass``), ``|F_n|`` including the dashpot, and no clamp of an attractive F_n.
   The history of a pair is zeroed as soon as it stops touching. The force evaluation at the start
-  of a ``run`` (setup) does not increment the history. A grain in a ``fix freeze`` group would
+  of a ``run`` (setup) does not increment the history.
+* ``pair_style granular`` with ``pair_coeff * * hertz Kn gamma_n damping viscoelastic tangential
+  mindlin Kt x_gamma_t xmu`` (and ``limit_damping`` if asked): with ``a = sqrt(delta R_eff)``,
+  ``R_eff = r_i r_j / (r_i + r_j)``,
+
+      F_n   = (Kn a delta - m_eff gamma_n a v_n) n     (clipped at 0 with limit_damping)
+      xi    = |xi| P(xi)/|P(xi)|, P(xi) = xi - (xi . n) n, when |xi . n| Kt a > 1e-10 mu |F_n|
+      xi   += v_t dt
+      F_t   = -(Kt a xi + x_gamma_t m_eff gamma_n a v_t),  if |F_t| > mu |F_n|: F_t scaled to
+      mu |F_n| and xi = -(F_t + x_gamma_t m_eff gamma_n a v_t) / (Kt a)
+      torque_i = -(r_i - delta/2) (n x F_t),  torque_j = -(r_j - delta/2) (n x F_t)
+
+  with v_n, v_t as above: granet's Hertz–Mindlin law (granet.dem.law.HertzMindlinLaw) with
+  ``damping: reduced_mass`` and gamma_s = x_gamma_t gamma_n. A grain in a ``fix freeze`` group would
   make ``m_eff`` the other grain's mass; fixed grains here are instead simply left out of the
   integrator, so ``m_eff`` keeps the two-body formula.
 * ``fix nve/sphere disc`` is velocity Verlet with moment of inertia ``m r^2 / 2``: half kick,
@@ -62,6 +77,7 @@ from pathlib import Path
 import numpy as np
 
 from granet.dem import ContactLaw, State, advance
+from granet.dem.law import HertzMindlinLaw
 from granet.dem.state import disc_mass
 from granet.io import minimum_image
 
@@ -215,6 +231,92 @@ class GranularLaw:
             f"pair_style gran/hooke/history {_num(self.normal_stiffness)} "
             f"{_num(self.tangential_stiffness)} {_num(self.normal_damping)} "
             f"{_num(self.tangential_damping)} {_num(self.friction)} 1"
+        )
+
+    def pair_lines(self) -> list[str]:
+        """The ``pair_style`` and ``pair_coeff`` lines."""
+        return [self.pair_style(), "pair_coeff * *"]
+
+    def contact_law(self, frictionless_reduction: bool = True):
+        """The ``granet.dem.ContactLaw`` (Hooke) equal to these coefficients: damping
+        proportional to the reduced mass, attractive dashpot allowed (LAMMPS' default)."""
+        return ContactLaw(
+            normal_stiffness=self.normal_stiffness,
+            tangential_stiffness=self.tangential_stiffness,
+            normal_damping=self.normal_damping,
+            tangential_damping=self.tangential_damping,
+            friction=self.friction,
+            damping="reduced_mass",
+            limit_damping=False,
+            frictionless_reduction=frictionless_reduction,
+        )
+
+
+@dataclass(frozen=True)
+class GranularHertzMindlin:
+    """``pair_style granular`` Hertz–Mindlin coefficients (``hertz``, ``damping viscoelastic``,
+    ``tangential mindlin``), damping ~ reduced mass and contact radius.
+
+    Parameters
+    ----------
+    normal_stiffness : Kn [m g / d^2]; F_n = Kn a delta
+    tangential_stiffness : Kt [m g / d^2]; the Mindlin spring Kt a
+    normal_damping : gamma_n [1/(tau d)]; the dashpot m_eff gamma_n a v_n
+    tangential_damping : gamma_t [1/(tau d)]; LAMMPS is given x_gamma_t = gamma_t / gamma_n
+    friction : xmu, the Coulomb coefficient
+    limit_damping : LAMMPS' ``limit_damping`` keyword (an attractive F_n clipped at 0)
+    """
+
+    normal_stiffness: float = 3e6
+    tangential_stiffness: float = 2.0 / 7.0 * 3e6
+    normal_damping: float = 3000.0
+    tangential_damping: float = 1500.0
+    friction: float = 0.5
+    limit_damping: bool = False
+
+    @classmethod
+    def from_contact_law(cls, law) -> GranularHertzMindlin:
+        """The LAMMPS coefficients of a ``granet.dem.law.HertzMindlinLaw``; only
+        ``damping == "reduced_mass"`` has a LAMMPS equivalent (ValueError otherwise)."""
+        if law.damping != "reduced_mass":
+            raise ValueError(
+                f"LAMMPS' viscoelastic damping is m_eff*gamma*a*v: it matches only "
+                f"damping='reduced_mass', not damping={law.damping!r}"
+            )
+        return cls(
+            normal_stiffness=float(law.normal_stiffness),
+            tangential_stiffness=float(law.tangential_stiffness),
+            normal_damping=float(law.normal_damping),
+            tangential_damping=float(law.tangential_damping),
+            friction=float(law.friction),
+            limit_damping=bool(law.limit_damping),
+        )
+
+    def pair_lines(self) -> list[str]:
+        """The ``pair_style`` and ``pair_coeff`` lines."""
+        if not self.normal_damping > 0:
+            raise ValueError("GranularHertzMindlin.normal_damping must be > 0 (x_gamma_t)")
+        ratio = self.tangential_damping / self.normal_damping
+        coefficients = (
+            f"hertz {_num(self.normal_stiffness)} {_num(self.normal_damping)} "
+            f"damping viscoelastic tangential mindlin {_num(self.tangential_stiffness)} "
+            f"{_num(ratio)} {_num(self.friction)}"
+        )
+        if self.limit_damping:
+            coefficients += " limit_damping"
+        return ["pair_style granular", f"pair_coeff * * {coefficients}"]
+
+    def contact_law(self, frictionless_reduction: bool = True):
+        """The ``granet.dem.law.HertzMindlinLaw`` equal to these coefficients."""
+        return HertzMindlinLaw(
+            normal_stiffness=self.normal_stiffness,
+            tangential_stiffness=self.tangential_stiffness,
+            normal_damping=self.normal_damping,
+            tangential_damping=self.tangential_damping,
+            friction=self.friction,
+            damping="reduced_mass",
+            limit_damping=self.limit_damping,
+            frictionless_reduction=frictionless_reduction,
         )
 
 
@@ -384,8 +486,7 @@ def write_input_script(
             lines.append(f"set type {t + 1} mass {_num(mass)}")
     fixed_types = [str(t + 1) for t, (_, fixed) in enumerate(keys) if fixed]
     lines += [
-        law.pair_style(),
-        "pair_coeff * *",
+        *law.pair_lines(),
         f"neighbor {_num(neighbour_skin)} bin",
         "neigh_modify delay 0 every 1 check yes",
         f"timestep {_num(time_step)}",
@@ -456,7 +557,8 @@ def run_lammps(
     ----------
     system : the discs; fixed grains must have zero velocity and angular velocity to be
         equivalent to granet's fixed grains (they are not moved either way).
-    law : contact coefficients in LAMMPS' convention (see :class:`GranularLaw`).
+    law : contact coefficients in LAMMPS' convention (:class:`GranularLaw`,
+        :class:`GranularHertzMindlin`).
     steps, time_step : number of velocity-Verlet steps and dt [tau].
     neighbour_skin : LAMMPS ``neighbor`` skin [d] (affects speed only).
     warmup_steps : an untimed run of that many steps before the timed one.
@@ -855,19 +957,10 @@ def granet_state(system: DiscSystem):
     )
 
 
-def granet_law(law: GranularLaw, frictionless_reduction: bool = True):
-    """The ``granet.dem.ContactLaw`` equal to the LAMMPS coefficients ``law``: damping
-    proportional to the reduced mass, attractive dashpot allowed (LAMMPS' default)."""
-    return ContactLaw(
-        normal_stiffness=law.normal_stiffness,
-        tangential_stiffness=law.tangential_stiffness,
-        normal_damping=law.normal_damping,
-        tangential_damping=law.tangential_damping,
-        friction=law.friction,
-        damping="reduced_mass",
-        limit_damping=False,
-        frictionless_reduction=frictionless_reduction,
-    )
+def granet_law(law: GranularLaw | GranularHertzMindlin, frictionless_reduction: bool = True):
+    """The granet contact law equal to the LAMMPS coefficients ``law`` (damping proportional to
+    the reduced mass; :meth:`GranularLaw.contact_law`, :meth:`GranularHertzMindlin.contact_law`)."""
+    return law.contact_law(frictionless_reduction)
 
 
 def system_of(state, box=None) -> DiscSystem:
@@ -883,7 +976,12 @@ def system_of(state, box=None) -> DiscSystem:
     )
 
 
-def advance_granet(system: DiscSystem, law: GranularLaw, steps: int, time_step: float = 1e-4):
+def advance_granet(
+    system: DiscSystem,
+    law: GranularLaw | GranularHertzMindlin,
+    steps: int,
+    time_step: float = 1e-4,
+):
     """Advance ``system`` in granet (in its periodic box, if any); returns (final DiscSystem,
     granet State, granet Contacts)."""
     state, contacts = advance(

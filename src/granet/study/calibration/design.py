@@ -96,12 +96,12 @@ class CalibrationDesign(sweep.CaseSweep):
 
 
 def wall_speed(params: SimulationParameters, quasi_static: float) -> float:
-    """The wall speed v = u P d / √(k_n m) [d/τ] of quasi-static number ``quasi_static`` = u: the
+    """The wall speed v = u P d / √(k m) [d/τ] of quasi-static number ``quasi_static`` = u: the
     inverse of :attr:`granet.dem.SimulationParameters.quasi_static_number` (P the sample's
-    target, P* times its pressure factor; m = 1 and d the mass and diameter of a large disc)."""
-    return float(
-        quasi_static * params.pressure * params.diameter_large / math.sqrt(params.normal_stiffness)
-    )
+    target, P* times its pressure factor; k the contact law's stiffness at that load; m = 1 and
+    d the mass and diameter of a large disc)."""
+    force_scale = params.pressure * params.diameter_large
+    return float(quasi_static * force_scale / math.sqrt(params.contact_stiffness))
 
 
 def setting_name(pressure: float, quasi_static: float, time_step: float | None = None) -> str:
