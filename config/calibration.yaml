@@ -13,7 +13,7 @@ overrides:
   # a bound, not physics: the slowest walls (P* = 100, u = 0.005, v = 0.0016 d/tau) need about
   # 2.6 million steps to close the cell, more than the study's 2 million allow
   max_steps: 8000000
-# set once the grid is scored (docs/calibration.md): the runner-up at further cases, and the
-# paired time-step check of one point
-runner_up: null
-time_step_check: null
+# set once the grid was scored (results/calibration.md): the rule's runner-up at the study's
+# other samples at N = 2048, and the paired time-step check of the winner at the study's own
+runner_up: {pressure: 300.0, quasi_static: 0.01, cases: [[A, 2048], [C, 2048], [E, 2048]]}
+time_step_check: {pressure: 100.0, quasi_static: 0.005, time_step: 1.0e-4}
