@@ -14,6 +14,7 @@ overrides:
   # 2.6 million steps to close the cell, more than the study's 2 million allow
   max_steps: 8000000
 # set once the grid was scored (results/calibration.md): the rule's runner-up at the study's
-# other samples at N = 2048, and the paired time-step check of the winner at the study's own
+# other samples at N = 2048, and the paired time-step check at the study's own dt, of the
+# runner-up (the winner's, about 45 CPU-min at dt = 1e-4, is still to be run)
 runner_up: {pressure: 300.0, quasi_static: 0.01, cases: [[A, 2048], [C, 2048], [E, 2048]]}
-time_step_check: {pressure: 100.0, quasi_static: 0.005, time_step: 1.0e-4}
+time_step_check: {pressure: 300.0, quasi_static: 0.01, time_step: 1.0e-4}
