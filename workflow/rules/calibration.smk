@@ -13,8 +13,8 @@ import os
 from functools import partial
 
 from granet.study.calibration import CalibrationConfigError, calibration_design, read_config
-from granet.study.calibration.gather import claim_inputs, claim_jobs
-from granet.study.sweep import case_label
+from granet.study.calibration.design import point_priority, require_design
+from granet.study.calibration.gather import claim_files, claim_jobs
 
 CALIBRATION_CONFIG_FILE = os.environ.get("GRANET_CALIBRATION_CONFIG", "config/calibration.yaml")
 CALIBRATION_DIR = f"{RESULTS}/calibration"
@@ -27,35 +27,17 @@ CALIBRATION_CODE = source_files("dem", "network", "study", "io.py", "thresholds.
 # config the scan is not made for still runs its own targets
 CALIBRATION_CONFIG = read_config(CALIBRATION_CONFIG_FILE)
 CALIBRATION_DESIGN = None
-CALIBRATION_ERROR = f"no calibration config at {CALIBRATION_CONFIG_FILE}"
+CALIBRATION_ERROR = None
 if CALIBRATION_CONFIG is not None:
     try:
         CALIBRATION_DESIGN = calibration_design(CALIBRATION_CONFIG, config)
-        CALIBRATION_ERROR = None
     except CalibrationConfigError as exc:
         CALIBRATION_ERROR = f"invalid calibration config {CALIBRATION_CONFIG_FILE}: {exc}"
 
-
-def calibration_design_or_stop():
-    if CALIBRATION_DESIGN is None:
-        raise WorkflowError(CALIBRATION_ERROR)
-    return CALIBRATION_DESIGN
-
-
-def calibration_priority(wildcards):
-    # longest first: the approach's steps go as 1 / (wall speed), a step's cost as N
-    params = calibration_design_or_stop().parameters(wildcards.setting, wildcards.sample)
-    return int(min(1e6, int(wildcards.n) / 1024 / params.wall_speed))
-
-
-def calibration_claim_files(wildcards):
-    design = calibration_design_or_stop()
-    cases = claim_inputs(design, wildcards.setting, wildcards.scope)
-    fill = dict(setting=wildcards.setting)
-    return {
-        "points": [CALIBRATION_POINT.format(**fill, sample=s, n=n) for s, n in cases],
-        "blocks": [CALIBRATION_BLOCK.format(**fill, sample=s, n=n) for s, n in cases],
-    }
+# the calibration design, or the error that stops a calibration target
+calibration_design_or_stop = partial(
+    require_design, CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE, CALIBRATION_ERROR
+)
 
 
 rule calibration_point:
@@ -71,7 +53,8 @@ rule calibration_point:
         thresholds=lambda w: list(calibration_design_or_stop().thresholds),
     wildcard_constraints:
         setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
-    priority: calibration_priority
+    # the longest points first (granet.study.calibration.design.point_priority)
+    priority: lambda w: point_priority(calibration_design_or_stop(), w.setting, w.sample, w.n)
     log:
         f"{RESULTS}/logs/calibration/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
@@ -83,7 +66,11 @@ rule calibration_point:
 
 rule calibration_claims:
     input:
-        unpack(calibration_claim_files),
+        unpack(
+            lambda w: claim_files(
+                calibration_design_or_stop(), w.setting, w.scope, CALIBRATION_POINT, CALIBRATION_BLOCK
+            )
+        ),
         code=CALIBRATION_CODE,
     output:
         CALIBRATION_CLAIMS,

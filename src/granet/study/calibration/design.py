@@ -38,6 +38,7 @@ __all__ = [
     "CalibrationDesign",
     "CalibrationSetting",
     "calibration_design",
+    "point_priority",
     "read_config",
     "require_design",
     "setting_name",
@@ -298,11 +299,21 @@ def calibration_design(
     )
 
 
-def require_design(design: CalibrationDesign | None, path: str | Path) -> CalibrationDesign:
-    """``design``, or a clear error when the calibration config ``path`` does not exist."""
+def require_design(
+    design: CalibrationDesign | None, path: str | Path, error: str | None = None
+) -> CalibrationDesign:
+    """``design``, or a clear error: ``error`` (an invalid config) or, without it, that the
+    calibration config ``path`` does not exist."""
     if design is None:
-        raise CalibrationConfigError(f"no calibration config at {path}")
+        raise CalibrationConfigError(error or f"no calibration config at {path}")
     return design
+
+
+def point_priority(design: CalibrationDesign, setting: str, sample: str, n: int) -> int:
+    """The scheduling priority of a point job: its expected work, so that the longest start
+    first (the approach's steps go as 1 / wall speed, a step's cost as N)."""
+    params = design.parameters(setting, sample)
+    return int(min(1e6, int(n) / 1024 / params.wall_speed))
 
 
 def read_config(path: str | Path) -> dict[str, Any] | None:

@@ -275,3 +275,15 @@ def claim_inputs(design: CalibrationDesign, setting: str, scope: str) -> Sequenc
     """The cases whose blocks a claims job reads."""
     found = design.setting(setting)
     return design.scan_cases if scope == "scan" else found.cases
+
+
+def claim_files(
+    design: CalibrationDesign, setting: str, scope: str, point: str, block: str
+) -> dict[str, list[str]]:
+    """The point and block files a claims job reads: ``point`` and ``block`` are the path
+    patterns with ``{setting}``, ``{sample}`` and ``{n}``."""
+    cases = claim_inputs(design, setting, scope)
+    return {
+        "points": [point.format(setting=setting, sample=s, n=n) for s, n in cases],
+        "blocks": [block.format(setting=setting, sample=s, n=n) for s, n in cases],
+    }
