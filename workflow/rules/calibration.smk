@@ -13,7 +13,9 @@ import os
 from functools import partial
 
 from granet.study.calibration import CalibrationConfigError, calibration_design, read_config
-from granet.study.calibration.design import point_priority, require_design
+# (rule files share one namespace: the trade study's point_priority and require_design differ)
+from granet.study.calibration.design import point_priority as calibration_point_priority
+from granet.study.calibration.design import require_design as require_calibration_design
 from granet.study.calibration.gather import claim_files, claim_jobs
 
 CALIBRATION_CONFIG_FILE = os.environ.get("GRANET_CALIBRATION_CONFIG", "config/calibration.yaml")
@@ -36,7 +38,7 @@ if CALIBRATION_CONFIG is not None:
 
 # the calibration design, or the error that stops a calibration target
 calibration_design_or_stop = partial(
-    require_design, CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE, CALIBRATION_ERROR
+    require_calibration_design, CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE, CALIBRATION_ERROR
 )
 
 
@@ -54,7 +56,9 @@ rule calibration_point:
     wildcard_constraints:
         setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
     # the longest points first (granet.study.calibration.design.point_priority)
-    priority: lambda w: point_priority(calibration_design_or_stop(), w.setting, w.sample, w.n)
+    priority: lambda w: calibration_point_priority(
+        calibration_design_or_stop(), w.setting, w.sample, w.n
+    )
     log:
         f"{RESULTS}/logs/calibration/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
