@@ -1,9 +1,11 @@
 """CPU seconds of each part of the metric set, summed over a threshold grid.
 
 The parts are called as analyze_packing calls them (distance table built with the all-pairs
-searches for networks up to TABLE_MAX_VERTICES, else bounded BFS in the coverings). Parts that a
-code version does not have (the estimator variants: extra coverings, all-centre mass profile,
-Euclidean grid boxes, interior degrees) are skipped, so the script runs on older checkouts too.
+searches for networks up to TABLE_MAX_VERTICES, else bounded BFS in the coverings; the Euclidean
+mass profiles of all networks in one pass where the code has it). Parts that a code version does
+not have (the estimator variants: extra coverings, all-centre mass profile, Euclidean grid boxes,
+interior degrees) are skipped, so the script runs on older checkouts too. For the CPU of each
+compiled kernel inside analyze_packing itself, see metric_profile.py.
 
 .venv/bin/python benchmarks/network/parts.py --n 2048
 .venv/bin/python benchmarks/network/parts.py --packing packing.nc --study-thresholds
@@ -60,6 +62,14 @@ def main(argv=None) -> None:
     if variants:
         no_boundary = np.full(contacts.n_bulk, np.inf)
         interior = boundary > opt.interior_distance
+    # both Euclidean mass profiles of every network in one pass over the centres, where the
+    # code has it (the networks from the densest down, as analyze_packing orders them)
+    one_pass = hasattr(fractal, "euclidean_mass_profiles")
+    if one_pass:
+        networks = sorted((contacts.network(f) for f in thresholds), key=lambda g: -g.n_edges)
+        labels = np.stack([cl.connected_components(g).label for g in networks])
+        name = "Euclidean mass, both variants, every network in one pass"
+        timed(name, fractal.euclidean_mass_profiles, cells, labels, boundary, opt.radii)
     for f in thresholds:
         graph = timed("network build", contacts.network, f)
         clusters = timed("clusters and cluster statistics", cl.connected_components, graph)
@@ -72,9 +82,9 @@ def main(argv=None) -> None:
         timed("loops and degrees", loops.loop_statistics, graph)
         timed("loops and degrees", degree.degree_distribution, graph, 16)
         radii = np.asarray(opt.radii)
-        timed(
-            "Euclidean mass", fractal.euclidean_mass_profile, cells, clusters.label, boundary, radii
-        )
+        if not one_pass:
+            name = "Euclidean mass"
+            timed(name, fractal.euclidean_mass_profile, cells, clusters.label, boundary, radii)
         chemical = np.asarray(opt.chemical_distances)
         timed("chemical mass", fractal.chemical_mass_profile, graph, chemical, boundary, 1.0)
         sizes = np.asarray(opt.box_sizes)
@@ -88,8 +98,9 @@ def main(argv=None) -> None:
         seeds = range(opt.seed, opt.seed + opt.cbb_min_trials)
         name = f"compact-box-burning ({opt.cbb_min_trials} trial(s), + largest cluster)"
         timed(name, fractal.box_counts_cbb_trials, graph, sizes, seeds, table, marked)
-        name = "Euclidean mass, every node a centre"
-        timed(name, fractal.euclidean_mass_profile, cells, clusters.label, no_boundary, radii)
+        if not one_pass:
+            name = "Euclidean mass, every node a centre"
+            timed(name, fractal.euclidean_mass_profile, cells, clusters.label, no_boundary, radii)
         sides = np.asarray(opt.grid_sides)
         points = contacts.position[graph.node_mask]
         timed("Euclidean grid boxes", fractal.grid_box_counts, points, sides, opt.grid_offsets)

@@ -40,7 +40,7 @@ from granet.network.fractal import (
     box_dimension,
     box_dimension_plateau,
     chemical_mass_profile,
-    euclidean_mass_profile,
+    euclidean_mass_profiles,
     grid_box_counts,
     grid_box_dimension,
     mass_dimension,
@@ -286,11 +286,33 @@ def _options(options: dict) -> AnalysisOptions:
     return result
 
 
-def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[dict, object]:
+def _euclidean_metrics(profiles, opt) -> dict:
+    """The Euclidean mass profiles of one network (from :func:`euclidean_mass_profiles`) and
+    their fits."""
+    radii = np.asarray(opt.radii, dtype=np.float64)
+    same, every_node, centres, every_centre, centres_all = profiles
+    out = {"mass_profile": same, "mass_profile_all": every_node, "mass_profile_centres": centres}
+    for name, profile in (("mass_dimension", same), ("mass_dimension_all", every_node)):
+        fit = mass_dimension(radii, profile, centres, opt.mass_fit_range, opt.min_centres)
+        out[name] = fit.exponent
+        out[name + "_err"] = fit.stderr
+    # every node a centre: the discs are cut by the walls (no boundary exclusion)
+    out["mass_profile_all_centres"] = every_centre
+    fit = mass_dimension(radii, every_centre, centres_all, opt.mass_fit_range, opt.min_centres)
+    out["mass_dimension_all_centres"] = fit.exponent
+    out["mass_dimension_all_centres_err"] = fit.stderr
+    return out
+
+
+def _base_metrics(
+    contacts: BulkContacts, graph, context: dict, opt, clusters=None, profiles=None
+) -> tuple[dict, object]:
     """Per-threshold metrics other than box covering (a dict of scalars and 1-D arrays).
 
-    Also returns the distance table of the network for the box coverings (None when the network
-    is too large for one, see :data:`granet.network.distance.TABLE_MAX_VERTICES`).
+    ``clusters`` and the Euclidean mass ``profiles`` (one entry of
+    :func:`euclidean_mass_profiles`) are computed here unless given. Also returns the distance
+    table of the network for the box coverings (None when the network is too large for one, see
+    :data:`granet.network.distance.TABLE_MAX_VERTICES`).
     """
     n_bulk = contacts.n_bulk
     out: dict = {}
@@ -304,7 +326,8 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     out["edge_count"] = graph.n_edges
     out["node_fraction"] = graph.n_nodes / n_bulk
 
-    clusters = connected_components(graph)
+    if clusters is None:
+        clusters = connected_components(graph)
     out["cluster_count"] = clusters.count
     out["largest_cluster_fraction"] = clusters.largest_size / n_bulk
     out["cluster_size_distribution"] = cluster_size_distribution(clusters, n_bulk)
@@ -336,25 +359,11 @@ def _base_metrics(contacts: BulkContacts, graph, context: dict, opt) -> tuple[di
     out["clustering"] = loops.clustering
     out["transitivity"] = loops.transitivity
 
-    radii = np.asarray(opt.radii, dtype=np.float64)
-    same, every_node, centres = euclidean_mass_profile(
-        context["cells"], clusters.label, context["boundary"], radii
-    )
-    out["mass_profile"] = same
-    out["mass_profile_all"] = every_node
-    out["mass_profile_centres"] = centres
-    for name, profile in (("mass_dimension", same), ("mass_dimension_all", every_node)):
-        fit = mass_dimension(radii, profile, centres, opt.mass_fit_range, opt.min_centres)
-        out[name] = fit.exponent
-        out[name + "_err"] = fit.stderr
-    # every node a centre: the discs are cut by the walls (no boundary exclusion)
-    every_centre, _, centres_all = euclidean_mass_profile(
-        context["cells"], clusters.label, context["no_boundary"], radii
-    )
-    out["mass_profile_all_centres"] = every_centre
-    fit = mass_dimension(radii, every_centre, centres_all, opt.mass_fit_range, opt.min_centres)
-    out["mass_dimension_all_centres"] = fit.exponent
-    out["mass_dimension_all_centres_err"] = fit.stderr
+    if profiles is None:
+        profiles = euclidean_mass_profiles(
+            context["cells"], clusters.label[np.newaxis, :], context["boundary"], opt.radii
+        )[0]
+    out.update(_euclidean_metrics(profiles, opt))
 
     sides = np.asarray(opt.grid_sides, dtype=np.float64)
     grid_counts = grid_box_counts(
@@ -410,9 +419,12 @@ def _box_metrics(graph, opt, in_largest, table=None) -> dict:
     return out
 
 
-def _threshold_metrics(contacts: BulkContacts, graph, context: dict, opt) -> dict:
-    """All per-threshold metrics of one network."""
-    out, table = _base_metrics(contacts, graph, context, opt)
+def _threshold_metrics(
+    contacts: BulkContacts, graph, context: dict, opt, clusters=None, profiles=None
+) -> dict:
+    """All per-threshold metrics of one network (clusters and Euclidean mass profiles computed
+    here unless given, see :func:`_base_metrics`)."""
+    out, table = _base_metrics(contacts, graph, context, opt, clusters, profiles)
     out.update(_box_metrics(graph, opt, out.pop("in_largest"), table))
     return out
 
@@ -493,7 +505,6 @@ def analyze_packing(
     context = {
         "cells": CellList(contacts.position, cell_size=2.0, box=contacts.box),
         "boundary": boundary,
-        "no_boundary": np.full(contacts.n_bulk, np.inf),
         "interior": boundary > opt.interior_distance,
         # the longest contact bounds the Euclidean reach of one edge (chemical mass profile);
         # bulk_contacts refuses a packing without bulk-bulk contacts, so there is one
@@ -505,21 +516,31 @@ def analyze_packing(
     first_of = {}
     for value, n_edges in zip(values, edge_counts, strict=True):
         first_of.setdefault(n_edges, float(value))
+    # the distinct networks from the densest down: each one's nodes are nodes of the one before,
+    # so the Euclidean mass profiles of all of them come from one pass over the centres
+    order = sorted(first_of, reverse=True)
+    networks = {n_edges: contacts.network(first_of[n_edges]) for n_edges in order}
+    clusters = {n_edges: connected_components(networks[n_edges]) for n_edges in order}
+    labels = np.stack([clusters[n_edges].label for n_edges in order])
     if opt.threads == 1:
-        results = {
-            n_edges: _threshold_metrics(contacts, contacts.network(value), context, opt)
-            for n_edges, value in first_of.items()
-        }
+        profiles = euclidean_mass_profiles(context["cells"], labels, boundary, opt.radii)
+        results = {}
+        for n_edges, profile in zip(order, profiles, strict=True):
+            graph = networks.pop(n_edges)
+            results[n_edges] = _threshold_metrics(
+                contacts, graph, context, opt, clusters.pop(n_edges), profile
+            )
     else:
-        # one threshold per task; the compiled kernels release the GIL and the results do not
-        # depend on the execution order
+        # the compiled kernels release the GIL and the results do not depend on the execution
+        # order (integer sums over runs of centres, one network per task)
         with ThreadPoolExecutor(max_workers=opt.threads) as pool:
-            futures = {
-                n_edges: pool.submit(
-                    _threshold_metrics, contacts, contacts.network(value), context, opt
-                )
-                for n_edges, value in first_of.items()
-            }
+            profiles = euclidean_mass_profiles(
+                context["cells"], labels, boundary, opt.radii, opt.threads, pool.map
+            )
+            futures = {}
+            for n_edges, profile in zip(order, profiles, strict=True):
+                arguments = (contacts, networks[n_edges], context, opt, clusters[n_edges], profile)
+                futures[n_edges] = pool.submit(_threshold_metrics, *arguments)
             results = {n_edges: future.result() for n_edges, future in futures.items()}
     per_threshold = [results[n_edges] for n_edges in edge_counts]
     topology = _topology_metrics(contacts, per_threshold)

@@ -141,6 +141,11 @@ class PowerLawFit:
 NO_FIT = PowerLawFit(float("nan"), float("nan"), float("nan"), float("nan"), 0)
 
 
+def _single_value(x: np.ndarray) -> bool:
+    """``np.unique(x).size < 2`` for a non-empty x (NaNs count as one value), without a sort."""
+    return bool(x.min() == x.max() or np.isnan(x).all())
+
+
 def fit_power_law(x: np.ndarray, y: np.ndarray, min_points: int = 3) -> PowerLawFit:
     """Ordinary least squares of ``log y`` against ``log x``: ``y ∝ x^exponent``.
 
@@ -151,7 +156,7 @@ def fit_power_law(x: np.ndarray, y: np.ndarray, min_points: int = 3) -> PowerLaw
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
     m = x.size
-    if m < max(min_points, 2) or np.unique(x).size < 2:
+    if m < max(min_points, 2) or _single_value(x):
         return NO_FIT
     u = np.log(x)
     w = np.log(y)

@@ -96,6 +96,23 @@ def compact_source_order(graph: CSRGraph, group: int = WORD_BITS) -> np.ndarray:
     return _compact_source_order(graph.indptr, graph.indices, group)
 
 
+def node_graph(graph: CSRGraph, vertices: np.ndarray) -> CSRGraph:
+    """The network on the given nodes, node ``vertices[a]`` renumbered ``a``.
+
+    ``vertices`` must hold every node of ``graph`` (each once). Each row keeps the neighbour
+    order of the original row (ascending original index, not ascending new index), so a search
+    on the result visits the nodes in the same order as on ``graph``.
+    """
+    vertices = np.asarray(vertices, dtype=np.int64)
+    position = np.full(graph.n_vertices, -1, dtype=np.int64)
+    position[vertices] = np.arange(vertices.size)
+    degree = graph.degree[vertices]
+    indptr = np.zeros(vertices.size + 1, dtype=np.int64)
+    np.cumsum(degree, out=indptr[1:])
+    entry = np.repeat(graph.indptr[vertices] - indptr[:-1], degree) + np.arange(indptr[-1])
+    return CSRGraph(indptr=indptr, indices=position[graph.indices[entry]])
+
+
 #: uint64 words per vertex: 64 * words sources advance together; larger networks gain from wider
 #: batches (fronts overlap more), small and stringy ones from narrower ones
 WORDS_SMALL = 8
@@ -174,36 +191,37 @@ def _distance_histograms(indptr, indices, sources, marked, words, table, table_d
             level += 1
             n_next = 0
             for a in range(n_current):
-                u = current[a]
-                for p in range(indptr[u], indptr[u + 1]):
-                    v = indices[p]
+                u = U(current[U(a)])
+                for p in range(indptr[u], indptr[u + U(1)]):
+                    v = U(indices[U(p)])
                     any_new = zero
                     for w in range(words):
-                        new = frontier[u, w] & ~visited[v, w]
-                        visited[v, w] |= new
-                        upcoming[v, w] |= new
+                        wu = U(w)
+                        new = frontier[u, wu] & ~visited[v, wu]
+                        visited[v, wu] |= new
+                        upcoming[v, wu] |= new
                         any_new |= new
                     if any_new != zero and not in_next[v]:
                         in_next[v] = True
-                        following[n_next] = v
+                        following[U(n_next)] = v
                         n_next += 1
             count_all = 0
             count_marked = 0
             for a in range(n_current):
-                u = current[a]
+                u = U(current[U(a)])
                 for w in range(words):
-                    frontier[u, w] = zero
+                    frontier[u, U(w)] = zero
             for a in range(n_next):
-                v = following[a]
+                v = U(following[U(a)])
                 in_next[v] = False
                 if reached_in[v] != batch:
                     reached_in[v] = batch
-                    reached[n_reached] = v
+                    reached[U(n_reached)] = v
                     n_reached += 1
                 for w in range(words):
-                    new = upcoming[v, w]
+                    new = upcoming[v, U(w)]
                     count_all += popcount(new)
-                    count_marked += popcount(new & mask[w])
+                    count_marked += popcount(new & mask[U(w)])
                 if level <= table_depth:
                     _write_level(table, position[v], upcoming, v, start, level)
             hist_all[level] += count_all
@@ -268,12 +286,17 @@ class DistanceTable:
     depth : the largest distance stored (1 <= depth < FAR)
     graph : the network it was built from (checked by :meth:`check`: a table read on another
         network would give wrong boxes without any error)
+    rows : the same network on its m nodes numbered as the rows (:func:`node_graph`), for
+        kernels that read the table without going through ``position``
+    vertex : int64 (m,), the vertex of each row (``position[vertex[a]] == a``)
     """
 
     values: np.ndarray
     position: np.ndarray
     depth: int
     graph: CSRGraph
+    rows: CSRGraph
+    vertex: np.ndarray
 
     def check(self, graph: CSRGraph, depth: int) -> None:
         """Raise ValueError unless the table fits ``graph`` and holds distances up to ``depth``."""
@@ -346,14 +369,20 @@ def distances_and_table(
     biggest = int(np.count_nonzero(marked)) or graph.n_nodes
     words = WORDS_LARGE if biggest >= LARGE_CLUSTER else WORDS_SMALL
     sources = compact_source_order(graph, WORD_BITS * words)
-    m = sources.size if table_depth else 0
-    table = np.full((m, m), FAR, dtype=np.uint8)
     position = np.full(n, -1, dtype=np.int64)
     position[sources] = np.arange(sources.size)
+    # the searches run on the nodes renumbered in source order: a batch's fronts then lie close
+    # in memory (same histograms and table, which are sums and entries over pairs)
+    rows = node_graph(graph, sources)
+    order = np.arange(sources.size)
+    m = sources.size if table_depth else 0
+    table = np.full((m, m), FAR, dtype=np.uint8)
     hist_all, hist_marked = _distance_histograms(
-        graph.indptr, graph.indices, sources, marked, words, table, table_depth, position
+        rows.indptr, rows.indices, order, marked[sources], words, table, table_depth, order
     )
-    distances = DistanceTable(table, position, table_depth, graph) if table_depth else None
+    distances = None
+    if table_depth:
+        distances = DistanceTable(table, position, table_depth, graph, rows, sources)
     return DistanceHistogram(_trim(hist_all)), DistanceHistogram(_trim(hist_marked)), distances
 
 

@@ -34,6 +34,8 @@ plateau variants, chosen) range of R, l or l_B (see
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -78,6 +80,38 @@ def _bounded_ball(indptr, indices, source, depth, distance, ball):
                 distance[U(v)] = du + 1
                 ball[U(tail)] = v
                 tail += 1
+    return tail
+
+
+@njit(cache=True, nogil=True)
+def _stamped_ball(indptr, indices, source, depth, seen, origin, ball):
+    """:func:`_bounded_ball` (the same ball in the same order) for searches run one after another.
+
+    The distance of v in this search is ``seen[v] - origin``; a value below ``origin`` is left
+    from an earlier search, so nothing is reset afterwards. The caller moves ``origin`` past
+    ``origin + depth`` before the next search. Every neighbour is written at ``ball[tail]`` and
+    kept only if new, so ``ball`` needs one entry more than there are vertices: whether a
+    neighbour is new follows no pattern the processor could predict, and a store and an add
+    cost less than the mispredictions.
+    """
+    seen[U(source)] = origin
+    ball[0] = source
+    head = 0
+    tail = 1
+    last = origin + depth
+    while head < tail:
+        u = ball[U(head)]
+        head += 1
+        su = seen[U(u)]
+        if su == last:
+            break  # the ball is in order of distance: the rest lie at this depth too
+        for p in range(indptr[U(u)], indptr[U(u) + U(1)]):
+            v = indices[U(p)]
+            sv = seen[U(v)]
+            new = sv < origin
+            ball[U(tail)] = v
+            seen[U(v)] = su + 1 if new else sv
+            tail += new
     return tail
 
 
@@ -149,37 +183,47 @@ SMALL_BALL_DEPTH = 4
 
 
 @njit(cache=True, nogil=True)
-def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, position, small_depth):
+def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, small_depth):
     """The colouring of :func:`_greedy_box_counts`, with distances read from a distance table.
 
-    For l_B - 1 <= ``small_depth`` the colours met in a BFS ball are counted as in the BFS
-    kernel (few nodes). Otherwise the colours are tried in increasing order: colour c is refused
-    at once if its first member s is at l_is >= l_B, accepted at once if l_is + r_c <= l_B - 1
-    (r_c = largest l_sm over its members m: triangle inequality), and else checked member by
-    member. Both ways give the smallest allowed colour, so the colouring is the same.
+    The network is numbered as the table's rows (:attr:`DistanceTable.rows`, ``order`` and the
+    returned colours over rows). For l_B - 1 <= ``small_depth`` the colours met in a BFS ball
+    are counted as in the BFS kernel (few nodes). Otherwise the colours are tried in increasing
+    order: colour c is refused at once if its first member s is at l_is >= l_B, accepted at once
+    if l_is + r_c <= l_B - 1 (r_c = largest l_sm over its members m: triangle inequality), and
+    else checked member by member. Both ways give the smallest allowed colour, so the colouring
+    is the same.
+
+    The members of each colour lie in one run of ``pool[k]`` (moved to a run twice as long at
+    its end when full: at most 8 n entries per size), so the member check reads them in order
+    instead of chasing a list.
     """
     n = indptr.size - 1
     n_sizes = box_sizes.size
     colour = np.full((n, n_sizes), -1, dtype=np.int32)
-    members = np.zeros((n_sizes, n), dtype=np.int32)
+    members = np.zeros((n_sizes, n), dtype=np.int64)
     first_member = np.empty((n_sizes, n), dtype=np.int64)
-    last_member = np.empty((n_sizes, n), dtype=np.int64)
-    next_member = np.full((n_sizes, n), -1, dtype=np.int64)
+    run_start = np.zeros((n_sizes, n), dtype=np.int64)
+    run_room = np.zeros((n_sizes, n), dtype=np.int64)
+    pool = np.empty((n_sizes, 8 * n + 8), dtype=np.int32)
+    pool_used = np.zeros(n_sizes, dtype=np.int64)
     radius = np.zeros((n_sizes, n), dtype=np.int64)
     n_colours = np.zeros(n_sizes, dtype=np.int64)
     near = np.zeros(n, dtype=np.int32)
     met = np.empty(n, dtype=np.int64)
-    distance = np.full(n, -1, dtype=np.int64)
-    ball = np.empty(n, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.int64)
+    origin = 1
+    ball = np.empty(n + 1, dtype=np.int64)
     within = np.zeros(small_depth + 1, dtype=np.int64)
     for i in order:
         iu = U(i)
-        row = table[U(position[iu])]
-        size = _bounded_ball(indptr, indices, i, small_depth, distance, ball)
+        row = table[iu]
+        size = _stamped_ball(indptr, indices, i, small_depth, seen, origin, ball)
         # within[d] = ball nodes at distance <= d (BFS order: they are ball[:within[d]])
         within[:] = 0
         for a in range(size):
-            within[U(distance[U(ball[U(a)])])] += 1
+            within[U(seen[U(ball[U(a)])] - origin)] += 1
+        origin += small_depth + 1
         for d in range(1, small_depth + 1):
             within[U(d)] += within[U(d - 1)]
         for k in range(n_sizes):
@@ -207,19 +251,18 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, position,
             else:
                 for c in range(n_colours[ku]):
                     cu = U(c)
-                    to_first = np.int64(row[U(position[U(first_member[ku, cu])])])
+                    to_first = np.int64(row[U(first_member[ku, cu])])
                     if to_first > limit:
                         continue
                     if to_first + radius[ku, cu] <= limit:
                         chosen = c
                         break
-                    m = next_member[ku, U(first_member[ku, cu])]
                     allowed = True
-                    while m >= 0:
-                        if np.int64(row[U(position[U(m)])]) > limit:
+                    first = run_start[ku, cu]
+                    for a in range(first + 1, first + members[ku, cu]):
+                        if np.int64(row[U(pool[ku, U(a)])]) > limit:
                             allowed = False
                             break
-                        m = next_member[ku, U(m)]
                     if allowed:
                         chosen = c
                         break
@@ -228,16 +271,23 @@ def _greedy_box_counts_table(indptr, indices, order, box_sizes, table, position,
                 n_colours[ku] += 1
                 first_member[ku, U(chosen)] = i
             else:
-                cu = U(chosen)
-                next_member[ku, U(last_member[ku, cu])] = i
-                to_first = np.int64(row[U(position[U(first_member[ku, cu])])])
-                if to_first > radius[ku, cu]:
-                    radius[ku, cu] = to_first
-            last_member[ku, U(chosen)] = i
+                to_first = np.int64(row[U(first_member[ku, U(chosen)])])
+                if to_first > radius[ku, U(chosen)]:
+                    radius[ku, U(chosen)] = to_first
+            cu = U(chosen)
+            count = members[ku, cu]
+            if count == run_room[ku, cu]:
+                # full (or new): the run moves to the end of the pool, twice as long
+                start = pool_used[ku]
+                old = run_start[ku, cu]
+                for a in range(count):
+                    pool[ku, U(start + a)] = pool[ku, U(old + a)]
+                run_start[ku, cu] = start
+                run_room[ku, cu] = max(2 * count, 4)
+                pool_used[ku] += run_room[ku, cu]
+            pool[ku, U(run_start[ku, cu] + count)] = i
             colour[iu, ku] = chosen
-            members[ku, U(chosen)] += 1
-        for a in range(size):
-            distance[U(ball[U(a)])] = -1
+            members[ku, cu] = count + 1
     return n_colours, colour
 
 
@@ -298,16 +348,17 @@ def box_counts_greedy(
 
 
 def _greedy_colouring(graph, box_sizes, order, table):
-    """(N_B per l_B, colour (n_vertices, len(box_sizes))) of the greedy colouring in ``order``."""
+    """(N_B per l_B, colour (n_vertices, len(box_sizes))) of the greedy colouring in ``order``.
+
+    With a table the colours are over its rows (``colour[table.position[v]]`` for vertex v)."""
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
         return _greedy_box_counts_table(
-            graph.indptr,
-            graph.indices,
-            order,
+            table.rows.indptr,
+            table.rows.indices,
+            table.position[order],
             box_sizes,
             table.values,
-            table.position,
             SMALL_BALL_DEPTH,
         )
     return _greedy_box_counts(graph.indptr, graph.indices, order, box_sizes)
@@ -363,6 +414,9 @@ def box_counts_greedy_orders(
         if subset.shape != (graph.n_vertices,):
             raise ValueError("subset must be a boolean mask over the vertices of the graph")
         vertices = np.flatnonzero(subset & graph.node_mask)
+        if table is not None:
+            table.check(graph, int(box_sizes[-1]) - 1)
+            vertices = table.position[vertices]
     counts = np.zeros((len(seeds), box_sizes.size), dtype=np.int64)
     subset_counts = np.zeros_like(counts)
     for row, seed in enumerate(seeds):
@@ -388,18 +442,17 @@ CBB_CENTRES = 8
 
 
 @njit(cache=True, nogil=True)
-def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position, subset):
+def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, subset):
     """N_B for each l_B by compact-box-burning (the kernel of :func:`box_counts_cbb`).
 
-    With a non-empty distance ``table`` (rows by ``position``) the candidates left by a new member
-    q are read from q's row, else found by the certificate-aided BFS below. Same random stream and
-    candidate order either way, so the same boxes. With a non-empty boolean ``subset`` (over the
+    The candidates left by a new member q are found by the certificate-aided BFS below
+    (:func:`_cbb_box_counts_rows` reads them from a distance table instead: same random stream
+    and candidate order, so the same boxes). With a non-empty boolean ``subset`` (over the
     vertices, whole clusters) the boxes opened by its nodes are counted too: a box lies in the
     cluster of its opener.
     """
     with_subset = subset.size > 0
     subset_counts = np.zeros(box_sizes.size, dtype=np.int64)
-    with_table = table.shape[0] > 0
     n_centres = CBB_CENTRES
     n = indptr.size - 1
     n_sizes = box_sizes.size
@@ -463,16 +516,6 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position, su
                 n_uncovered -= 1
                 if n_candidates == 0:
                     break
-                if with_table:
-                    row = table[U(position[U(q)])]
-                    kept = 0
-                    for a in range(n_candidates):
-                        v = candidates[U(a)]
-                        if np.int64(row[U(position[U(v)])]) <= depth:
-                            candidates[U(kept)] = v
-                            kept += 1
-                    n_candidates = kept
-                    continue
                 if used < n_centres:
                     # the first members get a full BFS each and become certificate centres
                     m = used
@@ -541,6 +584,112 @@ def _cbb_box_counts(indptr, indices, nodes, box_sizes, seed, table, position, su
     return counts, subset_counts
 
 
+@njit(cache=True, nogil=True)
+def _skip_random(state, count):
+    """The splitmix64 state after ``count`` steps of :func:`_next_random` (it adds a constant)."""
+    return state + np.uint64(count) * np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit(cache=True, nogil=True)
+def _cbb_box_counts_rows(indptr, indices, nodes, box_sizes, seed, table, subset):
+    """:func:`_cbb_box_counts` with a distance table, on the network numbered as its rows.
+
+    ``indptr``, ``indices``: :attr:`DistanceTable.rows`; ``nodes``: the rows of the nodes in the
+    order :func:`_cbb_box_counts` gets them; ``subset``: over the rows (or empty). The searches
+    visit the same nodes in the same order and the random stream is the same, so are the boxes;
+    table rows and columns are read without a lookup of the row of each vertex.
+    """
+    with_subset = subset.size > 0
+    subset_counts = np.zeros(box_sizes.size, dtype=np.int64)
+    n = indptr.size - 1
+    n_sizes = box_sizes.size
+    counts = np.zeros(n_sizes, dtype=np.int64)
+    uncovered = np.empty(nodes.size, dtype=np.int64)
+    where = np.full(n, -1, dtype=np.int64)
+    candidates = np.empty(n + 1, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.int64)
+    origin = 1
+    ball = np.empty(n + 1, dtype=np.int64)
+    n_subset = 0
+    if with_subset:
+        for a in range(nodes.size):
+            n_subset += subset[U(nodes[U(a)])]
+    state = np.uint64(seed)
+    for k in range(n_sizes):
+        depth = box_sizes[k] - 1
+        if depth == 0:
+            # every node is a box of its own, opened by one draw each
+            state = _skip_random(state, nodes.size)
+            counts[k] = nodes.size
+            subset_counts[k] = n_subset
+            continue
+        for a in range(nodes.size):
+            uncovered[U(a)] = nodes[U(a)]
+            where[U(nodes[U(a)])] = a
+        n_uncovered = nodes.size
+        n_boxes = 0
+        while n_uncovered > 0:
+            # a random uncovered node p opens the box ...
+            state, bits = _next_random(state)
+            r = np.int64(bits % np.uint64(n_uncovered))
+            p = uncovered[U(r)]
+            last = uncovered[U(n_uncovered - 1)]
+            uncovered[U(r)] = last
+            where[U(last)] = r
+            where[U(p)] = -1
+            n_uncovered -= 1
+            n_boxes += 1
+            if with_subset and subset[U(p)]:
+                subset_counts[k] += 1
+            # ... the candidates are the uncovered nodes within l_B - 1 of p, in the order of
+            # the search (that of _stamped_ball), collected as it finds them ...
+            seen[U(p)] = origin
+            ball[0] = p
+            head = 0
+            tail = 1
+            n_candidates = 0
+            last_level = origin + depth
+            while head < tail:
+                u = ball[U(head)]
+                head += 1
+                su = seen[U(u)]
+                if su == last_level:
+                    break
+                for e in range(indptr[U(u)], indptr[U(u) + U(1)]):
+                    v = indices[U(e)]
+                    sv = seen[U(v)]
+                    new = sv < origin
+                    ball[U(tail)] = v
+                    candidates[U(n_candidates)] = v
+                    seen[U(v)] = su + 1 if new else sv
+                    tail += new
+                    n_candidates += new & (where[U(v)] >= 0)
+            origin += depth + 1
+            while n_candidates > 0:
+                # ... a random candidate q joins, and those at l_B or more from q drop out
+                state, bits = _next_random(state)
+                r = np.int64(bits % np.uint64(n_candidates))
+                q = candidates[U(r)]
+                candidates[U(r)] = candidates[U(n_candidates - 1)]
+                n_candidates -= 1
+                slot = where[U(q)]
+                last = uncovered[U(n_uncovered - 1)]
+                uncovered[U(slot)] = last
+                where[U(last)] = slot
+                where[U(q)] = -1
+                n_uncovered -= 1
+                row = table[U(q)]
+                kept = 0
+                for a in range(n_candidates):
+                    v = candidates[U(a)]
+                    if np.int64(row[U(v)]) <= depth:
+                        candidates[U(kept)] = v
+                        kept += 1
+                n_candidates = kept
+        counts[k] = n_boxes
+    return counts, subset_counts
+
+
 def box_counts_cbb(
     graph: CSRGraph,
     box_sizes=DEFAULT_BOX_SIZES,
@@ -599,9 +748,6 @@ def box_counts_cbb_trials(
     nodes = np.flatnonzero(graph.node_mask).astype(np.int64)
     if table is not None:
         table.check(graph, int(box_sizes[-1]) - 1)
-        values, position = table.values, table.position
-    else:
-        values, position = np.empty((0, 0), dtype=np.uint8), np.empty(0, dtype=np.int64)
     if subset is None:
         mask = np.zeros(0, dtype=np.bool_)
     else:
@@ -610,9 +756,18 @@ def box_counts_cbb_trials(
             raise ValueError("subset must be a boolean mask over the vertices of the graph")
     counts = np.zeros((len(seeds), box_sizes.size), dtype=np.int64)
     subset_counts = np.zeros_like(counts)
+    if table is not None:
+        rows = table.rows
+        nodes = table.position[nodes]
+        mask = mask[table.vertex] if mask.size else mask
+        for row, seed in enumerate(seeds):
+            counts[row], subset_counts[row] = _cbb_box_counts_rows(
+                rows.indptr, rows.indices, nodes, box_sizes, seed, table.values, mask
+            )
+        return counts, subset_counts
     for row, seed in enumerate(seeds):
         counts[row], subset_counts[row] = _cbb_box_counts(
-            graph.indptr, graph.indices, nodes, box_sizes, seed, values, position, mask
+            graph.indptr, graph.indices, nodes, box_sizes, seed, mask
         )
     return counts, subset_counts
 
@@ -667,16 +822,25 @@ def plateau_range(x, y, band: float = DEFAULT_SLOPE_BAND, min_points: int = 4):
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
-    slopes = local_slopes(x, y)
+    # Python floats: the runs' spreads are maxima, minima and one difference, exact either way
+    slopes = local_slopes(x, y).tolist()
     n = x.size
     best = None
     for i in range(n):
-        for j in range(i + min_points - 1, n):
-            # inner local slopes use only points of the run
-            inner = slopes[i + 1 : j]
-            if inner.size == 0 or not np.all(np.isfinite(inner)):
-                break
-            spread = float(inner.max() - inner.min())
+        # the inner slopes of run i..j are slopes[i + 1 : j], grown one at a time with j
+        low = high = None
+        for j in range(i + 1, n):
+            if j - 1 >= i + 1:
+                value = slopes[j - 1]
+                if not math.isfinite(value):
+                    break
+                low = value if low is None else min(low, value)
+                high = value if high is None else max(high, value)
+            if j < i + min_points - 1:
+                continue
+            if low is None:
+                break  # no inner slope
+            spread = high - low
             if spread > band:
                 break  # a longer run only widens the spread
             key = (-(j - i), spread, i)
@@ -720,6 +884,25 @@ DEFAULT_GRID_OFFSETS = 4
 
 
 @njit(cache=True, nogil=True)
+def _occupied_boxes(column, row, n_y, occupied):
+    """Fewest occupied boxes over the grid offsets: ``column[ox, i]``, ``row[oy, i]`` are the box
+    indices of point i in the grid shifted by (ox, oy) (each index computed once per offset)."""
+    n_offsets, n = column.shape
+    best = n + 1
+    for ox in range(n_offsets):
+        for oy in range(n_offsets):
+            occupied[:] = False
+            count = 0
+            for i in range(n):
+                c = column[ox, i] * n_y + row[oy, i]
+                count += not occupied[c]
+                occupied[c] = True
+            if count < best:
+                best = count
+    return best
+
+
+@njit(cache=True, nogil=True)
 def _grid_box_counts(position, sides, n_offsets):
     n = position.shape[0]
     out = np.zeros(sides.size, dtype=np.int64)
@@ -729,29 +912,20 @@ def _grid_box_counts(position, sides, n_offsets):
     y0 = position[:, 1].min()
     width = position[:, 0].max() - x0
     height = position[:, 1].max() - y0
+    column = np.empty((n_offsets, n), dtype=np.int64)
+    row = np.empty((n_offsets, n), dtype=np.int64)
     for k in range(sides.size):
         side = sides[k]
         n_x = int(width / side) + 2
         n_y = int(height / side) + 2
+        # the grid is shifted by (ox, oy) / n_offsets of a side, towards negative x, y
+        for o in range(n_offsets):
+            shift = side * o / n_offsets
+            for i in range(n):
+                column[o, i] = int((position[i, 0] - x0 + shift) / side)
+                row[o, i] = int((position[i, 1] - y0 + shift) / side)
         occupied = np.zeros(n_x * n_y, dtype=np.bool_)
-        best = n + 1
-        for ox in range(n_offsets):
-            for oy in range(n_offsets):
-                # the grid is shifted by (ox, oy) / n_offsets of a side, towards negative x, y
-                shift_x = side * ox / n_offsets
-                shift_y = side * oy / n_offsets
-                occupied[:] = False
-                count = 0
-                for i in range(n):
-                    ix = int((position[i, 0] - x0 + shift_x) / side)
-                    iy = int((position[i, 1] - y0 + shift_y) / side)
-                    c = ix * n_y + iy
-                    if not occupied[c]:
-                        occupied[c] = True
-                        count += 1
-                if count < best:
-                    best = count
-        out[k] = best
+        out[k] = _occupied_boxes(column, row, n_y, occupied)
     return out
 
 
@@ -761,31 +935,22 @@ def _grid_box_counts_periodic(position, sides, n_offsets, low, length):
     out = np.zeros(sides.size, dtype=np.int64)
     if n == 0:
         return out
+    column = np.empty((n_offsets, n), dtype=np.int64)
+    row = np.empty((n_offsets, n), dtype=np.int64)
     for k in range(sides.size):
         side = sides[k]
         # the boxes tile the torus: the last box of a row or column is cut by the seam
         n_x = max(int(np.ceil(length[0] / side)), 1)
         n_y = max(int(np.ceil(length[1] / side)), 1)
+        for o in range(n_offsets):
+            shift = side * o / n_offsets
+            for i in range(n):
+                ux = (position[i, 0] - low[0] + shift) % length[0]
+                uy = (position[i, 1] - low[1] + shift) % length[1]
+                column[o, i] = min(int(ux / side), n_x - 1)
+                row[o, i] = min(int(uy / side), n_y - 1)
         occupied = np.zeros(n_x * n_y, dtype=np.bool_)
-        best = n + 1
-        for ox in range(n_offsets):
-            for oy in range(n_offsets):
-                shift_x = side * ox / n_offsets
-                shift_y = side * oy / n_offsets
-                occupied[:] = False
-                count = 0
-                for i in range(n):
-                    ux = (position[i, 0] - low[0] + shift_x) % length[0]
-                    uy = (position[i, 1] - low[1] + shift_y) % length[1]
-                    ix = min(int(ux / side), n_x - 1)
-                    iy = min(int(uy / side), n_y - 1)
-                    c = ix * n_y + iy
-                    if not occupied[c]:
-                        occupied[c] = True
-                        count += 1
-                if count < best:
-                    best = count
-        out[k] = best
+        out[k] = _occupied_boxes(column, row, n_y, occupied)
     return out
 
 
@@ -1126,24 +1291,222 @@ def _mean_profiles(sum_same, sum_all, n_centres):
 
 
 @njit(cache=True, nogil=True)
+def _euclidean_mass_nested(
+    position, labels, boundary, radii, cell, cell_size, n_x, n_y, length, first, stop
+):
+    """Sums of both Euclidean mass profiles of nested networks, for the centres first..stop-1.
+
+    ``labels[t]`` are the cluster labels of network t (-1: not a node); the nodes of network
+    t + 1 are nodes of network t. The neighbours of a centre within the largest radius are found
+    once (cell lists of the nodes of network 0) and, network after network, cut down to the
+    nodes of the next one. With ``length`` empty the cells are those of :func:`_euclidean_mass`
+    (shell found from a lookup table), else those of :func:`_euclidean_mass_periodic` on the
+    torus (shell by binary search), so each pair lands in the same shell as there.
+
+    Returns int64 (T, R) arrays: sum_same, sum_all and n_centres with centres kept at R <= their
+    boundary distance, and sum_same with every node a centre at every R.
+    """
+    n_networks, n = labels.shape
+    n_radii = radii.size
+    radii2 = radii * radii
+    reach = radii[n_radii - 1]
+    reach2 = reach * reach
+    periodic = length.size > 0
+    start, items = _node_cells(labels[0], cell, n_x * n_y)
+    sum_same = np.zeros((n_networks, n_radii), dtype=np.int64)
+    sum_all = np.zeros((n_networks, n_radii), dtype=np.int64)
+    n_centres = np.zeros((n_networks, n_radii), dtype=np.int64)
+    sum_every = np.zeros((n_networks, n_radii), dtype=np.int64)
+    shell_count = np.zeros(n_radii, dtype=np.int64)
+    run_end = np.zeros(n_radii, dtype=np.int64)
+    fill = np.zeros(n_radii, dtype=np.int64)
+    near = np.empty(n, dtype=np.int64)
+    shell = np.empty(n, dtype=np.int64)
+    by_shell = np.empty(n, dtype=np.int32)
+    n_table = 4096
+    table_step = radii2[n_radii - 1] / n_table
+    table = np.empty(n_table + 1, dtype=np.int64)
+    for q in range(n_table + 1):
+        table[q] = np.searchsorted(radii2, q * table_step)
+    for i in range(first, stop):
+        if labels[0, i] < 0:
+            continue
+        xi = position[i, 0]
+        yi = position[i, 1]
+        n_near = 0
+        if periodic:
+            side_x = length[0] / n_x
+            side_y = length[1] / n_y
+            cx = cell[i] // n_y
+            cy = cell[i] % n_y
+            span_x = int(np.ceil(reach / side_x))
+            span_y = int(np.ceil(reach / side_y))
+            lo_x, hi_x = (cx - span_x, cx + span_x) if 2 * span_x + 1 < n_x else (0, n_x - 1)
+            lo_y, hi_y = (cy - span_y, cy + span_y) if 2 * span_y + 1 < n_y else (0, n_y - 1)
+            for jx in range(lo_x, hi_x + 1):
+                ix = jx % n_x
+                for jy in range(lo_y, hi_y + 1):
+                    c = ix * n_y + jy % n_y
+                    for a in range(start[c], start[c + 1]):
+                        j = items[a]
+                        dx = position[j, 0] - xi
+                        dy = position[j, 1] - yi
+                        dx -= length[0] * np.round(dx / length[0])
+                        dy -= length[1] * np.round(dy / length[1])
+                        d2 = dx * dx + dy * dy
+                        if d2 > reach2:
+                            continue
+                        near[n_near] = j
+                        shell[n_near] = np.searchsorted(radii2, d2)
+                        n_near += 1
+        else:
+            cx = cell[i] // n_y
+            cy = cell[i] % n_y
+            span = int(np.ceil(reach / cell_size))
+            for ix in range(max(cx - span, 0), min(cx + span + 1, n_x)):
+                for iy in range(max(cy - span, 0), min(cy + span + 1, n_y)):
+                    c = ix * n_y + iy
+                    for a in range(start[U(c)], start[U(c) + U(1)]):
+                        j = U(items[U(a)])
+                        dx = position[j, U(0)] - xi
+                        dy = position[j, U(1)] - yi
+                        d2 = dx * dx + dy * dy
+                        if d2 > reach2:
+                            continue
+                        r = table[U(int(d2 / table_step))]
+                        while radii2[U(r)] < d2:
+                            r += 1
+                        near[U(n_near)] = j
+                        shell[U(n_near)] = r
+                        n_near += 1
+        # the neighbours by shell (counting sort): per network, each shell's counts are then
+        # sums over a run, kept in registers instead of increments of one memory cell
+        shell_count[:] = 0
+        for a in range(n_near):
+            shell_count[U(shell[U(a)])] += 1
+        run_end[0] = shell_count[0]
+        for r in range(1, n_radii):
+            run_end[r] = run_end[r - 1] + shell_count[r]
+        for r in range(n_radii):
+            fill[r] = run_end[r] - shell_count[r]
+        for a in range(n_near):
+            r = shell[U(a)]
+            by_shell[U(fill[r])] = near[U(a)]
+            fill[r] += 1
+        # radii at which the centre's disc lies inside the cell (none below the first radius)
+        n_inside = 0
+        if boundary[i] >= radii[0]:
+            while n_inside < n_radii and radii[n_inside] <= boundary[i]:
+                n_inside += 1
+        for t in range(n_networks):
+            li = labels[U(t), U(i)]
+            if li < 0:
+                break  # nested: not a node of any later network either
+            labels_t = labels[U(t)]
+            kept = 0
+            begin = 0
+            cum_same = 0
+            cum_all = 0
+            for r in range(n_radii):
+                n_all = 0
+                n_same = 0
+                for a in range(begin, run_end[r]):
+                    j = by_shell[U(a)]
+                    lj = labels_t[U(j)]
+                    # branch-free: the pairs of a centre are kept or dropped in no pattern
+                    by_shell[U(kept)] = j
+                    kept += lj >= 0
+                    n_all += lj >= 0
+                    n_same += lj == li
+                begin = run_end[r]
+                run_end[r] = kept
+                cum_same += n_same
+                cum_all += n_all
+                sum_every[t, r] += cum_same
+                if r < n_inside:
+                    sum_same[t, r] += cum_same
+                    sum_all[t, r] += cum_all
+                    n_centres[t, r] += 1
+    return sum_same, sum_all, n_centres, sum_every
+
+
+def euclidean_mass_profiles(
+    cells: CellList,
+    labels: np.ndarray,
+    boundary: np.ndarray,
+    radii=DEFAULT_RADII,
+    chunks: int = 1,
+    map_chunks=map,
+) -> list[tuple[np.ndarray, ...]]:
+    """:func:`euclidean_mass_profile` of nested networks, with and without the boundary rule.
+
+    Parameters
+    ----------
+    cells, boundary, radii : as for :func:`euclidean_mass_profile`
+    labels : int (T, n) cluster labels of T networks on the same grains (-1: not a node); the
+        nodes of network t + 1 must be nodes of network t (networks at increasing thresholds)
+    chunks : the centres are split into this many runs, summed afterwards (same numbers)
+    map_chunks : how the runs are evaluated (``map``, or a thread pool's ``map``)
+
+    Returns
+    -------
+    For each network: (M_same, M_all, n_centres) of ``euclidean_mass_profile(cells, label,
+    boundary, radii)`` followed by (M_same, n_centres) of the same call with every node a centre
+    at every R (boundary = inf). Equal, bit for bit, to those calls: the counts are integer sums.
+    """
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if radii.ndim != 1 or radii.size == 0 or radii[0] <= 0 or np.any(np.diff(radii) <= 0):
+        raise ValueError("radii must be positive and increasing")
+    # int32 labels (any cluster index of fewer than 2^31 grains): half the memory traffic
+    labels = np.ascontiguousarray(labels, dtype=np.int32)
+    if labels.ndim != 2 or labels.shape[1] != cells.position.shape[0]:
+        raise ValueError("labels must be an int array (networks, grains)")
+    node = labels >= 0
+    if np.any(node[1:] & ~node[:-1]):
+        raise ValueError("the networks are not nested: a node of one is no node of the one before")
+    boundary = np.ascontiguousarray(boundary, dtype=np.float64)
+    length = np.empty(0) if cells.box is None else _box_low_length(cells.box)[1]
+    n = labels.shape[1]
+    edges = np.linspace(0, n, max(int(chunks), 1) + 1).astype(np.int64)
+
+    def run(bounds):
+        return _euclidean_mass_nested(
+            cells.position, labels, boundary, radii, cells.cell, cells.cell_size,
+            cells.shape[0], cells.shape[1], length, bounds[0], bounds[1],
+        )  # fmt: skip
+
+    parts = list(map_chunks(run, list(zip(edges[:-1], edges[1:], strict=True))))
+    sum_same, sum_all, n_centres, sum_every = (sum(part[k] for part in parts) for k in range(4))
+    n_nodes = np.count_nonzero(node, axis=1)
+    every_centres = np.repeat(n_nodes[:, np.newaxis], radii.size, axis=1).astype(np.int64)
+    out = []
+    for t in range(labels.shape[0]):
+        same, every, centres = _mean_profiles(sum_same[t], sum_all[t], n_centres[t])
+        same_all_centres, _, _ = _mean_profiles(sum_every[t], sum_every[t], every_centres[t])
+        out.append((same, every, centres, same_all_centres, every_centres[t].copy()))
+    return out
+
+
+@njit(cache=True, nogil=True)
 def _chemical_mass(indptr, indices, eligible_depth, max_depth):
     n = indptr.size - 1
     total = np.zeros(max_depth + 1, dtype=np.float64)
     n_centres = np.zeros(max_depth + 1, dtype=np.int64)
     per_level = np.zeros(max_depth + 1, dtype=np.int64)
-    distance = np.full(n, -1, dtype=np.int64)
-    ball = np.empty(n, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.int64)
+    origin = 1
+    ball = np.empty(n + 1, dtype=np.int64)
     for i in range(n):
         if indptr[i + 1] == indptr[i]:
             continue
         depth = min(max_depth, eligible_depth[i])
         if depth < 1:
             continue
-        size = _bounded_ball(indptr, indices, i, depth, distance, ball)
+        size = _stamped_ball(indptr, indices, i, depth, seen, origin, ball)
         per_level[: depth + 1] = 0
         for a in range(size):
-            per_level[distance[ball[a]]] += 1
-            distance[ball[a]] = -1
+            per_level[U(seen[U(ball[U(a)])] - origin)] += 1
+        origin += depth + 1
         cumulative = 0
         for d in range(depth + 1):
             cumulative += per_level[d]
