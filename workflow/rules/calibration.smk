@@ -40,6 +40,7 @@ if CALIBRATION_CONFIG is not None:
 calibration_design_or_stop = partial(
     require_calibration_design, CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE, CALIBRATION_ERROR
 )
+calibration_priority = lambda *point: calibration_point_priority(calibration_design_or_stop(), *point)
 
 
 rule calibration_point:
@@ -56,9 +57,7 @@ rule calibration_point:
     wildcard_constraints:
         setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
     # the longest points first (granet.study.calibration.design.point_priority)
-    priority: lambda w: calibration_point_priority(
-        calibration_design_or_stop(), w.setting, w.sample, w.n
-    )
+    priority: lambda w: calibration_priority(w.setting, w.sample, w.n)
     log:
         f"{RESULTS}/logs/calibration/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
