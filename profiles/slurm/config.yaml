@@ -31,6 +31,7 @@ default-resources:
 set-threads:
   simulate: 1
   metrics: 1
+  diagram_distances: 1
   gather: 1
   figures: 1
   fidelity: 1
@@ -49,6 +50,12 @@ set-resources:
   metrics:
     mem_mb: "(500 + int(wildcards.n) // 32) * attempt"
     runtime: "max(10, int(2 * (180 + len(input.packings) * 1.3e-6 * int(wildcards.n) ** 2) / 60) + 1) * attempt"
+  # The persistence-diagram distances of one pair of samples (20 x 20 seeds at the largest N):
+  # exact distances, about 10 CPU-s a pair in the full study (docs/topology.md); reading the
+  # blocks dominates. A fixed request with room.
+  diagram_distances:
+    mem_mb: "2000 * attempt"
+    runtime: "10 * attempt"
   # 3.8 s, 116 MB for the test study; the full dataset is larger: a generous fixed request.
   gather:
     mem_mb: "4000 * attempt"

@@ -14,9 +14,13 @@ from granet.study.blocks import block_from_metrics, pad_pairs, write_block
 from granet.study.dataset import gather, open_dataset, write_dataset
 from granet.study.topology import (
     METRICS,
+    block_diagrams,
+    dataset_diagrams,
     diagram_distance_matrix,
     diagram_distances,
+    pair_distances,
     permutation_p_value,
+    write_pair_distances,
 )
 
 
@@ -45,7 +49,8 @@ def test_bottleneck_matches_gudhi_on_sublevel_pairs():
     birth = death + rng.exponential(0.5, size=(2, 30))
     a, b = (np.column_stack([birth[i], death[i]]) for i in range(2))
     matrix = diagram_distance_matrix([a, b], "bottleneck")
-    assert matrix[0, 1] == gudhi.bottleneck_distance(-a, -b)
+    # exact: GUDHI's exact mode, bit for bit
+    assert matrix[0, 1] == gudhi.bottleneck_distance(-a, -b, 0)
 
 
 def _points_matrix(points):
@@ -77,17 +82,25 @@ def _metrics(n, seed, mean_degree):
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    """A two-sample study through blocks and gather: lattice packings of two mean degrees."""
+def study_blocks(tmp_path_factory):
+    """Metric blocks of a two-sample study: lattice packings of two mean degrees; the block
+    paths by (sample, N) and the diagrams."""
     folder = tmp_path_factory.mktemp("topology-blocks")
-    paths, diagrams = [], {}
+    paths, diagrams = {}, {}
     for sample, mean_degree, sizes in (("A", 3.8, (60, 90)), ("B", 5.4, (90,))):
         for n in sizes:
             pairs = [_metrics(n, seed, mean_degree) for seed in range(4)]
             diagrams[sample, n] = [d for _, d in pairs]
             block = block_from_metrics([m for m, _ in pairs], list(range(4)), sample, n)
-            paths.append(write_block(block, folder / f"{sample}-{n}.nc"))
-    return gather(paths), diagrams
+            paths[sample, n] = write_block(block, folder / f"{sample}-{n}.nc")
+    return paths, diagrams
+
+
+@pytest.fixture(scope="module")
+def study(study_blocks):
+    """The study through gather, the distances computed by gather itself."""
+    paths, diagrams = study_blocks
+    return gather(list(paths.values())), diagrams
 
 
 def test_gather_carries_nan_padded_diagrams(study, tmp_path):
@@ -182,3 +195,47 @@ def test_distance_matrix_is_the_same_with_several_processes(metric):
     two = diagram_distance_matrix(diagrams, metric, workers=2)
     assert np.array_equal(one, two)
     assert np.array_equal(one, one.T) and np.all(one[np.triu_indices(5, 1)] > 0)
+
+
+def _pair_files(paths, folder, at=None):
+    """The workflow's distance files of every pair of samples, from their blocks at the largest
+    N (or at ``at[sample]``)."""
+    at = at or {"A": 90, "B": 90}
+    diagrams = {sample: block_diagrams([paths[sample, n]]) for sample, n in at.items()}
+    files = []
+    for first, second in (("A", "A"), ("A", "B"), ("B", "B")):
+        other = None if first == second else diagrams[second]
+        block = pair_distances(diagrams[first], other)
+        files.append(write_pair_distances(block, folder / f"{first}-{second}.nc"))
+    return files
+
+
+def test_block_diagrams_are_the_dataset_s(study_blocks, study):
+    paths, _ = study_blocks
+    ds, _ = study
+    for sample in ("A", "B"):
+        from_blocks = block_diagrams([paths[sample, 90]])
+        from_dataset = dataset_diagrams(ds, sample)
+        assert (from_blocks.n, from_blocks.seeds) == (90, (0, 1, 2, 3))
+        assert from_blocks.checksum == from_dataset.checksum
+
+
+def test_gather_merges_the_pair_distances_into_the_same_dataset(study_blocks, study, tmp_path):
+    paths, _ = study_blocks
+    ds, _ = study
+    merged = gather(list(paths.values()), distance_paths=_pair_files(paths, tmp_path))
+    for name in ("diagram_distance", "diagram_distance_p_value", "diagram_distance_N"):
+        np.testing.assert_array_equal(merged[name].values, ds[name].values)
+        assert merged[name].attrs == ds[name].attrs
+
+
+def test_gather_refuses_pair_distances_of_other_diagrams(study_blocks, tmp_path):
+    paths, _ = study_blocks
+    # A's distances made at N = 60, the dataset compares A at its largest N, 90
+    stale = _pair_files(paths, tmp_path, at={"A": 60, "B": 90})
+    with pytest.raises(ValueError, match="made of other diagrams of A"):
+        gather(list(paths.values()), distance_paths=stale)
+    (tmp_path / "fresh").mkdir()
+    fresh = _pair_files(paths, tmp_path / "fresh")
+    with pytest.raises(ValueError, match="no diagram distances between samples A and B"):
+        gather(list(paths.values()), distance_paths=[fresh[0], fresh[2]])

@@ -175,6 +175,7 @@ def test_adding_seeds_runs_only_their_simulations(study_run):
     assert {rule for rule, _ in jobs} == {
         "simulate",
         "metrics",
+        "diagram_distances",
         "gather",
         "figures",
         "fidelity",

@@ -1,9 +1,11 @@
-# Every metric block into one dataset indexed by sample, N, seed and f.
+# Every metric block into one dataset indexed by sample, N, seed and f, with the diagram
+# distances of every pair of samples (their own jobs, workflow/rules/topology.smk).
 
 
 rule gather:
     input:
         blocks=METRIC_FILES,
+        distances=DIAGRAM_DISTANCE_FILES,
         code=GATHER_CODE,
     output:
         f"{RESULTS}/dataset.nc",
@@ -13,7 +15,6 @@ rule gather:
         f"{RESULTS}/logs/gather.log",
     benchmark:
         f"{RESULTS}/benchmarks/gather.tsv"
-    # the diagram distances between packings share the cores (granet.study.topology)
-    threads: 2
+    threads: 1
     script:
-        "../scripts/gather.py"
+        "../scripts/gather_blocks_and_distances.py"

@@ -26,7 +26,7 @@ from granet.study.blocks import attr_equal, dem_parameters, load_block, pad_pair
 from granet.study.config import config_record, simulation_parameters
 from granet.study.design import study_design
 from granet.study.statistics import pooled_cluster_exponent, seed_mean_sem
-from granet.study.topology import diagram_distances
+from granet.study.topology import diagram_distances, distances_from_pair_files
 from granet.thresholds import THRESHOLD_RESOLUTION
 
 __all__ = [
@@ -293,6 +293,7 @@ def gather(
     block_paths: Sequence[str | os.PathLike],
     config: Mapping[str, Any] | None = None,
     workers: int = 1,
+    distance_paths: Sequence[str | os.PathLike] | None = None,
 ) -> xr.Dataset:
     """Combine metric block files into the study dataset.
 
@@ -303,6 +304,9 @@ def gather(
     config : the study config; stored as a YAML attribute, and its design (samples, sizes, seeds,
         thresholds) must match the blocks exactly. Without it the design is taken from the blocks.
     workers : processes for the persistence-diagram distances (the same result for any number)
+    distance_paths : the diagram distances of every pair of samples, made from these blocks
+        (:func:`granet.study.topology.pair_distances` files, the workflow's own jobs); without
+        them they are computed here
 
     Returns
     -------
@@ -353,7 +357,10 @@ def gather(
         # the pooled estimate needs every seed at once: it is made here, not per block
         ordered = ordered.merge(pooled_cluster_exponent(ordered))
     # empty without persistence diagrams
-    ordered = ordered.merge(diagram_distances(ordered, workers=workers))
+    if distance_paths is None:
+        ordered = ordered.merge(diagram_distances(ordered, workers=workers))
+    else:
+        ordered = ordered.merge(distances_from_pair_files(ordered, distance_paths))
     _coordinate_attrs(ordered)
     missing = [(s, n) for s in samples for n in sizes if (s, n) not in groups]
     ordered.attrs = _dataset_attrs(missing, s_max)

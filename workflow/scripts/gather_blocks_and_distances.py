@@ -1,4 +1,5 @@
-"""Rule gather: every metric block into results/dataset.nc (granet.study.gather)."""
+"""Rule gather: every metric block and the diagram distances of every pair of samples into
+results/dataset.nc (granet.study.dataset.gather)."""
 
 import yaml
 
@@ -7,6 +8,10 @@ from granet.study.dataset import gather, write_dataset
 
 with job_log(snakemake.log[0]) as log:  # noqa: F821
     config = yaml.safe_load(snakemake.params.config)  # noqa: F821
-    dataset = gather(snakemake.input.blocks, config, workers=snakemake.threads)  # noqa: F821
+    dataset = gather(
+        snakemake.input.blocks,  # noqa: F821
+        config,
+        distance_paths=snakemake.input.distances,  # noqa: F821
+    )
     write_dataset(dataset, snakemake.output[0])  # noqa: F821
     log.info("wrote %s:\n%s", snakemake.output[0], dataset)  # noqa: F821
