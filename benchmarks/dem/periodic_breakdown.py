@@ -32,7 +32,7 @@ from numba import njit  # noqa: E402
 
 from granet.dem import advance  # noqa: E402
 from granet.dem.integrate import kick_kick_drift  # noqa: E402
-from granet.io import git_commit  # noqa: E402
+from granet.provenance import git_commit  # noqa: E402
 from granet.testing import lammps  # noqa: E402
 
 

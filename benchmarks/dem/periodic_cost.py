@@ -46,7 +46,7 @@ from datetime import UTC, datetime  # noqa: E402
 import numpy as np  # noqa: E402
 
 from granet.dem import advance  # noqa: E402
-from granet.io import git_commit  # noqa: E402
+from granet.provenance import git_commit  # noqa: E402
 from granet.testing import lammps  # noqa: E402
 
 

@@ -85,7 +85,7 @@ def machine() -> dict:
 
 def _granet_commit() -> str:
     try:
-        from granet.io import git_commit
+        from granet.provenance import git_commit
 
         return git_commit()
     except ImportError:

@@ -12,7 +12,7 @@ more. From that state, alternately, ``--repeats`` times each:
 * protocol: a :class:`granet.dem.protocol.ProtocolRun` continued from the state, its wall control
   included (the servo moves the walls, wall pressure every step, energy checks every
   check_interval steps), ``run(--steps)``;
-* held: the same with ``hold_walls=True``: every step of the protocol loop, wall motion and
+* held: the same with ``hold=True``: every step of the protocol loop, wall motion and
   pressure included, but the wall speeds stay zero, so the grains follow advance's trajectory bit
   for bit (tests/dem/test_one_step.py): the same work, the loop's own cost compared;
 * advance: ``granet.dem.advance(state, law, --steps)`` on the same state (walls as fixed grains
@@ -57,21 +57,18 @@ def servo_state(n: int, seed: int, settle: int):
     status, _ = run.run(settle)
     if status != STEPPED:
         raise RuntimeError(f"the protocol stopped under the servo (status {status})")
-    return params, run.state(), run.cell, run.wall_control(), run.steps
+    return params, run.state(), run.cell, run.control(), run.steps
 
 
-def time_protocol(params, state, cell, control, steps: int, hold_walls: bool):
+def time_protocol(params, state, cell, control, steps: int, hold: bool):
     """(CPU seconds, touching contacts at the end) of ``steps`` protocol steps from the state."""
-    run = ProtocolRun(params, state, cell, control=control, hold_walls=hold_walls)
+    run = ProtocolRun(params, state, cell, control=control, hold=hold)
     started = time.process_time()
     status, _ = run.run(steps)
     seconds = time.process_time() - started
     if status != STEPPED or run.steps != steps:
         raise RuntimeError(f"the protocol stopped after {run.steps} steps (status {status})")
-    contacts = contacts_from_pairs(
-        run.position, run.radius, run.pair_i, run.pair_j, run.n_pairs, run.pair_normal_force,
-        run.pair_tangential_force, run.force, run.torque, np.arange(run.radius.size),
-    )  # fmt: skip
+    contacts = contacts_from_pairs(run.grains, run.pairs, np.arange(run.grains.radius.size))
     return seconds, len(contacts)
 
 

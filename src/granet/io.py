@@ -48,7 +48,6 @@ import re
 import shutil
 import socket
 import stat
-import subprocess
 import tempfile
 import time
 from collections.abc import Iterator
@@ -57,7 +56,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granet import __version__
+# minimum_image and git_commit live in granet.dem.geometry and granet.provenance; granet.io
+# offers them to its users as before
+from granet.dem.geometry import minimum_image as minimum_image
+from granet.dem.geometry import pair_distance
+from granet.provenance import git_commit as git_commit
 
 PACKING_KIND = "granet-packing"
 METRICS_KIND = "granet-metrics"
@@ -163,42 +166,6 @@ def describe_packing(ds: xr.Dataset) -> xr.Dataset:
 
 class GranetFileError(ValueError):
     """A file is missing, truncated, of the wrong kind, or holds invalid values."""
-
-
-def git_commit(default: str | None = None) -> str:
-    """The source of the running granet: its git commit, or its version when it is not run from
-    its own repository.
-
-    The commit (with ``-dirty`` when tracked files outside ``results/`` have local changes) is
-    that of the repository holding the granet package directory, and only if that repository's
-    top is the granet project (the package is its ``src/granet``). A granet installed into
-    site-packages inside some other repository (a virtual environment in a project folder)
-    reports ``default``, by default ``"release <version>"``, not that repository's commit.
-    """
-    if default is None:
-        default = f"release {__version__}"
-    here = Path(__file__).resolve().parent
-
-    def git(*args: str) -> subprocess.CompletedProcess:
-        return subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, timeout=5)
-
-    try:
-        top = git("rev-parse", "--show-toplevel")
-        if top.returncode != 0:
-            return default
-        package = Path(top.stdout.strip()) / "src" / "granet"
-        if not package.is_dir() or package.resolve() != here:
-            return default
-        commit = git("rev-parse", "HEAD")
-        if commit.returncode != 0:
-            return default
-        # the study's own outputs (results/) are tracked but are not source: a rerun that
-        # rewrites them is still a run of this commit
-        status = git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results")
-        dirty = "-dirty" if status.stdout.strip() else ""
-        return commit.stdout.strip() + dirty
-    except (OSError, subprocess.SubprocessError):
-        return default
 
 
 def _check_finite(ds: xr.Dataset, path: Path | str) -> None:
@@ -725,7 +692,7 @@ def validate_packing(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> x
         )
     position = _check_span(ds, radius, box, path)
     if ci.size:
-        recomputed = radius[ci] + radius[cj] - _pair_distance(position, ci, cj, box)
+        recomputed = radius[ci] + radius[cj] - pair_distance(position, ci, cj, box)
         scale = max(1.0, float(np.abs(position).max()))
         off = np.abs(recomputed - overlap) > OVERLAP_TOLERANCE * scale
         if np.any(off):
@@ -805,7 +772,7 @@ def _check_contact_gaps(position, radius, ci, cj, box, path) -> None:
     tolerance of :data:`GAP_TOLERANCE_RADII` and :data:`GAP_TOLERANCE_ROUNDING`: they do not
     touch, and counting them as contacts would make a different network."""
     reach = radius[ci] + radius[cj]
-    gap = _pair_distance(position, ci, cj, box) - reach
+    gap = pair_distance(position, ci, cj, box) - reach
     scale = max(1.0, float(np.abs(position).max()))
     tolerance = GAP_TOLERANCE_RADII * reach + GAP_TOLERANCE_ROUNDING * scale
     apart = ~(gap <= tolerance)
@@ -850,26 +817,6 @@ def packing_box(ds: xr.Dataset, path: str | os.PathLike = "<packing>") -> np.nda
     return box
 
 
-def minimum_image(delta: np.ndarray, box: np.ndarray | None) -> np.ndarray:
-    """Separation vectors (..., 2) reduced to their minimum image in a periodic ``box``.
-
-    Formula: ``dx - L_x round(dx / L_x)`` (and the same in y) with ``L_x = xhi - xlo``, the
-    shortest of the separations between one disc and the periodic images of the other
-    (M. P. Allen & D. J. Tildesley, *Computer Simulation of Liquids*, 2nd ed., section 1.6).
-    ``box`` None returns ``delta`` unchanged.
-    """
-    delta = np.asarray(delta, dtype=np.float64)
-    if box is None:
-        return delta
-    length = np.array([box[1] - box[0], box[3] - box[2]], dtype=np.float64)
-    return delta - length * np.round(delta / length)
-
-
-def _pair_distance(position, first, second, box) -> np.ndarray:
-    delta = minimum_image(position[first] - position[second], box)
-    return np.hypot(delta[:, 0], delta[:, 1])
-
-
 def contact_overlap(ds: xr.Dataset) -> np.ndarray:
     """The overlap ``r_i + r_j - |x_i - x_j|`` [d] of every listed contact, from the positions
     and radii (minimum image in a periodic box): the stored ``overlap`` where the packing has
@@ -880,7 +827,7 @@ def contact_overlap(ds: xr.Dataset) -> np.ndarray:
     radius = np.asarray(ds["radius"].values, dtype=np.float64)
     ci = np.asarray(ds["contact_i"].values, dtype=np.int64)
     cj = np.asarray(ds["contact_j"].values, dtype=np.int64)
-    return radius[ci] + radius[cj] - _pair_distance(position, ci, cj, packing_box(ds))
+    return radius[ci] + radius[cj] - pair_distance(position, ci, cj, packing_box(ds))
 
 
 def packing_from_arrays(

@@ -37,7 +37,7 @@ def servo_state():
     inverse[order] = np.arange(order.size)
     cell = run.cell.copy()
     cell.grains = inverse[cell.grains]
-    return params, permuted(state, order), cell, run.wall_control()
+    return params, permuted(state, order), cell, run.control()
 
 
 def _advance(params, state, steps):
@@ -61,8 +61,8 @@ def test_protocol_with_walls_held_still_is_advance(servo_state):
     # advance keeps this order (it reorders its grains along the same cell grid)
     grid = 2.0 * state.radius.max() + params.neighbour_skin
     assert np.array_equal(spatial_order(state.position, grid), np.arange(state.n))
-    held = ProtocolRun(params, state, cell, control=control, hold_walls=True)
-    assert np.array_equal(held.position, state.position)  # the walls are where they were
+    held = ProtocolRun(params, state, cell, control=control, hold=True)
+    assert np.array_equal(held.grains.position, state.position)  # the walls are where they were
     status, _ = held.run(STEPS)
     assert status == STEPPED and held.steps == STEPS
     protocol = held.state()

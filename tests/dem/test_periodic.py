@@ -8,18 +8,20 @@ import numpy as np
 import pytest
 
 from granet.dem import ContactLaw, SimulationError, State, advance, sample_parameters
+from granet.dem.geometry import minimum_image
 from granet.dem.integrate import STEPPED, permuted
 from granet.dem.neighbours import box_array, build_periodic_pairs, spatial_order, wrap_positions
-from granet.dem.periodic import PeriodicRun, start_periodic
+from granet.dem.periodic import PeriodicCell
 from granet.dem.protocol import (
     COMPRESS,
     JAMMED,
     RELAX,
+    ProtocolRun,
     place_discs,
     simulate_packing,
     start_protocol,
 )
-from granet.io import load_packing, minimum_image, write_packing
+from granet.io import load_packing, write_packing
 from granet.network.graph import bulk_contacts
 from granet.testing import lammps
 
@@ -156,7 +158,7 @@ def test_box_too_small_for_the_minimum_image_is_refused():
     with pytest.raises(ValueError, match="neighbour reach"):
         advance(state, ContactLaw(), 10, box=(-1.2, 1.2, -1.2, 1.2))
     with pytest.raises(ValueError, match="too few"):
-        start_periodic(sample_parameters("A", {"cell": "periodic"}), 4, 0)
+        start_protocol(sample_parameters("A", {"cell": "periodic"}), 4, 0)
     with pytest.raises(ValueError, match="wall_motion"):
         sample_parameters("A", {**PERIODIC_SERVO, "wall_motion": "independent"})
 
@@ -208,20 +210,21 @@ def test_the_periodic_comparison_sees_the_boundary(periodic_packing):
 
 def test_protocol_with_the_box_held_is_advance():
     """The periodic protocol runs the step of advance: from a state under the box servo,
-    ``PeriodicRun(..., hold_box=True)`` and ``advance(..., box=...)`` give the same bits."""
+    ``ProtocolRun(..., PeriodicCell(bounds, ...), hold=True)`` and ``advance(..., box=bounds)``
+    give the same bits."""
     params = sample_parameters("A", {**PERIODIC_SERVO, "kinetic_energy_tolerance": 1e-12})
-    run = start_periodic(params, 96, seed=2)
+    run = start_protocol(params, 96, seed=2)
     while not run.servo:
         status, _ = run.run(500)
         assert status == STEPPED and run.steps < 100_000
     assert run.run(1500)[0] == STEPPED and run.phase in (COMPRESS, RELAX)
-    state, bounds = run.state(), run.bounds()
+    state, bounds, rate = run.state(), run.cell.bounds(), run.cell.rate[0]
     assert state.history_i.size > 0  # sticking contacts carry springs
     # advance numbers its grains along its cell grid: start from that order
     order = spatial_order(state.position, 2.0 * state.radius.max() + params.neighbour_skin)
     state = permuted(state, order)
     assert np.array_equal(spatial_order(state.position, 1.2), np.arange(state.n))
-    held = PeriodicRun(params, state, bounds, control=run.box_control(), hold_box=True)
+    held = ProtocolRun(params, state, PeriodicCell(bounds, rate), control=run.control(), hold=True)
     assert held.run(1230)[0] == STEPPED
     law = ContactLaw.from_parameters(params)
     expected, _ = advance(state, law, 1230, params.time_step, box=bounds)
@@ -231,9 +234,9 @@ def test_protocol_with_the_box_held_is_advance():
     for name in ("position", "velocity", "omega", "history_i", "history_j", "history"):
         assert np.array_equal(getattr(got, name), getattr(expected, name)), name
     # and with the servo on, the box moves: the trajectories part
-    driven = PeriodicRun(params, state, bounds, control=run.box_control())
+    driven = ProtocolRun(params, state, PeriodicCell(bounds, rate), control=run.control())
     assert driven.run(1230)[0] == STEPPED
-    assert not np.array_equal(driven.bounds(), bounds)
+    assert not np.array_equal(driven.cell.bounds(), bounds)
 
 
 def _net_forces(packing):
@@ -305,9 +308,9 @@ def test_periodic_protocol_is_deterministic_and_the_gas_is_the_square_cells():
     # the same random gas as the square cell's for the same seed
     square = sample_parameters("A", SERVO)
     walled = start_protocol(square, 64, 3)
-    periodic = start_periodic(params, 64, 3)
-    assert np.array_equal(walled.position[:64], periodic.position)
-    assert np.array_equal(walled.velocity[:64], periodic.velocity)
+    periodic = start_protocol(params, 64, 3)
+    assert np.array_equal(walled.grains.position[:64], periodic.grains.position)
+    assert np.array_equal(walled.grains.velocity[:64], periodic.grains.velocity)
 
 
 def test_threshold_rule_stops_the_box_at_the_first_check_past_the_target():
@@ -317,22 +320,22 @@ def test_threshold_rule_stops_the_box_at_the_first_check_past_the_target():
     # a tolerance below the default's 9e-3, so that the packing relaxes a while in the box
     params = sample_parameters("A", {"cell": "periodic", "kinetic_energy_tolerance": 1e-4})
     assert params.stopping == "threshold"
-    run = start_periodic(params, 128, seed=1)
-    while not run.box_stopped:
-        below, bounds = run.pressure, run.bounds()
+    run = start_protocol(params, 128, seed=1)
+    while not run.stopped:
+        below, bounds = run.pressure, run.cell.bounds()
         status, _ = run.run(params.check_interval)
         assert status == STEPPED
     # it had not stopped one check earlier, and the box moved during the last check interval
     assert below < params.pressure <= run.pressure
-    assert not np.array_equal(run.bounds(), bounds)
+    assert not np.array_equal(run.cell.bounds(), bounds)
     # at most one check late: the pressure rose by less than E ε̇ · check_interval · dt
     rise = 1.0e5 * params.strain_rate * params.check_interval * params.time_step
     assert run.pressure < params.pressure + rise
-    stopped = run.bounds()
+    stopped = run.cell.bounds()
     while True:
         status, _ = run.run(1000)
         assert status in (STEPPED, JAMMED)
-        assert np.array_equal(run.bounds(), stopped)  # the box never moves again
+        assert np.array_equal(run.cell.bounds(), stopped)  # the box never moves again
         if status == JAMMED:
             break
     assert run.energy < params.kinetic_energy_tolerance

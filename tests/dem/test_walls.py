@@ -34,7 +34,7 @@ def test_square_cell_stays_square_through_the_protocol(rule):
     widths, heights = [], []
 
     def watch(run):
-        width, height = run.cell_size()
+        width, height = run.cell.size()
         widths.append(width)
         heights.append(height)
 
@@ -60,16 +60,16 @@ def test_threshold_rule_stops_the_walls_within_one_step_of_the_threshold():
     # to the dense phase in chunks, then one step at a time
     while run.phase == COMPRESS_FAST:
         run.run(200)
-    assert not run.walls_stopped
+    assert not run.stopped
     lowest_before = None
-    while not run.walls_stopped:
-        lowest_before = run.wall_pressures().mean()
+    while not run.stopped:
+        lowest_before = run.cell.wall_pressures(run.grains.force).mean()
         speed_before = run.cell.speed.copy()
         status, _ = run.run(1)
         assert status == STEPPED
     # stopped at the first step where every wall felt the threshold; it moved until then
     assert np.all(speed_before > 0.0)
-    assert lowest_before < params.pressure <= run.wall_pressures().mean()
+    assert lowest_before < params.pressure <= run.cell.wall_pressures(run.grains.force).mean()
     assert np.all(run.cell.speed == 0.0)
     offset = run.cell.offset.copy()
     _run_to_end(run, 2000, lambda run: None)

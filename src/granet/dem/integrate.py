@@ -1,8 +1,8 @@
 """Time integration: velocity Verlet for discs, and :func:`advance`, the engine's public step.
 
 :func:`verlet_step` is the one compiled step of the engine: :func:`advance` is a loop of it, and
-so is the packing protocol (:mod:`granet.dem.protocol`), which moves its walls (fixed grains)
-before each step and runs its wall control after it.
+so is the packing protocol (:mod:`granet.dem.protocol`), which moves its cell (walls of fixed
+grains, or a periodic box) before each step and runs the cell's control after it.
 
 The integrator is that of LAMMPS ``fix nve/sphere`` (with the ``disc`` inertia), in its order, so
 that a step-by-step comparison can agree to round-off:
@@ -32,10 +32,12 @@ the grain(s).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
+from granet.dem.geometry import minimum_image
 from granet.dem.law import ContactLaw, listed_contact_forces, pair_reduced_masses
 from granet.dem.neighbours import (
     BOX_BUILT_X,
@@ -54,10 +56,9 @@ from granet.dem.neighbours import (
     wrap_positions,
 )
 from granet.dem.state import State, disc_radius
-from granet.io import minimum_image
 
 # Status codes of the compiled kernels (module-level ints: numba reads them as compile-time
-# constants). The protocol adds its own after these (granet.dem.protocol.JAMMED, STALLED).
+# constants). The protocol adds its own after these (granet.dem.cell.JAMMED, STALLED).
 #: the step, or the chunk of steps, went through
 STEPPED = 0
 #: a grain (``where``) has a non-finite position or velocity
@@ -104,6 +105,68 @@ class Contacts:
 
     def __len__(self) -> int:
         return int(self.i.shape[0])
+
+
+class Grains(NamedTuple):
+    """The grains as the compiled step reads them: arrays shared with the caller, changed in
+    place by the step.
+
+    Attributes
+    ----------
+    position, velocity : (n, 2) [d], [d/τ].
+    omega, radius, mass : (n,) [1/τ], [d], [m].
+    fixed : (n,) bool, grains that do not integrate their motion (walls, held grains).
+    moving : (k,) int64 indices of the grains that do.
+    velocity_kick, omega_kick : (n,) (dt/2)/m and (dt/2)/I.
+    force, torque : (n, 2), (n,) the contact forces and torques of the last evaluation.
+    reference : (n, 2) the centres at the last Verlet-list build.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    fixed: np.ndarray
+    moving: np.ndarray
+    velocity_kick: np.ndarray
+    omega_kick: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    reference: np.ndarray
+
+
+class VerletList(NamedTuple):
+    """A Verlet list (granet.dem.neighbours) with the per-pair arrays the step fills; a list
+    build makes a new one, so a kernel returns the list it ends with.
+
+    Attributes
+    ----------
+    pair_i, pair_j, row_start, n_pairs : the pairs (arrays may be longer than n_pairs).
+    history : (size, 2) the tangential springs of the pairs.
+    normal_force, tangential_force : (size,) the pair forces of the last evaluation that stored
+        them (the signed F_n and F_t·t).
+    pair_mass : the per-pair reduced masses (:func:`listed_pair_masses`).
+    """
+
+    pair_i: np.ndarray
+    pair_j: np.ndarray
+    row_start: np.ndarray
+    n_pairs: int
+    history: np.ndarray
+    normal_force: np.ndarray
+    tangential_force: np.ndarray
+    pair_mass: np.ndarray
+
+
+def kernel_grains(state: State, moving: np.ndarray, time_step: float) -> Grains:
+    """The :class:`Grains` of ``state``, sharing its arrays (the step changes them), with zero
+    forces and the present centres as the list reference."""
+    return Grains(
+        state.position, state.velocity, state.omega, state.radius, state.mass, state.fixed,
+        moving, 0.5 * time_step / state.mass, 0.5 * time_step / state.inertia,
+        np.zeros((state.n, 2)), np.zeros(state.n), state.position.copy(),
+    )  # fmt: skip
 
 
 def _radii(mass: np.ndarray, radius: np.ndarray | None) -> np.ndarray:
@@ -264,47 +327,46 @@ def listed_pair_masses(mass, pair_i, pair_j, n_pairs, reduced_mass):
 
 
 @njit(cache=True)
-def refresh_pairs(
-    position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history, reference,
-    reduced_mass, box,
-):  # fmt: skip
-    """Rebuild the Verlet list around the present positions (which become ``reference``) and
+def refresh_pairs(grains, pairs, skin, reduced_mass, box):
+    """Rebuild the Verlet list around the present positions (which become the reference) and
     carry the tangential history over by pair identity. In a periodic cell (``box`` not None)
     the centres are first wrapped into the box.
 
-    Returns (pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-    pair_tangential_force, pair_mass) for the new list.
+    Returns the new :class:`VerletList`.
     """
+    position = grains.position
     if box is None:
-        new_i, new_j, new_start, new_n = build_pairs(position, radius, fixed, skin, n_pairs + 16)
+        new_i, new_j, new_start, new_n = build_pairs(
+            position, grains.radius, grains.fixed, skin, pairs.n_pairs + 16
+        )
     else:
         wrap_positions(position, box)
         new_i, new_j, new_start, new_n = build_periodic_pairs(
-            position, radius, fixed, skin, n_pairs + 16, box
+            position, grains.radius, grains.fixed, skin, pairs.n_pairs + 16, box
         )
     new_history = np.zeros((new_i.shape[0], 2))
-    carry_history(row_start, pair_j, history, new_start, new_j, new_history)
-    reference[:] = position
+    carry_history(pairs.row_start, pairs.pair_j, pairs.history, new_start, new_j, new_history)
+    grains.reference[:] = position
     size = new_i.shape[0]
-    pair_mass = listed_pair_masses(mass, new_i, new_j, new_n, reduced_mass)
-    return new_i, new_j, new_start, new_n, new_history, np.zeros(size), np.zeros(size), pair_mass
+    pair_mass = listed_pair_masses(grains.mass, new_i, new_j, new_n, reduced_mass)
+    return VerletList(
+        new_i, new_j, new_start, new_n, new_history, np.zeros(size), np.zeros(size), pair_mass
+    )
 
 
 @njit(cache=True)
-def setup_forces(
-    position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-    pair_normal_force, pair_tangential_force, pair_mass, law, time_step, force, torque,
-    box,
-):  # fmt: skip
+def setup_forces(grains, pairs, law, time_step, box):
     """The force evaluation before a run's first step (LAMMPS' ``setup``): forces, torques and
     pair forces from the present positions and velocities, the tangential history untouched.
 
     Returns the status: :data:`STEPPED`, or :data:`OVERLAP_BLOW_UP` with the pair as second
     value (else −1)."""
+    # the flags as constants at the call: the law's kernel is compiled without the dead branches
     bad = listed_contact_forces(
-        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, law, time_step, False, True,
-        force, torque, pair_mass, law.reduced_mass, box,
+        grains.position, grains.velocity, grains.omega, grains.radius, grains.mass,
+        pairs.pair_i, pairs.pair_j, pairs.n_pairs, pairs.history, pairs.normal_force,
+        pairs.tangential_force, law, time_step, False, True, grains.force, grains.torque,
+        pairs.pair_mass, law.reduced_mass, box,
     )  # fmt: skip
     if bad >= 0:
         return OVERLAP_BLOW_UP, bad
@@ -312,12 +374,27 @@ def setup_forces(
 
 
 @njit(cache=True)
-def verlet_step(
-    deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
-    velocity_kick, omega_kick, law, time_step, skin, reference,
-    pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-    pair_mass, force, torque, box,
-):  # fmt: skip
+def half_skin_left(skin, box):
+    """(half the skin that the grains may still move, squeezed): skin/2, less in a periodic
+    ``box`` compressed since the last list build (the compression uses up part of the skin;
+    squeezed: none is left, the list must be rebuilt). With ``box`` None numba compiles it
+    without the box."""
+    half_skin = 0.5 * skin
+    squeezed = False
+    if box is not None:
+        shrink = min(box[BOX_LENGTH_X] / box[BOX_BUILT_X], box[BOX_LENGTH_Y] / box[BOX_BUILT_Y])
+        if shrink < 1.0:
+            half_skin = 0.5 * (skin - (1.0 - shrink) * box[BOX_REACH])
+            if half_skin <= 0.0:
+                half_skin = 0.0
+                squeezed = True
+    return half_skin, squeezed
+
+
+# inlined into the kernels that loop over it: a call per step that passes the grains and the
+# pair list costs a few percent of a small run's step
+@njit(cache=True, inline="always")
+def verlet_step(deferred, close, grains, pairs, law, time_step, skin, driven, box):
     """One velocity-Verlet step of every grain: the one step of :func:`advance` and of the
     packing protocol (:mod:`granet.dem.protocol`).
 
@@ -344,23 +421,23 @@ def verlet_step(
        stored (the state is then complete at t+dt); otherwise the closing kick is deferred to
        the next step's opening pass, the same bits (:func:`kick_kick_drift`).
 
-    Returns (status, where, pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-    pair_tangential_force, pair_mass): status :data:`STEPPED`, :data:`NONFINITE_GRAIN` (grain
+    ``grains`` (:class:`Grains`) and ``pairs`` (:class:`VerletList`) as the caller holds them.
+    Returns (status, where, pairs): status :data:`STEPPED`, :data:`NONFINITE_GRAIN` (grain
     ``where``) or :data:`OVERLAP_BLOW_UP` (listed pair ``where``), and the (possibly rebuilt)
     pair list.
     """
+    position = grains.position
+    velocity = grains.velocity
+    omega = grains.omega
+    force = grains.force
+    torque = grains.torque
+    velocity_kick = grains.velocity_kick
+    omega_kick = grains.omega_kick
+    moving = grains.moving
+    reference = grains.reference
     rotate = law.tangential
     reduced_mass = law.reduced_mass
-    half_skin = 0.5 * skin
-    squeezed = False
-    if box is not None:
-        # the affine compression since the last build uses up part of the skin
-        shrink = min(box[BOX_LENGTH_X] / box[BOX_BUILT_X], box[BOX_LENGTH_Y] / box[BOX_BUILT_Y])
-        if shrink < 1.0:
-            half_skin = 0.5 * (skin - (1.0 - shrink) * box[BOX_REACH])
-            if half_skin <= 0.0:
-                half_skin = 0.0
-                squeezed = True
+    half_skin, squeezed = half_skin_left(skin, box)
     expired = opening_pass(
         deferred, position, velocity, omega, force, torque, velocity_kick, omega_kick, moving,
         rotate, time_step, reference, half_skin,
@@ -377,98 +454,46 @@ def verlet_step(
     if expired:
         grain = first_nonfinite(position, velocity)
         if grain >= 0:
-            return (
-                NONFINITE_GRAIN, grain, pair_i, pair_j, row_start, n_pairs, history,
-                pair_normal_force, pair_tangential_force, pair_mass,
-            )  # fmt: skip
-        (
-            pair_i, pair_j, row_start, n_pairs, history,
-            pair_normal_force, pair_tangential_force, pair_mass,
-        ) = refresh_pairs(
-            position, radius, mass, fixed, skin, pair_i, pair_j, row_start, n_pairs, history,
-            reference, reduced_mass, box,
-        )  # fmt: skip
+            return NONFINITE_GRAIN, grain, pairs
+        pairs = refresh_pairs(grains, pairs, skin, reduced_mass, box)
     bad = listed_contact_forces(
-        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, law, time_step, True, close,
-        force, torque, pair_mass, reduced_mass, box,
+        position, velocity, omega, grains.radius, grains.mass, pairs.pair_i, pairs.pair_j,
+        pairs.n_pairs, pairs.history, pairs.normal_force, pairs.tangential_force, law,
+        time_step, True, close, force, torque, pairs.pair_mass, reduced_mass, box,
     )  # fmt: skip
     status = STEPPED
     if bad >= 0:
         status = OVERLAP_BLOW_UP
     elif close:
         half_kick(velocity, omega, force, torque, velocity_kick, omega_kick, moving, rotate)
-    return (
-        status, bad, pair_i, pair_j, row_start, n_pairs, history,
-        pair_normal_force, pair_tangential_force, pair_mass,
-    )  # fmt: skip
+    return status, bad, pairs
 
 
 @njit(cache=True)
-def _advance_kernel(
-    position,
-    velocity,
-    omega,
-    radius,
-    mass,
-    fixed,
-    moving,
-    velocity_kick,
-    omega_kick,
-    law,
-    time_step,
-    skin,
-    steps,
-    pair_i,
-    pair_j,
-    row_start,
-    n_pairs,
-    history,
-    force,
-    torque,
-    box,
-):
-    size = pair_i.shape[0]
-    pair_normal_force = np.zeros(size)
-    pair_tangential_force = np.zeros(size)
-    reference = position.copy()
-    pair_mass = listed_pair_masses(mass, pair_i, pair_j, n_pairs, law.reduced_mass)
+def _advance_kernel(grains, pairs, law, time_step, skin, steps, box):
     # fixed grains never move here: nothing is driven
     driven = np.zeros(0, np.int64)
     done = 0
-    status, where = setup_forces(
-        position, velocity, omega, radius, mass, pair_i, pair_j, n_pairs, history,
-        pair_normal_force, pair_tangential_force, pair_mass, law, time_step, force, torque,
-        box,
-    )  # fmt: skip
+    status, where = setup_forces(grains, pairs, law, time_step, box)
     if status == STEPPED:
         for step in range(1, steps + 1):
             # every closing half kick but the last is fused into the next step's opening pass
-            (
-                status, where, pair_i, pair_j, row_start, n_pairs, history,
-                pair_normal_force, pair_tangential_force, pair_mass,
-            ) = verlet_step(
-                step > 1, step == steps, position, velocity, omega, radius, mass, fixed, moving,
-                driven, velocity_kick, omega_kick, law, time_step, skin, reference,
-                pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-                pair_tangential_force, pair_mass, force, torque, box,
-            )  # fmt: skip
+            status, where, pairs = verlet_step(
+                step > 1, step == steps, grains, pairs, law, time_step, skin, driven, box
+            )
             done = step
             if status != STEPPED:
                 break
         if status == STEPPED:
-            grain = first_nonfinite(position, velocity)
+            grain = first_nonfinite(grains.position, grains.velocity)
             if grain >= 0:
                 status = NONFINITE_GRAIN
                 where = grain
-    return (
-        status, where, done, pair_i, pair_j, row_start, n_pairs, history,
-        pair_normal_force, pair_tangential_force,
-    )  # fmt: skip
+    return status, where, done, pairs
 
 
 def raise_blow_up(
-    status, where, step, pair_i, pair_j, radius, position, grain_ids=None,
+    status, where, step, grains, pairs, grain_ids=None,
     hint="time step too large, or an initial state with overlapping grains?", details=None,
     box=None,
 ):  # fmt: skip
@@ -490,8 +515,9 @@ def raise_blow_up(
             "(time step too large for the contact stiffness?)",
             details,
         )
-    i, j = int(pair_i[where]), int(pair_j[where])
-    delta = position[i] - position[j]
+    radius = grains.radius
+    i, j = int(pairs.pair_i[where]), int(pairs.pair_j[where])
+    delta = grains.position[i] - grains.position[j]
     if box is not None:
         delta = minimum_image(delta, box_bounds(box))
     overlap = radius[i] + radius[j] - float(np.hypot(*delta))
@@ -558,14 +584,23 @@ def pairs_with_history(state: State, skin: float, box: np.ndarray | None = None)
     return pair_i, pair_j, row_start, n_pairs, history
 
 
-def contacts_from_pairs(
-    position, radius, pair_i, pair_j, n_pairs, pair_normal_force, pair_tangential_force, force,
-    torque, grain_ids, box=None,
-) -> Contacts:  # fmt: skip
+def verlet_list(state: State, skin: float, reduced_mass: bool, box=None) -> VerletList:
+    """The initial :class:`VerletList` of ``state`` (:func:`pairs_with_history`), pair forces
+    zero, with the reduced masses when the law reads them (``reduced_mass``)."""
+    pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(state, skin, box)
+    size = pair_i.shape[0]
+    return VerletList(
+        pair_i, pair_j, row_start, n_pairs, history, np.zeros(size), np.zeros(size),
+        listed_pair_masses(state.mass, pair_i, pair_j, n_pairs, reduced_mass),
+    )  # fmt: skip
+
+
+def contacts_from_pairs(grains: Grains, pairs: VerletList, grain_ids, box=None) -> Contacts:
     """The touching pairs of a pair list, in original grain numbering (``grain_ids``); ``box``:
     the box array of a periodic cell (minimum-image overlaps and normals), or None."""
-    pi = pair_i[:n_pairs]
-    pj = pair_j[:n_pairs]
+    position, radius, n_pairs = grains.position, grains.radius, pairs.n_pairs
+    pi = pairs.pair_i[:n_pairs]
+    pj = pairs.pair_j[:n_pairs]
     delta = position[pi] - position[pj]
     if box is not None:
         delta = minimum_image(delta, box_bounds(box))
@@ -583,13 +618,13 @@ def contacts_from_pairs(
     n = position.shape[0]
     grain_force = np.empty((n, 2))
     grain_torque = np.empty(n)
-    grain_force[grain_ids] = force
-    grain_torque[grain_ids] = torque
+    grain_force[grain_ids] = grains.force
+    grain_torque[grain_ids] = grains.torque
     return Contacts(
         i=ci[order].astype(np.int64),
         j=cj[order].astype(np.int64),
-        normal_force=pair_normal_force[:n_pairs][touching][order],
-        tangential_force=pair_tangential_force[:n_pairs][touching][order],
+        normal_force=pairs.normal_force[:n_pairs][touching][order],
+        tangential_force=pairs.tangential_force[:n_pairs][touching][order],
         overlap=overlap[touching][order],
         normal=np.ascontiguousarray(normal[order]),
         grain_force=grain_force,
@@ -597,8 +632,10 @@ def contacts_from_pairs(
     )
 
 
-def history_of_pairs(pair_i, pair_j, n_pairs, history, grain_ids):
-    """The nonzero tangential springs of a pair list as (history_i, history_j, history)."""
+def history_of_pairs(pairs: VerletList, grain_ids):
+    """The nonzero tangential springs of a pair list as (history_i, history_j, history), in
+    the grain numbering ``grain_ids``."""
+    pair_i, pair_j, n_pairs, history = pairs.pair_i, pairs.pair_j, pairs.n_pairs, pairs.history
     keep = np.any(history[:n_pairs] != 0.0, axis=1)
     hi = grain_ids[pair_i[:n_pairs][keep]]
     hj = grain_ids[pair_j[:n_pairs][keep]]
@@ -679,30 +716,18 @@ def advance(
     work.velocity[work.fixed] = 0.0
     work.omega[work.fixed] = 0.0
     moving = np.flatnonzero(~work.fixed).astype(np.int64)
-    velocity_kick = 0.5 * time_step / work.mass
-    omega_kick = 0.5 * time_step / work.inertia
-    pair_i, pair_j, row_start, n_pairs, history = pairs_with_history(work, neighbour_skin, periodic)
-    force = np.zeros((work.n, 2))
-    torque = np.zeros(work.n)
-    (
-        status, where, done, pair_i, pair_j, row_start, n_pairs, history,
-        pair_normal_force, pair_tangential_force,
-    ) = _advance_kernel(
-        work.position, work.velocity, work.omega, work.radius, work.mass, work.fixed, moving,
-        velocity_kick, omega_kick, law.kernel_parameters(), float(time_step), float(neighbour_skin),
-        steps, pair_i, pair_j, row_start, n_pairs, history, force, torque, periodic,
-    )  # fmt: skip
+    grains = kernel_grains(work, moving, time_step)
+    law_parameters = law.kernel_parameters()
+    pairs = verlet_list(work, neighbour_skin, law_parameters.reduced_mass, periodic)
+    status, where, done, pairs = _advance_kernel(
+        grains, pairs, law_parameters, float(time_step), float(neighbour_skin), steps, periodic
+    )
     if status != STEPPED:
-        raise_blow_up(
-            status, where, done, pair_i, pair_j, work.radius, work.position, order, box=periodic
-        )
+        raise_blow_up(status, where, done, grains, pairs, order, box=periodic)
     if periodic is not None:
         wrap_positions(work.position, periodic)
-    contacts = contacts_from_pairs(
-        work.position, work.radius, pair_i, pair_j, n_pairs, pair_normal_force,
-        pair_tangential_force, force, torque, order, periodic,
-    )  # fmt: skip
-    hi, hj, xi = history_of_pairs(pair_i, pair_j, n_pairs, history, order)
+    contacts = contacts_from_pairs(grains, pairs, order, periodic)
+    hi, hj, xi = history_of_pairs(pairs, order)
     inverse = np.empty_like(order)
     inverse[order] = np.arange(order.size)
     new_state = State(

@@ -21,7 +21,7 @@ from typing import Any
 DAMPING_CONVENTIONS = ("absolute", "reduced_mass")
 #: the contact laws (granet.dem.law.LAWS: the law of each name)
 CONTACT_LAWS = ("hooke", "hertz_mindlin")
-#: the cell of the protocol: walls of grains (square, circle; granet.dem.protocol) or a periodic
+#: the cell of the protocol: walls of grains (square, circle; granet.dem.walls) or a periodic
 #: box without walls (granet.dem.periodic)
 CELLS = ("square", "circle", "periodic")
 #: how the four walls of the square cell move (granet.dem.protocol)

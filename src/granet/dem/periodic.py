@@ -1,7 +1,8 @@
 """The periodic-cell protocol: random gas, affine compression of the box, pressure servo,
-relaxation, the packing file (``cell: periodic``; every grain is a bulk grain, no walls).
+relaxation (``cell: periodic``; every grain is a bulk grain, no walls), as a
+:class:`granet.dem.cell.Cell` of the one protocol driver (granet.dem.protocol).
 
-1. Placement: the random gas of the square cell (granet.dem.protocol.random_gas: N discs at
+1. Placement: the random gas of the square cell (granet.dem.placement.random_gas: N discs at
    packing fraction initial_packing_fraction in a square of side L₀, numbered along a cell grid,
    Gaussian velocities, no total momentum). The square becomes a box periodic in x and y
    centred on the origin. Centres are placed at least a radius from the square's edges, so no
@@ -55,42 +56,42 @@ relaxation, the packing file (``cell: periodic``; every grain is a bulk grain, n
    jammed packing: 40 m g/d at the defaults, 1.3 % of the default P* = 3000 m g/d; lower
    strain_rate for a small P*).
 5. Relaxation ends at the first check where the kinetic energy per grain (of the grains touching
-   something, rattlers left out: granet.dem.protocol.kinetic_energy_per_grain) is below
+   something, rattlers left out: granet.dem.cell.kinetic_energy_per_grain) is below
    kinetic_energy_tolerance and (servo rule) |P/P* − 1| < pressure_tolerance, or (threshold
    rule) the box has stopped. max_steps and stall_steps as in the walled cells.
 
 Each step is the box's deformation, then :func:`granet.dem.integrate.verlet_step` with the box
 (minimum images in the list and the law, centres wrapped into the box at each list build), then
-the box control at the checks. A compression since the last list build uses up skin
+the box control at the checks (the box measures its pressure at the checks only, the
+walls after every step). A compression since the last list build uses up skin
 (verlet_step), so the list is rebuilt more often while the box shrinks fast.
 """
 
 from __future__ import annotations
 
+import copy
 import math
-import time
-from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
-import xarray as xr
 from numba import njit
 
-from granet import __version__
-from granet.dem.integrate import (
-    NONFINITE_GRAIN,
-    OVERLAP_BLOW_UP,
-    STEPPED,
-    SimulationError,
-    check_box_side,
-    contacts_from_pairs,
-    history_of_pairs,
-    listed_pair_masses,
-    pairs_with_history,
-    raise_blow_up,
-    setup_forces,
-    verlet_step,
+from granet.dem.cell import (
+    COMPRESS,
+    COMPRESS_FAST,
+    STOPPED,
+    Cell,
+    Reading,
+    agitation,
+    control_phase,
+    count_step,
+    hand_over,
+    register_cell,
+    servo_drives,
+    touching_energy,
+    virial_pressure,
 )
-from granet.dem.law import ContactLaw
+from granet.dem.integrate import STEPPED, check_box_side
 from granet.dem.neighbours import (
     BOX_CENTRE_X,
     BOX_CENTRE_Y,
@@ -99,36 +100,16 @@ from granet.dem.neighbours import (
     BOX_REACH,
     box_array,
     box_bounds,
-    first_nonfinite,
     minimum_image_shift,
     wrap_positions,
 )
 from granet.dem.parameters import SimulationParameters
-from granet.dem.protocol import (
-    COMPRESS,
-    COMPRESS_FAST,
-    JAMMED,
-    PHASES,
-    QUASI_STATIC,
-    RELAX,
-    SERVO_RELEASE,
-    SERVO_SWITCH,
-    STALLED,
-    WALLS_STOPPED,
-    _progress_estimate,
-    kinetic_energy_per_grain,
-    mean_kinetic_energy,
-    random_gas,
-    relaxation_check,
-    virial_pressure,
-)
+from granet.dem.placement import Gas
 from granet.dem.state import State
-from granet.io import git_commit
 
-#: status of the kernel: the box side fell below twice the neighbour reach (``where``: the step)
+#: status of the kernel, the box's own: the box side fell below twice the neighbour reach
+#: (``where``: the step)
 BOX_TOO_SMALL = 5
-#: control[0] once the box has stopped for good (threshold rule): the code of the walled cells
-BOX_STOPPED = WALLS_STOPPED
 #: a periodic packing is refused when its box would be smaller than this at the densest packing
 #: fraction a disc packing can reach (the hexagonal one, 0.9069): the box must exceed twice the
 #: neighbour reach 2 r_max + skin for the minimum image to be unique
@@ -171,481 +152,202 @@ def remap(position, reference, box, scale):
     box[BOX_LENGTH_Y] *= scale
 
 
-@njit(cache=True)
-def _periodic_kernel(
-    position, velocity, omega, radius, mass, fixed, moving, velocity_kick, omega_kick,
-    law, time_step, skin, max_chunk, check_interval,
-    pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-    pair_mass, force, torque, reference, box, rate,
-    bulk_area, target, strain_rate_far, strain_rate, far_fraction, servo_speed,
-    control, best_energy, stall_steps, tolerance_energy, tolerance_pressure, n_bulk,
-    energy, pressure, hold_box, threshold_rule, first_step,
-):  # fmt: skip
-    """Run up to max_chunk steps of the periodic protocol: each is the box's deformation at the
-    strain rate ``rate[0]``, then :func:`granet.dem.integrate.verlet_step` with the box, then
-    (every check_interval steps of the run, counted from ``first_step``) the box control:
-    pressure, servo, phase, energy checks. With ``hold_box`` the box is left as it is; with
-    ``threshold_rule`` the box stops for good (``control[0]`` = :data:`BOX_STOPPED`) at the first
-    check whose pressure reaches the target in a dense, quasi-static cell, and the run ends when
-    the kinetic energy is below tolerance.
+class PeriodicBox(NamedTuple):
+    """A periodic cell as the compiled hooks read it (:meth:`PeriodicCell.kernel_cell`).
 
-    Returns (status, where, steps, phase, pressure, kinetic energy per grain, packing fraction,
-    pair arrays...) as granet.dem.protocol's kernel, status also :data:`BOX_TOO_SMALL`."""
-    rotate = law.tangential
-    touched = np.zeros(position.shape[0], np.bool_)
-    status = STEPPED
-    where = -1
-    done = 0
-    fraction = bulk_area / (box[BOX_LENGTH_X] * box[BOX_LENGTH_Y])
-    if control[0] == BOX_STOPPED:
-        phase = RELAX
-    elif control[0] == 0 and fraction < far_fraction:
-        phase = COMPRESS_FAST
-    else:
-        phase = COMPRESS
-    deferred = False
-    driven = np.zeros(0, np.int64)  # no grain moves by prescription: the box does
-    for step in range(1, max_chunk + 1):
-        if rate[0] != 0.0 and not hold_box:
-            remap(position, reference, box, 1.0 - rate[0] * time_step)
-            shortest = min(box[BOX_LENGTH_X], box[BOX_LENGTH_Y])
-            if not shortest > 2.0 * box[BOX_REACH]:
-                status = BOX_TOO_SMALL
-                where = first_step + step
-                break
-        check = (first_step + step) % check_interval == 0
-        close = check or step == max_chunk
-        (
-            status, where, pair_i, pair_j, row_start, n_pairs, history,
-            pair_normal_force, pair_tangential_force, pair_mass,
-        ) = verlet_step(
-            deferred, close, position, velocity, omega, radius, mass, fixed, moving, driven,
-            velocity_kick, omega_kick, law, time_step, skin, reference,
-            pair_i, pair_j, row_start, n_pairs, history, pair_normal_force,
-            pair_tangential_force, pair_mass, force, torque, box,
-        )  # fmt: skip
-        done = step
-        if status != STEPPED:
-            break
-        deferred = not close
-        # steps under the servo or in the stopped box (control[3]), fast (control[1]), slow
-        # (control[2])
-        if control[0] != 0:
-            control[3] += 1
-        elif phase == COMPRESS_FAST:
-            control[1] += 1
-        else:
-            control[2] += 1
-        if not check:
-            continue
-        area = box[BOX_LENGTH_X] * box[BOX_LENGTH_Y]
-        fraction = bulk_area / area
-        pressure = contact_pressure(position, pair_i, pair_j, n_pairs, pair_normal_force, box)
-        energy = kinetic_energy_per_grain(
-            velocity, omega, mass, omega_kick, time_step, moving, pair_i, pair_j, n_pairs,
-            pair_normal_force, touched, rotate,
-        )  # fmt: skip
-        if threshold_rule:
-            # the paper's rule: stop at the threshold, for good, in a dense cell whose grains,
-            # every one of them (the energy above leaves out the gas), are quasi-static
-            if (
-                control[0] == 0
-                and fraction >= far_fraction
-                and pressure >= target
-                and n_bulk
-                / area
-                * mean_kinetic_energy(velocity, omega, mass, omega_kick, time_step, moving, rotate)
-                < QUASI_STATIC * target
-            ):
-                control[0] = BOX_STOPPED
-                control[4] = 0
-                best_energy[0] = np.inf
-        elif (
-            control[0] == 0
-            and fraction >= far_fraction
-            and pressure >= SERVO_SWITCH * target
-            and n_bulk / area * energy < QUASI_STATIC * target
-        ):
-            control[0] = 1
-            control[4] = 0
-            best_energy[0] = np.inf
-        elif control[0] == 1 and pressure < SERVO_RELEASE * target:
-            control[0] = 0  # a transient jam that gave way: compress at strain_rate again
-        if control[0] == BOX_STOPPED:
-            phase = RELAX
-        elif control[0] == 0 and fraction < far_fraction:
-            phase = COMPRESS_FAST
-        else:
-            phase = COMPRESS
-        ratio = 1.0 - pressure / target
-        if hold_box or control[0] == BOX_STOPPED:
-            rate[0] = 0.0
-        elif control[0] == 1 or (ratio < 0.0 and not threshold_rule):
-            # the servo; also, never compress on while the pressure is above the target
-            rate[0] = 2.0 * servo_speed / box[BOX_LENGTH_X] * min(max(ratio, -1.0), 1.0)
-        elif phase == COMPRESS_FAST:
-            rate[0] = strain_rate_far
-        else:
-            rate[0] = strain_rate
-        phase, status = relaxation_check(
-            threshold_rule, control, best_energy, phase, pressure, target,
-            tolerance_pressure, energy, tolerance_energy, check_interval, stall_steps,
-        )  # fmt: skip
-        if status != STEPPED:
-            break
-    if status == STEPPED or status == JAMMED:
-        grain = first_nonfinite(position, velocity)
-        if grain >= 0:
-            status = NONFINITE_GRAIN
-            where = grain
-    return (
-        status, where, done, phase, pressure, energy, fraction,
-        pair_i, pair_j, row_start, n_pairs, history, pair_normal_force, pair_tangential_force,
-        pair_mass,
-    )  # fmt: skip
+    ``driven`` (no grain: the box moves them all) and ``box`` (the box array) are what the
+    compiled step reads of every cell; ``rate`` (1,) is the strain rate of the next step [1/τ]
+    (changed in place)."""
+
+    driven: np.ndarray
+    box: np.ndarray
+    rate: np.ndarray
+    strain_rate_far: float
+    strain_rate: float
 
 
-class PeriodicRun:
-    """The periodic protocol under way (module docstring): grains, box, Verlet list and box
-    control, advanced chunk by chunk by :meth:`run`.
+class PeriodicCell(Cell):
+    """A box periodic in x and y that the protocol deforms affinely (module docstring).
 
     Parameters
     ----------
-    params : the simulation parameters (contact law, time step, skin, box control).
-    state : the grains (:class:`granet.dem.state.State`, copied; none of them fixed), wrapped
-        into the box here.
-    bounds : (xlo, xhi, ylo, yhi) of the periodic box [d] (copied).
-    stall_steps : see :func:`simulate_periodic_packing`.
-    control : where the box control stands, as :meth:`box_control` returns it; None at the
-        start of a protocol (compression at strain_rate_far).
-    hold_box : keep the box as it is: :meth:`run` then advances the grains as
-        :func:`granet.dem.advance` with the same box would (the same step).
+    bounds : (xlo, xhi, ylo, yhi) of the box [d].
+    rate : the strain rate −(1/L) dL/dt of the next step [1/τ] (strain_rate_far at the start of
+        a protocol).
 
-    Like :func:`granet.dem.advance`, the run starts with a force evaluation that leaves the
-    tangential history untouched; the history of ``state`` is loaded by pair identity.
+    Attributes
+    ----------
+    box : the box array (granet.dem.neighbours.box_array), changed in place by the run.
+    rate : (1,) the strain rate of the next step, changed in place.
+    bulk_area, reach : the total area of the grains [d²] and the largest listed centre distance
+        2 r_max + skin [d], set when a run prepares its grains.
     """
 
-    def __init__(
-        self,
-        params: SimulationParameters,
-        state: State,
-        bounds,
-        *,
-        stall_steps: int = 200_000,
-        control: tuple | None = None,
-        hold_box: bool = False,
-    ):
+    blow_up_hint = "strain rate or time step too large?"
+
+    def __init__(self, bounds, rate: float):
+        self.box = box_array(bounds)
+        self.rate = np.array([float(rate)])
+        self.bulk_area = math.nan
+        self.reach = math.nan
+
+    @classmethod
+    def around(cls, params: SimulationParameters, gas: Gas) -> tuple[State, PeriodicCell]:
+        """The random gas in a periodic square box centred on the origin, compressed at
+        strain_rate_far. Raises ValueError when the grains are too few for a periodic box (the
+        box of the densest packing must exceed twice the neighbour reach 2 r_max + skin)."""
+        reach = 2.0 * float(gas.radius.max()) + params.neighbour_skin
+        densest_side = math.sqrt(gas.bulk_area / DENSEST_PACKING_FRACTION)
+        if not densest_side > 2.0 * reach:
+            raise ValueError(
+                f"{gas.radius.size} grains are too few for a periodic cell: at the densest "
+                f"packing its side would be {densest_side:.3g} d, not more than twice the "
+                f"neighbour reach 2 r_max + skin = {reach:.3g} d (the minimum image would be "
+                "ambiguous)"
+            )
+        half = gas.half_size
+        state = State(
+            position=gas.position,
+            velocity=gas.velocity,
+            omega=np.zeros(gas.radius.size),
+            radius=gas.radius,
+            mass=gas.mass,
+            inertia=0.5 * gas.mass * gas.radius**2,
+            fixed=np.zeros(gas.radius.size, bool),
+        )
+        return state, cls((-half, half, -half, half), params.strain_rate_far)
+
+    def copy(self) -> PeriodicCell:
+        """A copy whose arrays can be changed without touching this one."""
+        cell = copy.copy(self)
+        cell.box = self.box.copy()
+        cell.rate = self.rate.copy()
+        return cell
+
+    def prepare(self, state: State, params: SimulationParameters, hold: bool) -> None:
+        """Refuse fixed grains (the box moves every grain) and a box too small for the minimum
+        image; wrap the centres into the box. ``hold``: the strain rate set to zero."""
         if np.any(state.fixed):
             raise ValueError("the periodic protocol moves every grain: the state has fixed grains")
-        self.params = params
-        self.law = ContactLaw.from_parameters(params).kernel_parameters()
-        self.stall_steps = int(stall_steps)
-        self.hold_box = bool(hold_box)
-        state = state.copy()
-        self.box = box_array(bounds)
         self.reach = 2.0 * float(state.radius.max()) + params.neighbour_skin
         check_box_side(self.box, self.reach)
         wrap_positions(state.position, self.box)
-        self.position, self.velocity, self.omega = state.position, state.velocity, state.omega
-        self.radius, self.mass, self.inertia = state.radius, state.mass, state.inertia
-        self.fixed = state.fixed
-        self.moving = np.arange(state.n, dtype=np.int64)
-        self.velocity_kick = 0.5 * params.time_step / self.mass
-        self.omega_kick = 0.5 * params.time_step / self.inertia
-        self.bulk_area = float(np.sum(math.pi * self.radius**2))
-        self.servo_speed = params.servo_speed
-        if control is None:
-            control = (np.zeros(5, np.int64), np.full(2, np.inf), math.inf, params.strain_rate_far)
-        self.control = np.array(control[0], np.int64)
-        self.best_energy = np.array(control[1], np.float64)
-        self.energy = float(control[2])
-        self.rate = np.array([0.0 if self.hold_box else float(control[3])])
-        self.steps = 0
-        self.pressure = 0.0
-        self.fraction = self.bulk_area / float(self.box[BOX_LENGTH_X] * self.box[BOX_LENGTH_Y])
-        self.phase = COMPRESS_FAST if self.fraction < params.far_packing_fraction else COMPRESS
-        self.reference = self.position.copy()
-        (
-            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history
-        ) = pairs_with_history(state, params.neighbour_skin, self.box)  # fmt: skip
-        size = self.pair_i.shape[0]
-        self.pair_normal_force = np.zeros(size)
-        self.pair_tangential_force = np.zeros(size)
-        self.pair_mass = listed_pair_masses(
-            self.mass, self.pair_i, self.pair_j, self.n_pairs, self.law.reduced_mass
-        )
-        self.force = np.zeros((state.n, 2))
-        self.torque = np.zeros(state.n)
-        status, where = setup_forces(
-            self.position, self.velocity, self.omega, self.radius, self.mass, self.pair_i,
-            self.pair_j, self.n_pairs, self.history, self.pair_normal_force,
-            self.pair_tangential_force, self.pair_mass, self.law, params.time_step,
-            self.force, self.torque, self.box,
+        self.bulk_area = float(np.sum(math.pi * state.radius**2))
+        if hold:
+            self.rate[0] = 0.0
+
+    def kernel_cell(self, params: SimulationParameters) -> PeriodicBox:
+        return PeriodicBox(
+            np.zeros(0, np.int64), self.box, self.rate, float(params.strain_rate_far),
+            float(params.strain_rate),
         )  # fmt: skip
-        if status != STEPPED:
-            raise_blow_up(
-                status, where, 0, self.pair_i, self.pair_j, self.radius, self.position,
-                hint="the protocol cannot start from overlapping grains", box=self.box,
-            )  # fmt: skip
 
-    def run(self, steps: int) -> tuple[int, int]:
-        """Advance by up to ``steps`` steps (fewer when the packing jams or the run fails).
-
-        Returns (status, where): :data:`STEPPED` (all steps done), :data:`JAMMED`,
-        :data:`STALLED`, :data:`BOX_TOO_SMALL` (at step ``where``), or a blow-up
-        (:data:`NONFINITE_GRAIN`, :data:`OVERLAP_BLOW_UP`) at grain or pair ``where``.
-        ``steps``, ``phase``, ``pressure``, ``energy`` and ``fraction`` are updated.
-        """
-        params = self.params
-        (
-            status, where, done, self.phase, self.pressure, self.energy, self.fraction,
-            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
-            self.pair_normal_force, self.pair_tangential_force, self.pair_mass,
-        ) = _periodic_kernel(
-            self.position, self.velocity, self.omega, self.radius, self.mass, self.fixed,
-            self.moving, self.velocity_kick, self.omega_kick,
-            self.law, params.time_step, params.neighbour_skin, int(steps),
-            params.check_interval,
-            self.pair_i, self.pair_j, self.row_start, self.n_pairs, self.history,
-            self.pair_normal_force, self.pair_tangential_force, self.pair_mass,
-            self.force, self.torque, self.reference, self.box, self.rate,
-            self.bulk_area, params.pressure, params.strain_rate_far, params.strain_rate,
-            params.far_packing_fraction, self.servo_speed, self.control, self.best_energy,
-            self.stall_steps, params.kinetic_energy_tolerance, params.pressure_tolerance,
-            float(self.moving.size), self.energy, self.pressure, self.hold_box,
-            params.stopping == "threshold", self.steps,
-        )  # fmt: skip
-        self.steps += done
-        return int(status), int(where)
-
-    @property
-    def servo(self) -> bool:
-        """Whether the pressure servo drives the box."""
-        return bool(self.control[0] == 1)
-
-    @property
-    def box_stopped(self) -> bool:
-        """Whether the box has stopped for good (``stopping = "threshold"``)."""
-        return bool(self.control[0] == BOX_STOPPED)
+    def start(self, params: SimulationParameters) -> tuple[int, float]:
+        fraction = self.bulk_area / float(self.box[BOX_LENGTH_X] * self.box[BOX_LENGTH_Y])
+        return COMPRESS_FAST if fraction < params.far_packing_fraction else COMPRESS, fraction
 
     def bounds(self) -> np.ndarray:
         """(xlo, xhi, ylo, yhi) of the box now [d]."""
         return box_bounds(self.box)
 
-    def box_control(self) -> tuple:
-        """Where the box control stands: the ``control`` argument of a run that goes on from
-        here (counters, lowest energy, last energy, strain rate of the next step)."""
-        return self.control.copy(), self.best_energy.copy(), self.energy, float(self.rate[0])
+    def size(self) -> tuple[float, float]:
+        """(width, height) of the box now [d]."""
+        return float(self.box[BOX_LENGTH_X]), float(self.box[BOX_LENGTH_Y])
 
-    def state(self) -> State:
-        """The grains now (copies; centres as they are, within skin/2 of the box), with the
-        tangential history of the touching pairs."""
-        hi, hj, xi = history_of_pairs(
-            self.pair_i, self.pair_j, self.n_pairs, self.history, np.arange(self.radius.size)
+    def details(self, grains) -> dict:
+        return {"bounds": self.bounds()}
+
+    def refusal(self, status: int, where: int, run) -> str | None:
+        if status != BOX_TOO_SMALL:
+            return None
+        return (
+            f"at step {where} the periodic box side {min(self.box[2:4]):.4g} d fell below "
+            f"twice the neighbour reach {self.reach:.4g} d (packing fraction "
+            f"{run.fraction:.4f}): too few grains for this pressure"
         )
-        return State(
-            self.position.copy(), self.velocity.copy(), self.omega.copy(), self.radius.copy(),
-            self.mass.copy(), self.inertia.copy(), self.fixed.copy(), hi, hj, xi,
-        )  # fmt: skip
+
+    def finish(self, grains) -> None:
+        # the packing file's centres lie in the box (its contacts are computed from them)
+        wrap_positions(grains.position, self.box)
+
+    def packing_attrs(self, run, contacts, normal_force) -> dict:
+        params = run.params
+        width, height = self.size()
+        area = width * height
+        grains = run.grains
+        kinetic = 0.5 * float(np.sum(grains.mass * np.sum(grains.velocity**2, axis=1))) / area
+        return {
+            "pressure": float(run.pressure),
+            "virial_pressure": virial_pressure(
+                grains.position, contacts.i, contacts.j, normal_force, area, self.bounds()
+            ),
+            "kinetic_pressure": kinetic,
+            "target_virial_pressure": float(params.pressure),
+            "kinetic_energy_per_grain": float(run.energy),
+            "steps": int(run.steps),
+            **run.step_counts("steps_compress_fast", "steps_compress", "steps_box_stopped"),
+            "cell_width": width,
+            "cell_height": height,
+        }
+
+    def packing_variables(self) -> dict:
+        return {"periodic_box": (("bound",), self.bounds(), {"units": "d"})}
 
 
-def start_periodic(
-    params: SimulationParameters, n: int, seed: int, stall_steps: int = 200_000
-) -> PeriodicRun:
-    """Step 1 of the periodic protocol (module docstring): the random gas of ``n`` grains in a
-    periodic square box centred on the origin, as a :class:`PeriodicRun` at step 0.
+@njit(cache=True)
+def _start(cell, rules, control, reading):
+    box = cell.box
+    fraction = rules.bulk_area / (box[BOX_LENGTH_X] * box[BOX_LENGTH_Y])
+    phase = control_phase(control.counters, fraction, rules.far_fraction)
+    return Reading(phase, reading.pressure, fraction, reading.energy)
 
-    The gas is that of the square cell for the same parameters and seed (same radii, centres and
-    velocities). Raises :class:`granet.dem.PlacementError`, :class:`SimulationError` (unstable
-    dt), ValueError (n; too few grains for a periodic box: the box of the densest packing must
-    exceed twice the neighbour reach 2 r_max + skin).
-    """
-    _, gas = random_gas(params, n, seed)
-    reach = 2.0 * float(gas.radius.max()) + params.neighbour_skin
-    densest_side = math.sqrt(gas.bulk_area / DENSEST_PACKING_FRACTION)
-    if not densest_side > 2.0 * reach:
-        raise ValueError(
-            f"{gas.radius.size} grains are too few for a periodic cell: at the densest packing "
-            f"its side would be {densest_side:.3g} d, not more than twice the neighbour reach "
-            f"2 r_max + skin = {reach:.3g} d (the minimum image would be ambiguous)"
-        )
-    half = gas.half_size
-    state = State(
-        position=gas.position,
-        velocity=gas.velocity,
-        omega=np.zeros(gas.radius.size),
-        radius=gas.radius,
-        mass=gas.mass,
-        inertia=0.5 * gas.mass * gas.radius**2,
-        fixed=np.zeros(gas.radius.size, bool),
+
+@njit(cache=True)
+def _move(cell, grains, rules, step):
+    """The box's affine deformation at the strain rate of the step."""
+    box = cell.box
+    rate = cell.rate[0]
+    if rate != 0.0:
+        remap(grains.position, grains.reference, box, 1.0 - rate * rules.time_step)
+        shortest = min(box[BOX_LENGTH_X], box[BOX_LENGTH_Y])
+        if not shortest > 2.0 * box[BOX_REACH]:
+            return BOX_TOO_SMALL, step
+    return STEPPED, -1
+
+
+@njit(cache=True)
+def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
+    """The box control: the step counted in the phase it ran in; at a check, the virial
+    pressure and the kinetic energies, hand-over, phase, the strain rate of the next steps."""
+    counters = control.counters
+    count_step(counters, reading.phase)
+    if not check:
+        return reading
+    box = cell.box
+    area = box[BOX_LENGTH_X] * box[BOX_LENGTH_Y]
+    fraction = rules.bulk_area / area
+    pressure = contact_pressure(
+        grains.position, pairs.pair_i, pairs.pair_j, pairs.n_pairs, pairs.normal_force, box
     )
-    return PeriodicRun(params, state, (-half, half, -half, half), stall_steps=stall_steps)
+    energy = touching_energy(grains, pairs, law, rules.time_step, touched)
+    # the threshold rule's quasi-static test counts every grain (the energy above leaves out the
+    # gas)
+    every = 0.0
+    if rules.threshold_rule and counters[0] == 0:
+        every = agitation(grains, law, rules.time_step)
+    hand_over(rules, control, fraction, pressure, rules.n_bulk / area, every, energy)
+    phase = control_phase(counters, fraction, rules.far_fraction)
+    ratio = 1.0 - pressure / rules.target
+    rate = cell.rate
+    if rules.hold or counters[0] == STOPPED:
+        rate[0] = 0.0
+    elif servo_drives(counters, ratio, rules.threshold_rule):
+        rate[0] = 2.0 * rules.servo_speed / box[BOX_LENGTH_X] * min(max(ratio, -1.0), 1.0)
+    elif phase == COMPRESS_FAST:
+        rate[0] = cell.strain_rate_far
+    else:
+        rate[0] = cell.strain_rate
+    return Reading(phase, pressure, fraction, energy)
 
 
-def simulate_periodic_packing(
-    params: SimulationParameters,
-    n: int,
-    seed: int,
-    progress: Callable[[dict], None] | None = None,
-    chunk_steps: int = 5000,
-    stall_steps: int = 200_000,
-) -> xr.Dataset:
-    """Run the periodic protocol (module docstring) for ``n`` grains and return the packing
-    (what :func:`granet.dem.simulate_packing` returns for ``cell: periodic``).
-
-    Parameters
-    ----------
-    params : the simulation parameters (``cell`` need not be ``"periodic"`` here).
-    n : number of grains (every one a bulk grain).
-    seed : seed of the placement, sizes and velocities (numpy PCG64); same seed and parameters
-        give bit-identical arrays.
-    progress, chunk_steps, stall_steps : as :func:`granet.dem.simulate_packing` (the progress
-        dict's ``pressure`` is the virial pressure).
-
-    Returns
-    -------
-    The packing dataset of :mod:`granet.io` with the variable ``periodic_box`` (xlo, xhi, ylo,
-    yhi) [d] (granet.network then uses minimum images), centres wrapped into the box, ``wall``
-    all 0, contacts by minimum image (a contact across the boundary is listed like any other),
-    and attributes: every parameter, seed, n_bulk, n_wall (0), granet_version, git_commit,
-    packing_fraction, pressure (the controlled virial pressure of the contacts at the last
-    check, signed normal forces), virial_pressure (the same from the stored contacts, normal
-    forces clipped at 0), kinetic_pressure (Σ m v²/(2A)), target_virial_pressure (P*),
-    kinetic_energy_per_grain, steps (of which steps_compress_fast, steps_compress, steps_servo,
-    steps_box_stopped), cell_width, cell_height (the box sides), simulated_time, wall_seconds,
-    cpu_seconds, mean_overlap, mean_normal_force, mean_contacts_per_grain.
-
-    Raises
-    ------
-    PlacementError, SimulationError (unstable dt, blow-up, stalled relaxation, max_steps, a box
-    too small for the minimum image), ValueError (n).
-    """
-    started = time.perf_counter()
-    started_cpu = time.process_time()
-    run = start_periodic(params, n, seed, stall_steps)
-    n = int(n)
-
-    def snapshot() -> dict:
-        return {"position": run.position.copy(), "velocity": run.velocity.copy(),
-                "radius": run.radius, "bounds": run.bounds(), "steps": run.steps}  # fmt: skip
-
-    energy0 = None
-    while True:
-        chunk = min(chunk_steps, params.max_steps - run.steps)
-        if chunk <= 0:
-            raise SimulationError(
-                f"no jammed state after max_steps = {params.max_steps} steps "
-                f"(pressure {run.pressure:.4g} for a target {params.pressure:.4g}, kinetic "
-                f"energy per grain {run.energy:.3g} for a tolerance "
-                f"{params.kinetic_energy_tolerance:.3g}, packing fraction {run.fraction:.4f}); "
-                "raise max_steps or the tolerances",
-                snapshot(),
-            )
-        status, where = run.run(chunk)
-        phase, energy = run.phase, run.energy
-        if status == STALLED:
-            raise SimulationError(
-                f"relaxation stalled at step {run.steps} (phase {PHASES[phase]}): the kinetic "
-                f"energy per grain, {energy:.3g}, has not fallen by 10 % in {stall_steps} steps "
-                f"(tolerance {params.kinetic_energy_tolerance:.3g}, pressure {run.pressure:.4g} "
-                f"for a target {params.pressure:.4g}); the integration heats the packing: lower "
-                f"time_step (now {params.time_step:g}) or the damping",
-                snapshot(),
-            )
-        if status == BOX_TOO_SMALL:
-            raise SimulationError(
-                f"at step {where} the periodic box side {min(run.box[2:4]):.4g} d fell below "
-                f"twice the neighbour reach {run.reach:.4g} d (packing fraction "
-                f"{run.fraction:.4f}): too few grains for this pressure",
-                snapshot(),
-            )
-        if status in (NONFINITE_GRAIN, OVERLAP_BLOW_UP):
-            raise_blow_up(
-                status, where, run.steps, run.pair_i, run.pair_j, run.radius, run.position,
-                hint="strain rate or time step too large?", details=snapshot(), box=run.box,
-            )  # fmt: skip
-        if phase >= RELAX and energy0 is None:
-            energy0 = energy
-        if progress is not None:
-            progress(
-                {
-                    "phase": PHASES[phase],
-                    "step": run.steps,
-                    "time": run.steps * params.time_step,
-                    "packing_fraction": run.fraction,
-                    "pressure": run.pressure,
-                    "kinetic_energy": energy,
-                    "progress": 1.0
-                    if status == JAMMED
-                    else _progress_estimate(phase, run.fraction, params, energy, energy0 or energy),
-                }
-            )
-        if status == JAMMED:
-            break
-
-    # the packing file's centres lie in the box (the contacts below are computed from them)
-    wrap_positions(run.position, run.box)
-    bounds = run.bounds()
-    contacts = contacts_from_pairs(
-        run.position, run.radius, run.pair_i, run.pair_j, run.n_pairs, run.pair_normal_force,
-        run.pair_tangential_force, run.force, run.torque, np.arange(n), run.box,
-    )  # fmt: skip
-    normal_force = np.maximum(contacts.normal_force, 0.0)
-    per_grain = np.bincount(contacts.i, minlength=n) + np.bincount(contacts.j, minlength=n)
-    width, height = float(run.box[BOX_LENGTH_X]), float(run.box[BOX_LENGTH_Y])
-    area = width * height
-    kinetic = 0.5 * float(np.sum(run.mass * np.sum(run.velocity**2, axis=1))) / area
-    control = run.control
-    attrs = params.to_attrs()
-    attrs.update(
-        seed=int(seed),
-        n_bulk=n,
-        n_wall=0,
-        granet_version=__version__,
-        git_commit=git_commit(),
-        packing_fraction=float(run.fraction),
-        pressure=float(run.pressure),
-        virial_pressure=virial_pressure(
-            run.position, contacts.i, contacts.j, normal_force, area, bounds
-        ),
-        kinetic_pressure=kinetic,
-        target_virial_pressure=float(params.pressure),
-        kinetic_energy_per_grain=float(run.energy),
-        steps=int(run.steps),
-        steps_compress_fast=int(control[1]),
-        steps_compress=int(control[2]),
-        # the steps after the hand-over: under the servo, or in the stopped box
-        steps_servo=int(control[3]) if params.stopping == "servo" else 0,
-        steps_box_stopped=int(control[3]) if params.stopping == "threshold" else 0,
-        cell_width=width,
-        cell_height=height,
-        simulated_time=float(run.steps * params.time_step),
-        wall_seconds=float(time.perf_counter() - started),
-        cpu_seconds=float(time.process_time() - started_cpu),
-        mean_overlap=float(contacts.overlap.mean()) if len(contacts) else 0.0,
-        mean_normal_force=float(normal_force.mean()) if len(contacts) else 0.0,
-        mean_contacts_per_grain=float(per_grain.mean()),
-    )
-    variables = {
-        "position": (("grain", "xy"), run.position.copy(), {"units": "d"}),
-        "velocity": (("grain", "xy"), run.velocity.copy(), {"units": "d/tau"}),
-        "omega": (("grain",), run.omega.copy(), {"units": "1/tau"}),
-        "radius": (("grain",), run.radius, {"units": "d"}),
-        "mass": (("grain",), run.mass, {"units": "m"}),
-        "wall": (
-            ("grain",),
-            np.zeros(n, np.int8),
-            {"meaning": "1 for wall grains, 0 for bulk grains"},
-        ),
-        "contact_i": (("contact",), contacts.i),
-        "contact_j": (("contact",), contacts.j),
-        "normal_force": (("contact",), normal_force, {"units": "m g"}),
-        "tangential_force": (("contact",), contacts.tangential_force, {"units": "m g"}),
-        "overlap": (("contact",), contacts.overlap, {"units": "d"}),
-        "periodic_box": (("bound",), bounds, {"units": "d"}),
-    }
-    return xr.Dataset(
-        {name: xr.Variable(*spec) for name, spec in variables.items()},
-        coords={"xy": ["x", "y"]},
-        attrs=attrs,
-    )
+register_cell(PeriodicBox, _start, _move, _control)

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granet.io import CONVENTIONS, minimum_image, reduced_unit_attrs
+from granet.dem.geometry import minimum_image
+from granet.io import CONVENTIONS, reduced_unit_attrs
 from granet.network import distance
 from granet.network.clusters import (
     cluster_exponent,

@@ -21,7 +21,8 @@ import xarray as xr
 
 from granet import __version__
 from granet.dem.parameters import SimulationParameters
-from granet.io import git_commit, reduced_unit_attrs, write_netcdf_atomic
+from granet.io import reduced_unit_attrs, write_netcdf_atomic
+from granet.provenance import git_commit
 from granet.study.blocks import attr_equal, dem_parameters, load_block, pad_pairs
 from granet.study.config import config_record, simulation_parameters
 from granet.study.design import study_design

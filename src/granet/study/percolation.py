@@ -51,10 +51,11 @@ from granet import __version__
 from granet.dem import ContactLaw, SimulationError, SimulationParameters
 from granet.dem.integrate import check_time_step
 from granet.dem.state import disc_mass
-from granet.io import git_commit, open_checked, write_netcdf_atomic
+from granet.io import open_checked, write_netcdf_atomic
 from granet.network.clusters import connected_components
 from granet.network.graph import bulk_contacts
 from granet.network.percolation import WRAP_KINDS, percolation_sweep
+from granet.provenance import git_commit
 from granet.study import sweep
 from granet.study.config import (
     StudyConfigError,

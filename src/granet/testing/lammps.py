@@ -77,9 +77,9 @@ from pathlib import Path
 import numpy as np
 
 from granet.dem import ContactLaw, State, advance
+from granet.dem.geometry import minimum_image
 from granet.dem.law import HertzMindlinLaw
 from granet.dem.state import disc_mass
-from granet.io import minimum_image
 
 #: more distinct masses than this and masses are set grain by grain instead of by atom type
 MAX_MASS_TYPES = 32

@@ -35,7 +35,8 @@ import xarray as xr
 import yaml
 
 from granet import __version__
-from granet.io import git_commit, open_checked, write_netcdf_atomic
+from granet.io import open_checked, write_netcdf_atomic
+from granet.provenance import git_commit
 from granet.study.statistics import compare_with_reference
 from granet.study.sweep import COSTS, gather_case_points, variable
 from granet.study.tradeoff.grid import PAPER, TradeoffDesign, design_record
