@@ -31,8 +31,39 @@ contact like any other. An optional ``particle_id`` (:data:`PARTICLE_ID`, int64,
 ids an imported packing's grains had in their source (LAMMPS atom ids, the ``id`` of a CSV table);
 the exports carry them (GraphML node attributes, LAMMPS data file atom ids).
 
+The dims ``grain``, ``contact`` and ``xy`` (and ``bound`` of a periodic box) have coordinate
+variables: the indices 0..n-1 that ``contact_i``/``contact_j`` refer to, 0..m-1, the labels
+``"x"``, ``"y"`` (and ``"xlo" "xhi" "ylo" "yhi"``); :func:`write_packing` sets them.
+
 Global attributes hold every parameter of the run, the seed, the granet version, the git commit, the
 final packing fraction, wall pressure, kinetic energy per grain, step count and wall-clock seconds.
+
+Units: the convention of every granet file
+------------------------------------------
+Every file follows CF (:data:`CONVENTIONS`, the one ``Conventions`` global attribute) with units
+that UDUNITS-2 reads as meant. granet computes in reduced units: lengths in d (the large disc
+diameter), masses in m (the large disc mass), times in tau = sqrt(d/g), forces in m g, pressures
+(force per unit length in 2D) in m g/d, energies in m g d, and the forces of the contact network
+relative to <F> (the mean normal force of the packing's bulk-bulk contacts). These symbols are no
+UDUNITS units (UDUNITS reads ``d`` as a day, ``m g d`` as metre gram day, and cannot parse
+``<F>``), so a quantity in reduced units is stored as the dimensionless number it is in that
+scale: ``units = "1"`` and the scale named in ``units_note`` (``"m g / d (pressure: ...)"``;
+``granet info`` prints it). Pure numbers (fractions, exponents, p-values) are ``"1"``; counts
+are ``"1"`` too, those in edges or nodes with what they count in ``units_note``. Timings are
+seconds, ``"s"``. Indices, labels and flags (``flag_values``/``flag_meanings``) carry no units.
+A threshold in thousandths, ``f_milli`` = 1000 f/<F>, is a plain integer with ``units = "1"``
+(never a ``scale_factor``, which readers would decode into floats).
+
+Seed statistics: ``x_mean`` has ``cell_methods = "realization: mean"``
+(:data:`SEED_MEAN_CELL_METHODS`; ``realization`` is the CF standard name the ``seed`` coordinate
+carries) and ``ancillary_variables = "x_sem"``; ``x_sem``, the standard error of the seed mean
+SD/sqrt(n), has a long_name that says so and :data:`SEED_SEM_CELL_METHODS`; a seed-to-seed SD
+has :data:`SEED_SD_CELL_METHODS`.
+
+:data:`REDUCED_UNITS` lists the reduced units, :func:`reduced_unit_attrs` turns one into these
+attributes, and :func:`cf_unit_attrs` does so for every variable of a dataset;
+:func:`write_netcdf_atomic` applies it to every file it writes, so a table of the code may name a
+quantity's reduced unit (``"m g / d"``, ``"<F>"``) and the file still states it this way.
 
 Every writer here goes through :func:`write_netcdf_atomic`: the file is written under a temporary
 name in the destination directory and renamed into place, so a killed run never leaves a file that
@@ -93,22 +124,53 @@ PERIODIC_BOX_DIMS = ("bound",)
 PARTICLE_ID = "particle_id"
 
 
-#: the CF conventions version the files follow (attributes only: granet's reduced units are not
-#: UDUNITS units, so they are given as "1" with the reduced unit named in ``units_note``)
+#: the CF conventions version the files follow (units: the module docstring)
 CONVENTIONS = "CF-1.10"
 
-#: reduced units of the DEM: lengths in d (large disc diameter), masses in m (large disc mass),
-#: forces in m g, times in tau = sqrt(d / g)
+#: granet's reduced units -> the scale a quantity in them names in ``units_note`` (its ``units``
+#: are "1"): lengths in d, masses in m, times in tau = sqrt(d / g), forces in m g, pressures in
+#: m g / d, energies in m g d, network forces relative to <F>; and the counts in edges and nodes.
+#: Spaces around "/" do not matter ("m g/d" is "m g / d").
 REDUCED_UNITS = {
     "d": "d (large disc diameter)",
+    "tau": "tau = sqrt(d/g) (time)",
     "d/tau": "d/tau (tau = sqrt(d/g))",
     "1/tau": "1/tau (tau = sqrt(d/g))",
     "m": "m (large disc mass)",
     "m g": "m g (weight of a large disc)",
     "m g / d": "m g / d (pressure: force per unit length in 2D)",
+    "m g d": "m g d (energy: weight of a large disc times d)",
+    "<F>": "<F> (mean normal force of the packing's bulk-bulk contacts)",
     "edges": "edges (geodesic distance, in contacts)",
     "nodes": "nodes (number of grains)",
 }
+
+#: ``cell_methods`` of a mean over the seeds (CF standard name of the seed axis: realization)
+SEED_MEAN_CELL_METHODS = "realization: mean"
+#: ``cell_methods`` of a seed-to-seed standard deviation (ddof 1)
+SEED_SD_CELL_METHODS = "realization: standard_deviation"
+#: ``cell_methods`` of the standard error of a seed mean, SD/sqrt(n). CF has no standard-error
+#: method: the reduction over the seeds is the standard deviation, and the division by sqrt(n)
+#: is said in the comment CF allows after it. "mean" would tell a reader the values are means.
+SEED_SEM_CELL_METHODS = (
+    "realization: standard_deviation (comment: ddof 1, divided by sqrt(n) with n the seeds "
+    "with a value: the standard error of the seed mean)"
+)
+#: attributes of a seed coordinate
+SEED_COORDINATE_ATTRS = {"standard_name": "realization"}
+
+
+def _unit_key(unit: str) -> str:
+    return re.sub(r"\s*/\s*", "/", " ".join(unit.split()))
+
+
+_REDUCED_UNIT_NOTES = {_unit_key(unit): note for unit, note in REDUCED_UNITS.items()}
+
+
+def is_reduced_unit(unit: object) -> bool:
+    """Whether ``unit`` names one of :data:`REDUCED_UNITS` (spaces around "/" aside)."""
+    return isinstance(unit, str) and _unit_key(unit) in _REDUCED_UNIT_NOTES
+
 
 #: variable -> (long_name, reduced unit or None for a pure number / flag) of a packing file
 PACKING_DESCRIPTIONS: dict[str, tuple[str, str | None]] = {
@@ -129,15 +191,35 @@ PACKING_DESCRIPTIONS: dict[str, tuple[str, str | None]] = {
 
 
 def reduced_unit_attrs(unit: str | None) -> dict:
-    """CF attributes of a quantity in ``unit``: for granet's reduced units (the keys of
-    :data:`REDUCED_UNITS`: d, m, m g, edges, ... which UDUNITS would read as day, metre, ...)
-    ``units = "1"`` and the reduced unit in ``units_note``; a UDUNITS unit ("1", "1e-3") as it
-    is; None (an index or a flag) no units at all."""
+    """CF attributes of a quantity in ``unit``: for granet's reduced units (:data:`REDUCED_UNITS`:
+    d, m g, <F>, ... which UDUNITS would read as day, metre gram, or not at all) ``units = "1"``
+    and the reduced unit in ``units_note``; a UDUNITS unit ("1", "s") as it is; None (an index,
+    a label or a flag) no units at all."""
     if unit is None:
         return {}
-    if unit in REDUCED_UNITS:
-        return {"units": "1", "units_note": REDUCED_UNITS[unit]}
+    if is_reduced_unit(unit):
+        return {"units": "1", "units_note": _REDUCED_UNIT_NOTES[_unit_key(unit)]}
     return {"units": unit}
+
+
+def cf_unit_attrs(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` (a shallow copy: the values are shared) with the units convention of the module
+    docstring: every variable and coordinate whose ``units`` name a reduced unit gets ``units =
+    "1"`` and the unit in ``units_note`` (a ``units_note`` it has is kept), and the dataset the
+    ``Conventions`` attribute :data:`CONVENTIONS` where it has none."""
+    ds = ds.copy(deep=False)
+    for var in ds.variables.values():
+        unit = var.attrs.get("units")
+        if is_reduced_unit(unit):
+            note = var.attrs.get("units_note")
+            var.attrs = {
+                **var.attrs,
+                **reduced_unit_attrs(unit),
+                **({"units_note": note} if note else {}),
+            }
+    ds.attrs = {**ds.attrs}
+    ds.attrs.setdefault("Conventions", CONVENTIONS)
+    return ds
 
 
 def describe_packing(ds: xr.Dataset) -> xr.Dataset:
@@ -482,16 +564,26 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | os.PathLike, compress: bool 
 
     Float variables must be finite unless they carry the attribute ``allow_nan=1`` (metrics that
     are undefined for a given threshold, e.g. a fractal dimension of a network too small to fit).
-    Inf is never allowed. On any error the destination is left untouched; a write that fails
+    Inf is never allowed. The units are written by the convention of the module docstring
+    (:func:`cf_unit_attrs`). On any error the destination is left untouched; a write that fails
     (a full disk) raises :class:`OutputWriteError`, one line naming ``path``.
     """
     path = Path(path)
     _check_finite(ds, path)
+    ds = cf_unit_attrs(ds)
     encoding = {}
     if compress:
-        for name, var in ds.data_vars.items():
+        for name, var in ds.variables.items():
             if var.ndim > 0 and var.dtype.kind in "fiub":
                 encoding[name] = {"zlib": True, "complevel": 4, "shuffle": True}
+                if name in ds.coords:
+                    # coordinates too (a packing's grain and contact indices are as long as its
+                    # data), keeping the fill value and dtype a writer set: an explicit encoding
+                    # replaces the variable's own
+                    kept = {
+                        k: var.encoding[k] for k in ("_FillValue", "dtype") if k in var.encoding
+                    }
+                    encoding[name].update(kept)
     with atomic_output(path) as tmp:
         try:
             ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
@@ -958,12 +1050,38 @@ def _int64_ids(particle_id, n_grain: int, label: str) -> np.ndarray:
     return ids.astype(np.int64)
 
 
+#: dim -> long_name of the coordinate variable a packing file gives it (:func:`write_packing`)
+PACKING_COORDINATES = {
+    "grain": "grain index",
+    "contact": "contact index",
+    "xy": "Cartesian component: 0 x, 1 y",
+    "bound": "periodic box bound: 0 xlo, 1 xhi, 2 ylo, 3 yhi",
+}
+
+
+def packing_coordinates(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the coordinate variables of a packing file's dims: ``grain`` 0..n-1 (the
+    indices of ``contact_i``/``contact_j``), ``contact`` 0..m-1, ``xy`` 0, 1 and ``bound``
+    0..3 (int64; the long_name says what each index is; no units). Numbers, not the labels
+    "x", "y": CF coordinate variables are numeric, and a variable-length string variable in the
+    file crashed netCDF4 (segmentation fault) when the same file was opened again while an
+    xarray handle to it was still open. Existing coordinates of these dims are replaced; the
+    data variables are untouched."""
+    coords = {}
+    for dim, long_name in PACKING_COORDINATES.items():
+        if dim in ds.dims:
+            values = np.arange(ds.sizes[dim], dtype=np.int64)
+            coords[dim] = (dim, values, {"long_name": long_name})
+    return ds.assign_coords(coords)
+
+
 def write_packing(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Validate and atomically write a packing dataset."""
+    """Validate and atomically write a packing dataset, with the coordinates of its dims
+    (:func:`packing_coordinates`)."""
     ds = describe_packing(ds.copy())
     ds.attrs["granet_kind"] = PACKING_KIND
     validate_packing(ds, path)
-    return write_netcdf_atomic(ds, path)
+    return write_netcdf_atomic(packing_coordinates(ds), path)
 
 
 def load_packing(path: str | os.PathLike) -> xr.Dataset:

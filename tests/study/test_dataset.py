@@ -7,6 +7,7 @@ import pytest
 import xarray as xr
 import yaml
 
+from granet.io import is_reduced_unit
 from granet.study.dataset import gather, write_dataset
 from granet.testing.study import small_config, synthetic_metrics, write_blocks
 
@@ -104,6 +105,8 @@ def test_gathered_dataset_follows_cf_conventions(tmp_path):
             assert ds[name].attrs["units"] == "1" and ds[name].attrs["units_note"], name
     assert ds["run"].attrs["flag_values"].tolist() == [0, 1]
     assert ds["run"].attrs["flag_meanings"] == "not_run run" and "units" not in ds["run"].attrs
-    reduced = {"d", "m", "m g", "m g / d", "edges", "nodes", "d/tau", "1/tau"}
-    for name, var in ds.data_vars.items():
-        assert var.attrs.get("units") not in reduced, name
+    # no reduced unit (d, m g d, <F>, ...) as a units string: "1" and the unit in units_note
+    for name, var in ds.variables.items():
+        assert not is_reduced_unit(var.attrs.get("units")), name
+    assert ds["f_milli"].attrs["units"] == "1" and ds["f"].attrs["units_note"].startswith("<F>")
+    assert "conventions" not in ds.attrs  # only "Conventions": attribute names are case-sensitive

@@ -98,33 +98,103 @@ def test_pooled_cluster_exponent_recovers_a_known_exponent():
 
 @pytest.mark.parametrize("p", [0.6, 0.9, 0.975, 0.99875])
 def test_student_t_quantile_against_closed_forms(p):
-    # nu = 1: Cauchy; nu = 2: (2p - 1) / sqrt(2 p (1 - p)); nu = 4 (Abramowitz & Stegun): with
-    # a = 4 p (1 - p) and q = cos(arccos(sqrt(a)) / 3) / sqrt(a), t = 2 sqrt(q - 1)
-    assert student_t_quantile(p, 1.0) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-10)
+    # nu = 1: Cauchy, tan(pi (p - 1/2)) = 1 / tan(pi (1 - p)) (1 - p is exact for p > 1/2, so
+    # this form keeps its digits as p -> 1); nu = 2: (2p - 1) / sqrt(2 p (1 - p)); nu = 4
+    # (Abramowitz & Stegun): with a = 4 p (1 - p) and q = cos(arccos(sqrt(a)) / 3) / sqrt(a),
+    # t = 2 sqrt(q - 1). Measured: within 2.3e-16 relative (scipy 1.17).
+    assert student_t_quantile(p, 1.0) == pytest.approx(1 / math.tan(math.pi * (1 - p)), rel=1e-15)
     assert student_t_quantile(p, 2.0) == pytest.approx(
-        (2 * p - 1) / math.sqrt(2 * p * (1 - p)), rel=1e-10
+        (2 * p - 1) / math.sqrt(2 * p * (1 - p)), rel=1e-15
     )
     a = 4 * p * (1 - p)
     q = math.cos(math.acos(math.sqrt(a)) / 3) / math.sqrt(a)
-    assert student_t_quantile(p, 4.0) == pytest.approx(2 * math.sqrt(q - 1), rel=1e-10)
-    # large nu: the normal quantile; symmetry
-    assert student_t_quantile(p, 1e8) == pytest.approx(NormalDist().inv_cdf(p), rel=1e-6)
+    assert student_t_quantile(p, 4.0) == pytest.approx(2 * math.sqrt(q - 1), rel=1e-15)
+    # large nu: the normal quantile z with its first correction (z^3 + z) / (4 nu) (A&S 26.7.5;
+    # the next term is O(nu^-2) ~ 1e-16); measured within 7e-16 relative
+    z = NormalDist().inv_cdf(p)
+    assert student_t_quantile(p, 1e8) == pytest.approx(z + (z**3 + z) / 4e8, rel=1e-14)
+    # symmetry (exact: scipy's inverse reflects), and the CDF inverts the quantile
     assert student_t_quantile(1 - p, 4.0) == -student_t_quantile(p, 4.0)
-    assert student_t_cdf(student_t_quantile(p, 7.5), 7.5) == pytest.approx(p, abs=1e-13)
+    assert student_t_cdf(student_t_quantile(p, 7.5), 7.5) == pytest.approx(p, abs=1e-15)
 
 
 def test_incomplete_beta_against_closed_forms():
     for x in (0.01, 0.3, 0.5, 0.8, 0.999):
         for a in (0.5, 2.0, 7.0):
-            # I_x(a, 1) = x^a and I_x(1, b) = 1 - (1 - x)^b
-            assert regularized_incomplete_beta(x, a, 1.0) == pytest.approx(x**a, rel=1e-12)
-            assert regularized_incomplete_beta(x, 1.0, a) == pytest.approx(1 - (1 - x) ** a)
+            # I_x(a, 1) = x^a and I_x(1, b) = 1 - (1 - x)^b (measured within 2.1e-15 relative)
+            assert regularized_incomplete_beta(x, a, 1.0) == pytest.approx(x**a, rel=1e-14)
+            assert regularized_incomplete_beta(x, 1.0, a) == pytest.approx(
+                1 - (1 - x) ** a, rel=1e-14
+            )
     # I_x(1/2, 1/2) = (2 / pi) arcsin(sqrt(x))
     assert regularized_incomplete_beta(0.3, 0.5, 0.5) == pytest.approx(
-        2 / math.pi * math.asin(math.sqrt(0.3)), rel=1e-12
+        2 / math.pi * math.asin(math.sqrt(0.3)), rel=1e-15
     )
+    assert regularized_incomplete_beta(0.0, 2.0, 3.0) == 0.0
+    assert regularized_incomplete_beta(1.0, 2.0, 3.0) == 1.0
     with pytest.raises(ValueError, match="0 <= x <= 1"):
         regularized_incomplete_beta(1.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="a, b > 0"):
+        regularized_incomplete_beta(0.5, 0.0, 1.0)
+
+
+def test_student_t_argument_checks():
+    with pytest.raises(ValueError, match="dof must be > 0"):
+        student_t_cdf(1.0, 0.0)
+    with pytest.raises(ValueError, match=r"probability must lie in \(0, 1\)"):
+        student_t_quantile(1.0, 3.0)
+    with pytest.raises(ValueError, match="dof must be > 0"):
+        student_t_quantile(0.9, -1.0)
+    assert student_t_quantile(0.5, 3.0) == 0.0 and student_t_cdf(0.0, 3.0) == 0.5
+
+
+def _mp_t_cdf(mp, t, nu):
+    """Student-t CDF at mpmath's working precision (A&S 26.7.1 through mpmath.betainc)."""
+    t, nu = mp.mpf(t), mp.mpf(nu)
+    tail = mp.betainc(nu / 2, mp.mpf(1) / 2, 0, nu / (nu + t * t), regularized=True) / 2
+    return 1 - tail if t >= 0 else tail
+
+
+def _mp_t_quantile(mp, p, nu, start):
+    """The root of the mpmath CDF by Newton's method (findroot checks the residual at the
+    working precision, so the double ``start`` does not bias the 40-digit root)."""
+    nu = mp.mpf(nu)
+    norm = mp.gamma((nu + 1) / 2) / (mp.sqrt(nu * mp.pi) * mp.gamma(nu / 2))
+
+    def density(t):
+        return norm * (1 + t * t / nu) ** (-(nu + 1) / 2)
+
+    return mp.findroot(
+        lambda t: _mp_t_cdf(mp, t, nu) - mp.mpf(p), mp.mpf(start), df=density, solver="newton"
+    )
+
+
+_PROBABILITIES = (0.6, 0.75, 0.9, 0.975, 0.996875, 0.9999)  # 0.996875: Bonferroni over 8 at 95 %
+_DOFS = (1.0, 2.0, 3.0, 4.0, 7.3, 19.0, 60.0)
+
+
+def test_student_t_and_incomplete_beta_against_mpmath_at_40_digits():
+    # 42 quantiles, 63 CDF values, 25 I_x values. Measured (scipy 1.17): quantile within 1.1e-15,
+    # CDF 1.3e-15 and I_x 2.8e-14 relative (the code they replaced: 5.6e-13, 7.6e-15, 6e-14).
+    # Tolerances: about 10x (the quantile, the CDF) and 4x (I_x) the measured error. Nearer
+    # the median (t -> 0) both lose relative digits (scipy: 1.6e-9 at p = 0.5001, nu = 4), so
+    # the grid starts at p = 0.6.
+    mp = pytest.importorskip("mpmath")  # a test tool (the oracle), not a granet dependency
+
+    def relative(value, reference):
+        return float(abs(mp.mpf(value) - reference) / abs(reference))
+
+    with mp.workdps(40):
+        for nu in _DOFS:
+            for p in _PROBABILITIES:
+                value = student_t_quantile(p, nu)
+                assert relative(value, _mp_t_quantile(mp, p, nu, value)) < 1e-14, (p, nu)
+            for t in (-40.0, -6.0, -2.5, -0.3, 0.3, 1.0, 2.5, 6.0, 40.0):
+                assert relative(student_t_cdf(t, nu), _mp_t_cdf(mp, t, nu)) < 1e-14, (t, nu)
+        for x in (1e-6, 0.2, 0.5, 0.8, 1 - 1e-6):
+            for a, b in ((0.5, 0.5), (0.5, 40.0), (1.5, 2.0), (4.0, 9.0), (30.0, 0.5)):
+                reference = mp.betainc(a, b, 0, x, regularized=True)
+                assert relative(regularized_incomplete_beta(x, a, b), reference) < 1e-13, (x, a, b)
 
 
 def test_welch_interval_of_two_equal_spreads():

@@ -21,7 +21,14 @@ import xarray as xr
 
 from granet import __version__
 from granet.dem.parameters import SimulationParameters
-from granet.io import reduced_unit_attrs, write_netcdf_atomic
+from granet.io import (
+    SEED_COORDINATE_ATTRS,
+    SEED_MEAN_CELL_METHODS,
+    SEED_SEM_CELL_METHODS,
+    is_reduced_unit,
+    reduced_unit_attrs,
+    write_netcdf_atomic,
+)
 from granet.provenance import git_commit
 from granet.study.blocks import attr_equal, dem_parameters, load_block, pad_pairs
 from granet.study.config import config_record, simulation_parameters
@@ -499,16 +506,25 @@ def _with_seed_statistics(cube: xr.Dataset, reference: xr.Dataset) -> xr.Dataset
         if "pair" in per_seed.dims:
             continue  # a persistence pair index matches nothing across seeds: no seed mean
         ordered[f"{name}_mean"] = mean.assign_attrs(
-            {**per_seed.attrs, "long_name": f"{long_name}, seed mean"}
+            {
+                **per_seed.attrs,
+                "long_name": f"{long_name}, seed mean",
+                "cell_methods": SEED_MEAN_CELL_METHODS,
+                "ancillary_variables": f"{name}_sem",
+            }
         )
         ordered[f"{name}_sem"] = sem.assign_attrs(
-            {**per_seed.attrs, "long_name": f"{long_name}, standard error of the seed mean"}
+            {
+                **per_seed.attrs,
+                "long_name": f"{long_name}, standard error of the seed mean (SD/sqrt(n))",
+                "cell_methods": SEED_SEM_CELL_METHODS,
+            }
         )
     return ordered
 
 
 def _dataset_attrs(missing: list[tuple[str, int]], s_max: int) -> dict[str, Any]:
-    """The dataset's global attributes: title, reference, conventions, provenance."""
+    """The dataset's global attributes: title, reference, Conventions, layout, provenance."""
     from granet.io import CONVENTIONS
 
     return {
@@ -516,7 +532,9 @@ def _dataset_attrs(missing: list[tuple[str, int]], s_max: int) -> dict[str, Any]
         "title": "Contact networks of 2D granular packings: study dataset",
         "reference": "R. Arévalo, I. Zuriguel, D. Maza, Topological properties of the contact "
         "network of granular packings (2007)",
-        "conventions": "x(sample, N, seed, ...) per seed; x_mean and x_sem over seeds; NaN where "
+        # the layout; "Conventions" alone names the CF version (attribute names are
+        # case-sensitive, and two spellings read as one to a person)
+        "comment": "x(sample, N, seed, ...) per seed; x_mean and x_sem over seeds; NaN where "
         "undefined or not run",
         "missing_combinations": ", ".join(f"{s}/N={n}" for s, n in missing) or "none",
         "granet_version": __version__,
@@ -540,16 +558,19 @@ def _common_attrs(parts: Sequence[xr.Dataset]) -> dict[str, Any]:
 
 def _coordinate_attrs(ds: xr.Dataset) -> None:
     """CF attributes, set in place: short ``long_name`` (a plot's axis label) and a longer
-    ``description`` of every coordinate, no units on the index coordinates (sample, seed);
-    granet's reduced units (d, edges, nodes, m g, ...; not UDUNITS units) as ``units = "1"``
-    with the reduced unit in ``units_note``, on coordinates and variables alike; ``flag_values``
-    and ``flag_meanings`` on ``run``. Values are untouched."""
+    ``description`` of every coordinate, no units on the index coordinates (sample, seed; the
+    seed with CF standard name ``realization``, the axis of the seed means' cell_methods);
+    granet's reduced units (d, <F>, m g d, edges, ...; not UDUNITS units) as ``units = "1"``
+    with the reduced unit in ``units_note``, on coordinates and variables alike
+    (:func:`granet.io.reduced_unit_attrs`); ``flag_values`` and ``flag_meanings`` on ``run``.
+    Values are untouched."""
     coordinates = {
         "sample": ("sample", "sample name (see config samples)", None),
         "N": ("bulk grains N", "number of bulk grains", "1"),
         "seed": ("seed", "simulation seed", None),
-        "f": ("f/<F>", "force threshold: contacts with normal force > f <F> are edges", "1"),
-        "f_milli": ("f/<F> x 1000", "force threshold f/<F> in exact thousandths", "1e-3"),
+        "f": ("f/<F>", "force threshold: contacts with normal force > f <F> are edges", "<F>"),
+        # a plain integer 1000 f/<F>: no scale_factor (xarray would decode it into floats)
+        "f_milli": ("1000 f/<F>", "force threshold 1000 f/<F>: f in exact thousandths of <F>", "1"),
         "k": ("degree k", "degree (contacts per node)", "1"),
         "s": ("cluster size s", "cluster size (nodes)", "1"),
         "l": (
@@ -571,13 +592,14 @@ def _coordinate_attrs(ds: xr.Dataset) -> None:
             }
             attrs.update(long_name=long_name, description=description)
             attrs.update(reduced_unit_attrs(unit))
+            if name == "seed":
+                attrs.update(SEED_COORDINATE_ATTRS)
             ds[name].attrs = attrs
             # coordinates are never missing: no _FillValue
             ds[name].encoding["_FillValue"] = None
     for var in ds.data_vars.values():
-        unit = var.attrs.get("units")
-        if unit is not None and unit != "1" and "units_note" not in var.attrs:
-            var.attrs.update(reduced_unit_attrs(unit))
+        if is_reduced_unit(var.attrs.get("units")):
+            var.attrs.update(reduced_unit_attrs(var.attrs["units"]))
     if "run" in ds:
         ds["run"].attrs = {
             "long_name": "combination run",

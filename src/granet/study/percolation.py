@@ -51,7 +51,13 @@ from granet import __version__
 from granet.dem import ContactLaw, SimulationError, SimulationParameters
 from granet.dem.integrate import check_time_step
 from granet.dem.state import disc_mass
-from granet.io import open_checked, write_netcdf_atomic
+from granet.io import (
+    SEED_COORDINATE_ATTRS,
+    SEED_MEAN_CELL_METHODS,
+    open_checked,
+    reduced_unit_attrs,
+    write_netcdf_atomic,
+)
 from granet.network.clusters import connected_components
 from granet.network.graph import bulk_contacts
 from granet.network.percolation import WRAP_KINDS, percolation_sweep
@@ -143,11 +149,11 @@ PACKING_QUANTITIES: dict[str, tuple[str, str]] = {
     **{
         f"wrapping_threshold_{kind}": (
             f"exact threshold f/<F> below which the network wraps ({kind}); NaN: never",
-            "1",
+            "<F>",
         )
         for kind in WRAP_KINDS
     },
-    "largest_threshold": ("largest bulk contact force / <F> (the network is empty above)", "1"),
+    "largest_threshold": ("largest bulk contact force / <F> (the network is empty above)", "<F>"),
     "packing_fraction": ("packing fraction", "1"),
     "virial_pressure": ("final virial pressure of the contacts", "m g / d"),
     "contacts_per_grain": ("mean contacts per grain", "1"),
@@ -527,14 +533,15 @@ def point_dataset(
     )
     for name in CENSUS:
         values = np.concatenate(census[name]) if census[name] else np.array([], dtype=dtypes[name])
-        ds[name] = sweep.variable("census", values.astype(dtypes[name]), _CENSUS_NAMES[name], "1")
+        unit = "<F>" if name == "census_threshold" else "1"
+        ds[name] = sweep.variable("census", values.astype(dtypes[name]), _CENSUS_NAMES[name], unit)
     ds = ds.assign_coords(
-        f=("f", grid, {"long_name": "force threshold f/<F>", "units": "1"}),
+        f=("f", grid, {"long_name": "force threshold f/<F>", **reduced_unit_attrs("<F>")}),
         direction=("direction", np.array(WRAP_KINDS, dtype=str), {"long_name": "wrap event"}),
         cluster_threshold=(
             "cluster_threshold",
             np.asarray(cluster_thresholds, dtype=np.float64),
-            {"long_name": "thresholds f/<F> of the cluster census", "units": "1"},
+            {"long_name": "thresholds f/<F> of the cluster census", **reduced_unit_attrs("<F>")},
         ),
     )
     ds.attrs["granet_kind"] = POINT_KIND
@@ -688,6 +695,9 @@ def gather_points(points: Sequence[xr.Dataset], design: PercolationDesign) -> xr
         variables[f"{name}_mean"] = sweep.variable(
             ("sample", "N", "f"), mean, f"seed mean of {name} over the jammed seeds", "1"
         )
+        variables[f"{name}_mean"][2]["cell_methods"] = (
+            f"{SEED_MEAN_CELL_METHODS} (comment: over the jammed seeds)"
+        )
     for name in (*CENSUS, "census_sample", "census_N"):
         values = np.concatenate(census[name])
         long_name = (
@@ -697,17 +707,26 @@ def gather_points(points: Sequence[xr.Dataset], design: PercolationDesign) -> xr
                 "census_N": "N of the census row",
             }[name]
         )
-        variables[name] = sweep.variable("census", values, long_name, "1")
+        unit = "<F>" if name == "census_threshold" else "1"
+        variables[name] = sweep.variable("census", values, long_name, unit)
     coords = {
         "sample": ("sample", np.array(samples, dtype=str), {"long_name": "sample"}),
         "N": ("N", np.array(sizes, dtype=np.int32), {"long_name": "bulk grains", "units": "1"}),
-        "seed": ("seed", np.array(seeds, dtype=np.int32), {"long_name": "simulation seed"}),
-        "f": ("f", design.grid, {"long_name": "force threshold f/<F>", "units": "1"}),
+        "seed": (
+            "seed",
+            np.array(seeds, dtype=np.int32),
+            {"long_name": "simulation seed", **SEED_COORDINATE_ATTRS},
+        ),
+        "f": (
+            "f",
+            design.grid,
+            {"long_name": "force threshold f/<F>", **reduced_unit_attrs("<F>")},
+        ),
         "direction": ("direction", np.array(WRAP_KINDS, dtype=str), {"long_name": "wrap event"}),
         "cluster_threshold": (
             "cluster_threshold",
             design.cluster_thresholds,
-            {"long_name": "thresholds f/<F> of the cluster census", "units": "1"},
+            {"long_name": "thresholds f/<F> of the cluster census", **reduced_unit_attrs("<F>")},
         ),
     }
     ds = xr.Dataset(variables, coords=coords)
@@ -765,6 +784,15 @@ SIZE_ESTIMATES = {
     "susceptibility_at": "seed mean chi at the evaluation threshold f*_L",
 }
 _SIZE_FIELDS = {"largest_fraction_at": "largest_fraction", "susceptibility_at": "susceptibility"}
+#: the estimates that are thresholds f/<F> (or spreads of them): reduced unit <F>; the others
+#: are exponents and fractions
+_THRESHOLD_ESTIMATES = frozenset(
+    {"critical_threshold", "critical_threshold_width", "pseudo_critical", "width", "tau_threshold"}
+)
+
+
+def _unit(name: str) -> str:
+    return "<F>" if name in _THRESHOLD_ESTIMATES else "1"
 
 
 def _nan_estimates(n_samples: int, n_sizes: int) -> dict[str, np.ndarray]:
@@ -909,12 +937,12 @@ def scaling_estimates(ds: xr.Dataset, log: Callable[[str], None] | None = None) 
     for name in SAMPLE_ESTIMATES:
         for suffix, text in (("", ""), ("_low", " (lower bound)"), ("_high", " (upper bound)")):
             result_ds[name + suffix] = sweep.variable(
-                "sample", out[name + suffix], SAMPLE_ESTIMATES[name] + text, "1"
+                "sample", out[name + suffix], SAMPLE_ESTIMATES[name] + text, _unit(name)
             )
     for name in SIZE_ESTIMATES:
         for suffix, text in (("", ""), ("_low", " (lower bound)"), ("_high", " (upper bound)")):
             result_ds[name + suffix] = sweep.variable(
-                ("sample", "N"), out[name + suffix], SIZE_ESTIMATES[name] + text, "1"
+                ("sample", "N"), out[name + suffix], SIZE_ESTIMATES[name] + text, _unit(name)
             )
     result_ds["scaling_seeds"] = sweep.variable(
         ("sample", "N"), out["scaling_seeds"], "jammed seeds in the scaling analysis", "1"
@@ -925,7 +953,7 @@ def scaling_estimates(ds: xr.Dataset, log: Callable[[str], None] | None = None) 
             ("sample", "pair"),
             out["crossing" + suffix],
             "crossing of the seed-mean wrapping curves of N[pair] and N[pair + 1]" + text,
-            "1",
+            "<F>",
         )
         result_ds["tau" + suffix] = sweep.variable(
             "sample",
@@ -940,7 +968,7 @@ def scaling_estimates(ds: xr.Dataset, log: Callable[[str], None] | None = None) 
         ("tau_threshold", "census threshold f/<F> of tau"),
         ("tau_stderr", "analytic standard error of tau"),
     ):
-        result_ds[name] = sweep.variable("sample", out[name], text, "1")
+        result_ds[name] = sweep.variable("sample", out[name], text, _unit(name))
     for name, text in (
         ("tau_N", "N of tau (-1: none)"),
         ("tau_s_min", "s_min of the tau fit (Kolmogorov-Smirnov rule; -1: none)"),

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
+from scipy import special, stats
 
 from granet.network.powerlaw import cluster_exponent_mle
 
@@ -164,9 +165,9 @@ def welch_dof(sem_a, count_a, sem_b, count_b) -> np.ndarray:
 def regularized_incomplete_beta(x: float, a: float, b: float) -> float:
     """I_x(a, b) = B(x; a, b) / B(a, b), the regularized incomplete beta function.
 
-    Evaluated by its continued fraction (DLMF 8.17.22) with the modified Lentz method, on the
-    side x < (a + 1)/(a + b + 2) where it converges fast, and the symmetry
-    I_x(a, b) = 1 − I_{1−x}(b, a) on the other.
+    Calls :func:`scipy.special.betainc` (Boost's ``ibeta``), more accurate than the continued
+    fraction it replaced: against a 40-digit mpmath reference it is within 3e-14 relative on
+    the grid of tests/study/test_statistics.py (x in [1e-6, 1 − 1e-6], a, b in 0.5..40).
 
     Parameters
     ----------
@@ -175,77 +176,39 @@ def regularized_incomplete_beta(x: float, a: float, b: float) -> float:
     """
     if not 0.0 <= x <= 1.0 or not (a > 0 and b > 0):
         raise ValueError(f"regularized_incomplete_beta: need 0 <= x <= 1, a, b > 0: {x, a, b}")
-    if x == 0.0 or x == 1.0:
-        return float(x)
-    if x > (a + 1.0) / (a + b + 2.0):
-        return 1.0 - regularized_incomplete_beta(1.0 - x, b, a)
-    log_front = a * math.log(x) + b * math.log1p(-x) - math.log(a)
-    log_front -= math.lgamma(a) + math.lgamma(b) - math.lgamma(a + b)
-    tiny = 1e-300
-    # continued fraction 1 / (1 + d1 / (1 + d2 / (1 + ...))) by modified Lentz
-    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    result = d
-    for m in range(1, 10_000):
-        # even term d_{2m} = m (b − m) x / ((a + 2m − 1)(a + 2m))
-        term = m * (b - m) * x / ((a + 2 * m - 1.0) * (a + 2 * m))
-        d = 1.0 + term * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + term / c
-        c = c if abs(c) > tiny else tiny
-        result *= d * c
-        # odd term d_{2m+1} = −(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1))
-        term = -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1.0))
-        d = 1.0 + term * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + term / c
-        c = c if abs(c) > tiny else tiny
-        step = d * c
-        result *= step
-        if abs(step - 1.0) < 1e-15:
-            break
-    return float(math.exp(log_front) * result)
+    return float(special.betainc(a, b, x))
 
 
 def student_t_cdf(t: float, dof: float) -> float:
     """P(T <= t) for Student's t distribution with ``dof`` = ν > 0 degrees of freedom.
 
-    F(t) = 1 − ½ I_{ν/(ν + t²)}(ν/2, ½) for t >= 0 and F(−t) = 1 − F(t)
-    (:func:`regularized_incomplete_beta`; Abramowitz & Stegun 26.7.1).
+    F(t) = 1 − ½ I_{ν/(ν + t²)}(ν/2, ½) for t >= 0 and F(−t) = 1 − F(t) (Abramowitz & Stegun
+    26.7.1), evaluated by :func:`scipy.stats.t.cdf` (Boost's, scipy >= 1.17), which keeps the
+    lower tail accurate (no 1 − F cancellation): within 5e-15 relative of a 40-digit mpmath
+    reference for 0.3 <= |t| <= 40, ν in 1..60. Near t = 0 at ν = 1 scipy 1.17 is off by up to
+    1.6e-9 (absolute, |t| < 1e-8; scipy issue 25667); nothing here evaluates it there.
     """
     if not dof > 0:
         raise ValueError(f"student_t_cdf: dof must be > 0, got {dof!r}")
-    tail = 0.5 * regularized_incomplete_beta(dof / (dof + t * t), 0.5 * dof, 0.5)
-    return 1.0 - tail if t >= 0 else tail
+    return float(stats.t.cdf(t, dof))
 
 
 def student_t_quantile(probability: float, dof: float) -> float:
     """The ``probability`` quantile t_p of Student's t distribution with ν = ``dof`` > 0.
 
-    The root of :func:`student_t_cdf`(t, ν) = p, found by bisection (the CDF is monotone), to
-    double precision; t_{1−p} = −t_p. For ν = 1 it is tan(π (p − ½)) (Cauchy), and it tends to
-    the normal quantile as ν → ∞.
+    Evaluated by :func:`scipy.stats.t.ppf` (Boost's inverse since scipy 1.17, antisymmetric:
+    t_{1−p} = −t_p). It replaced a bisection on our own CDF because it is more accurate: against
+    a 40-digit mpmath reference, for p in [0.55, 0.9999] and ν in 1..60, scipy is within 2e-15
+    relative and the bisection was off by up to 6e-13. Near the median (t → 0) both lose
+    relative digits: at p = 0.5001 scipy is within 5e-13 (1.6e-9 at ν = 4), the bisection
+    within 2e-10 to 6e-9. For ν = 1 it is tan(π (p − ½)) (Cauchy), and it tends to the
+    normal quantile as ν → ∞.
     """
     if not 0.0 < probability < 1.0:
         raise ValueError(f"student_t_quantile: probability must lie in (0, 1), got {probability!r}")
     if not dof > 0:
         raise ValueError(f"student_t_quantile: dof must be > 0, got {dof!r}")
-    if probability < 0.5:
-        return -student_t_quantile(1.0 - probability, dof)
-    if probability == 0.5:
-        return 0.0
-    low, high = 0.0, 1.0
-    while student_t_cdf(high, dof) < probability:
-        low, high = high, 2.0 * high
-    for _ in range(200):
-        middle = 0.5 * (low + high)
-        if middle in (low, high):
-            break
-        if student_t_cdf(middle, dof) < probability:
-            low = middle
-        else:
-            high = middle
-    return 0.5 * (low + high)
+    return float(stats.t.ppf(probability, dof))
 
 
 #: the pooled cluster-exponent variables of :func:`pooled_cluster_exponent`, with their meaning

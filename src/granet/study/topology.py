@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granet.io import reduced_unit_attrs
 from granet.study.diagram_matching import bottleneck_distance, wasserstein_1_distance
 
 __all__ = [
@@ -300,7 +301,7 @@ def pair_distances(
                 values,
                 {
                     "long_name": "distance between the persistence diagrams of two packings",
-                    "units": "<F>",
+                    **reduced_unit_attrs("<F>"),
                 },
             )
         },
@@ -471,7 +472,7 @@ def _summary(
                 {
                     "long_name": "mean distance between the persistence diagrams of two samples "
                     "(seed pairs; within a sample: distinct seeds)",
-                    "units": "<F>",
+                    **reduced_unit_attrs("<F>"),
                     "allow_nan": 1,
                 },
             ),

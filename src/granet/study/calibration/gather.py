@@ -24,7 +24,7 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from granet.io import write_netcdf_atomic
+from granet.io import reduced_unit_attrs, write_netcdf_atomic
 from granet.study import sweep
 from granet.study.calibration.design import CalibrationDesign
 from granet.study.calibration.measure import POINT_VARIABLES, VERDICT_CODES
@@ -160,7 +160,7 @@ def gather(
             dims="pressure",
             attrs={
                 "long_name": "final pressure P* (before the sample's pressure factor)",
-                "units": "m g / d",
+                **reduced_unit_attrs("m g / d"),
             },
         ),
         "quasi_static": xr.DataArray(
@@ -180,7 +180,7 @@ def gather(
         "f_local": xr.DataArray(
             np.asarray(f_local),
             dims="f_local",
-            attrs={"long_name": "centre f/<F> of the local slope", "units": "1"},
+            attrs={"long_name": "centre f/<F> of the local slope", **reduced_unit_attrs("<F>")},
         ),
     }
     ds = xr.Dataset(variables, coords=coords)

@@ -30,7 +30,7 @@ import xarray as xr
 
 from granet.dem import SimulationError, SimulationParameters
 from granet.dem.protocol import simulate_packing
-from granet.io import open_checked, write_netcdf_atomic, write_packing
+from granet.io import open_checked, reduced_unit_attrs, write_netcdf_atomic, write_packing
 from granet.network import analyze_packing
 from granet.network.graph import BulkContacts, bulk_contacts
 from granet.study import fidelity, sweep
@@ -300,7 +300,10 @@ def run_point(
         },
     )
     point = point.assign_coords(f_local=np.array(LOCAL_SLOPE_CENTRES))
-    point["f_local"].attrs = {"long_name": "centre f/<F> of the local slope", "units": "1"}
+    point["f_local"].attrs = {
+        "long_name": "centre f/<F> of the local slope",
+        **reduced_unit_attrs("<F>"),
+    }
     point.attrs.update(pressure=float(params.target_pressure), time_step=float(params.time_step))
     block = block_from_metrics(metrics, jammed_seeds, sample, n) if metrics else None
     return block, point

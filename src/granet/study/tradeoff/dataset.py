@@ -35,7 +35,14 @@ import xarray as xr
 import yaml
 
 from granet import __version__
-from granet.io import open_checked, write_netcdf_atomic
+from granet.io import (
+    SEED_COORDINATE_ATTRS,
+    SEED_MEAN_CELL_METHODS,
+    SEED_SD_CELL_METHODS,
+    SEED_SEM_CELL_METHODS,
+    open_checked,
+    write_netcdf_atomic,
+)
 from granet.provenance import git_commit
 from granet.study.statistics import compare_with_reference
 from granet.study.sweep import COSTS, gather_case_points, variable
@@ -125,6 +132,7 @@ def gather(points: Sequence[xr.Dataset], design: TradeoffDesign) -> xr.Dataset:
         setting_variables={"overrides": overrides},
         label="trade-study",
     )
+    ds["seed"].attrs.update(SEED_COORDINATE_ATTRS)
     ds.attrs = {
         "title": "Speed against accuracy of the DEM settings (trade study)",
         "reference_setting": design.reference,
@@ -173,7 +181,10 @@ def _quantity_statistics(
             dims, comparison.sd, f"{long_name}, seed-to-seed standard deviation", units
         ),
         f"{name}_sem": variable(
-            dims, comparison.sem, f"{long_name}, standard error of the seed mean", units
+            dims,
+            comparison.sem,
+            f"{long_name}, standard error of the seed mean (SD/sqrt(n))",
+            units,
         ),
         f"{name}_bias": variable(
             dims, masked(bias), f"{long_name}: seed mean minus the reference's", units
@@ -218,6 +229,11 @@ def _quantity_statistics(
             units,
         ),
     }
+    out[f"{name}_mean"][2].update(
+        cell_methods=SEED_MEAN_CELL_METHODS, ancillary_variables=f"{name}_sem"
+    )
+    out[f"{name}_sd"][2]["cell_methods"] = SEED_SD_CELL_METHODS
+    out[f"{name}_sem"][2]["cell_methods"] = SEED_SEM_CELL_METHODS
     return out, within & np.isfinite(np.where(comparison.exact, 0.0, bias))
 
 
@@ -267,12 +283,14 @@ def add_statistics(ds: xr.Dataset) -> xr.Dataset:
         total = ds[name].sum("seed", min_count=1).values
         count = ds[name].notnull().sum("seed").values
         ds[f"{name}_total"] = variable(dims, total, f"{long_name}, summed over seeds", units)
+        ds[f"{name}_total"].attrs["cell_methods"] = "realization: sum"
         with np.errstate(invalid="ignore", divide="ignore"):
             per_packing = np.where(count > 0, total / np.maximum(count, 1), np.nan)
             speedup = per_packing[paper][None, :] / per_packing
         ds[f"{name}_per_packing"] = variable(
             dims, per_packing, f"{long_name}, seed mean per packing", units
         )
+        ds[f"{name}_per_packing"].attrs["cell_methods"] = SEED_MEAN_CELL_METHODS
         ds[f"speedup_{name}"] = variable(
             dims, speedup, f"speed-up: {name} per packing of paper / of the setting", "1"
         )

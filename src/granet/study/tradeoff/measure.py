@@ -74,7 +74,7 @@ SECONDARY: dict[str, tuple[str, str, str]] = {
     "p3": ("fraction P(3) of nodes with degree 3 at f/<F> = 0", "1", "P(3)"),
     "f_half": (
         "f/<F> at which the largest cluster falls below N/2 (interpolated)",
-        "1",
+        "<F>",
         "f½",
     ),
     "triangles_per_grain": (
