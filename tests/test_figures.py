@@ -36,7 +36,9 @@ def packing():
 def test_make_figures_writes_ten_png_and_pdf(dataset, packing, tmp_path):
     written = figures.make_figures(dataset, packing, tmp_path / "figs", reference_sample="A")
     names = sorted(p.name for p in written)
-    assert names == sorted(f"fig{i:02d}.{ext}" for i in range(1, 11) for ext in ("png", "pdf"))
+    # the paper's ten and the estimators of Fig. 8 (this dataset has no topology or rigidity)
+    stems = [f"fig{i:02d}" for i in range(1, 11)] + ["dimensions"]
+    assert names == sorted(f"{stem}.{ext}" for stem in stems for ext in ("png", "pdf"))
     for path in written:
         head = path.read_bytes()[:8]
         assert head.startswith(b"\x89PNG") if path.suffix == ".png" else head.startswith(b"%PDF")
@@ -103,6 +105,29 @@ def test_figures_use_each_sample_at_its_largest_size(dataset):
     assert labels == ["A (N = 100)", "C (N = 100)"]
 
 
+def test_figure08_draws_one_curve_per_sample_and_its_legend_clear_of_the_axes(dataset):
+    figure = figures.figure08(dataset, "A")
+    for ax in figure.axes[:2]:
+        # one errorbar container per sample: A at N = 100 and C at N = 100
+        assert len(ax.containers) == 2
+    legend = figure.axes[1].get_legend()
+    figure.canvas.draw()
+    box = legend.get_window_extent()
+    for ax in figure.axes[:2]:
+        assert box.y1 <= ax.get_window_extent().y0, "the legend overlaps a panel"
+
+
+def test_dimension_estimators_figure_draws_every_estimator_per_size(dataset):
+    figure = figures.figure_dimension_estimators(dataset, "A")
+    present = {
+        panel: [name for name, _, _ in variants if f"{name}_mean" in dataset]
+        for panel, variants in figures.DIMENSION_VARIANTS.items()
+    }
+    # the reference sample at both of its sizes, every estimator the dataset holds
+    assert len(figure.axes[0].containers) == 2 * len(present["mass"])
+    assert len(figure.axes[1].containers) == 2 * len(present["box"])
+
+
 def test_figure08_cuts_where_the_largest_cluster_is_small_and_shares_y(dataset):
     figure = figures.figure08(dataset, "A")
     left, right = figure.axes[:2]
@@ -137,3 +162,78 @@ def test_log_binned_keeps_a_power_law_slope():
     assert slope == pytest.approx(-2.0, abs=0.03)
     # bins [2, 4), [4, 8), ... [2048, 4096), and [4096, 4097) cut at the largest size
     assert x.size == 12 and y[0] == pytest.approx((2.0**-2 + 3.0**-2) / 2)
+
+
+def _with_rigidity(make):
+    """synthetic_metrics plus model rigidity curves (shapes only: the rigid cluster collapses
+    before the connected one, floppy modes rise towards 3 per grain)."""
+
+    def metrics(n, seed, thresholds, *args, **kwargs):
+        ds = make(n, seed, thresholds, *args, **kwargs)
+        f = ds["f"].values
+        noise = 1.0 + 0.02 * np.cos(29.0 * f + 0.7 * seed)
+        curves = {
+            "rigid_fraction": 0.95 / (1 + np.exp((f - 0.7) / 0.05)) * noise,
+            "rigid_cluster_count": np.round(1 + 5 * np.exp(-((f - 0.7) ** 2) / 0.05)),
+            "floppy_modes_per_grain": 3.0 - 2.95 * np.exp(-1.5 * f) * noise,
+            "rigid_largest_contact_fraction": 0.9 / (1 + np.exp((f - 0.7) / 0.05)),
+        }
+        for name, values in curves.items():
+            ds[name] = ("f", values, {"units": "1", "long_name": name, "allow_nan": 1})
+        return ds
+
+    return metrics
+
+
+@pytest.fixture(scope="module")
+def rigidity_dataset(tmp_path_factory):
+    from granet.testing import study
+
+    config = {
+        "preset": "paper",
+        "presets": {"paper": {}},
+        "dem": {},
+        "samples": {"A": {}, "C": {"friction": 0.25}},
+        "sizes": {"A": [50, 100], "C": [100]},
+        "seeds": 3,
+        "thresholds": {"ranges": [{"start": 0.0, "stop": 2.0, "step": 0.1}]},
+        "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
+    }
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(study, "synthetic_metrics", _with_rigidity(study.synthetic_metrics))
+        paths = write_blocks(config, tmp_path_factory.mktemp("rigidity-blocks"))
+    return gather(paths, config)
+
+
+def test_figure_rigidity_draws_rigid_beside_connected_clusters(rigidity_dataset, tmp_path):
+    ds = rigidity_dataset
+    figure = figures.figure_rigidity(ds, "A")
+    left, middle, right = figure.axes[:3]
+    # (a) sample A at N = 100 and 50, each a rigid (solid) and a connected (dashed) curve
+    assert len(left.containers) == 4
+    rigid, connected = left.containers[:2]
+    for container, name in ((rigid, "rigid_fraction"), (connected, "largest_cluster_fraction")):
+        np.testing.assert_allclose(
+            container.lines[0].get_ydata(), ds[f"{name}_mean"].sel(sample="A", N=100).values
+        )
+    assert rigid.lines[0].get_linestyle() == "-" and connected.lines[0].get_linestyle() == "--"
+    assert rigid.lines[0].get_color() == connected.lines[0].get_color()
+    # (b), (c): one curve per sample at its largest N
+    for ax, name in ((middle, "rigid_fraction"), (right, "floppy_modes_per_grain")):
+        assert len(ax.containers) == 2
+        np.testing.assert_allclose(
+            ax.containers[1].lines[0].get_ydata(), ds[f"{name}_mean"].sel(sample="C", N=100)
+        )
+    labels = [t.get_text() for t in middle.get_legend().get_texts()]
+    assert labels == ["A (N = 100)", "C (N = 100)"]
+
+    written = figures.make_figures(ds, lattice_packing(60, seed=1), tmp_path, formats=("png",))
+    assert (tmp_path / "rigidity.png") in written
+    assert (tmp_path / "rigidity.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_figure_rigidity_needs_the_rigidity_variables(dataset, tmp_path, packing):
+    with pytest.raises(ValueError, match="rigid_fraction_mean"):
+        figures.figure_rigidity(dataset, "A")
+    written = figures.make_figures(dataset, packing, tmp_path, formats=("png",))
+    assert not [path for path in written if path.name.startswith("rigidity")]

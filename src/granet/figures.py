@@ -28,7 +28,9 @@ fig   content
 ====  ============================================================================================
 
 Beyond the paper, :func:`figure_topology` (file ``topology``): the Betti curves β0(f), β1(f) of
-the force filtration and the distance matrices of the persistence diagrams (``docs/topology.md``).
+the force filtration and the distance matrices of the persistence diagrams (``docs/topology.md``);
+:func:`figure_rigidity` (file ``rigidity``): the largest rigid cluster beside Fig. 5's largest
+connected cluster, and the floppy modes per grain (``docs/rigidity.md``).
 
 Figures are built on :class:`matplotlib.figure.Figure` directly (Agg canvas, no pyplot state).
 """
@@ -565,13 +567,63 @@ DIMENSION_VARIANTS = {
 }
 
 
+#: the estimator of each panel of Fig. 8: the one the study's headlines and fidelity claims read
+#: (the paper's d_M around centres away from the walls, d_B by one greedy colouring)
+PAPER_DIMENSIONS = {"mass": "mass_dimension", "box": "box_dimension"}
+
+
+def _dimension_curve(ax, ds, name, sample, n, f, **style) -> None:
+    """One d(f) curve with its seed SEM, drawn only where the largest cluster holds at least
+    DIMENSION_MIN_LARGEST of N (beyond, the fits mean nothing)."""
+    mean, sem = _curve(ds, name, sample, n)
+    largest, _ = _curve(ds, "largest_cluster_fraction", sample, n)
+    keep = np.isfinite(mean) & (largest >= DIMENSION_MIN_LARGEST)
+    ax.errorbar(
+        f[keep], mean[keep], yerr=sem[keep], linewidth=1, marker="o", markersize=2, capsize=1,
+        **style,
+    )  # fmt: skip
+
+
 def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
-    """Fig. 8: (a) mass dimension d_M, (b) box-counting dimension d_B against f/<F>, all samples
-    (colour) and every estimator the dataset holds (line style); a point is drawn only where the
-    largest cluster holds at least 5 % of N (beyond, the fits mean nothing); one y range for both
-    panels, as in the paper."""
-    figure = new_figure(10.0, 4.6)
+    """Fig. 8: (a) mass dimension d_M, (b) box-counting dimension d_B against f/<F>, one curve
+    per sample at its largest N (the estimators of :data:`PAPER_DIMENSIONS`, as in the paper);
+    a point is drawn only where the largest cluster holds at least 5 % of N; one y range for
+    both panels, as in the paper; the samples' legend below the panels, clear of the curves.
+    The other estimators the dataset holds: :func:`figure_dimension_estimators`."""
+    figure = new_figure(10.0, 5.0)
     series = _series(ds, reference_sample, "sample")
+    f = ds["f"].values
+    axes = figure.subplots(1, 2, sharey=True)
+    colours = [f"C{i}" for i in range(len(series))]
+    for ax, (panel, ylabel), label in zip(
+        axes, (("mass", "$d_M$"), ("box", "$d_B$")), "ab", strict=True
+    ):
+        name = PAPER_DIMENSIONS[panel]
+        if f"{name}_mean" in ds:
+            for colour, (sample, n, _) in zip(colours, series, strict=True):
+                _dimension_curve(ax, ds, name, sample, n, f, color=colour, linestyle="-")
+        ax.set_xlabel(F_LABEL)
+        ax.set_ylabel(ylabel)
+        _panel_label(ax, f"({label})")
+    handles = [axes[1].plot([], [], color=c, marker="o")[0] for c in colours]
+    axes[1].legend(
+        handles,
+        [text for _, _, text in series],
+        fontsize=7,
+        loc="upper center",
+        bbox_to_anchor=(-0.05, -0.14),
+        ncol=len(series),
+    )
+    figure.subplots_adjust(bottom=0.22)
+    return figure
+
+
+def figure_dimension_estimators(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Beyond the paper: every estimator of (a) d_M and (b) d_B the dataset holds
+    (:data:`DIMENSION_VARIANTS`, line style), for the reference sample at each of its N
+    (colour); the same cut at 5 % of N as Fig. 8."""
+    figure = new_figure(10.0, 4.6)
+    series = _series(ds, reference_sample, "size")
     f = ds["f"].values
     axes = figure.subplots(1, 2, sharey=True)
     colours = [f"C{i}" for i in range(len(series))]
@@ -584,20 +636,7 @@ def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
                 continue
             styles.append((style, text))
             for colour, (sample, n, _) in zip(colours, series, strict=True):
-                mean, sem = _curve(ds, name, sample, n)
-                largest, _ = _curve(ds, "largest_cluster_fraction", sample, n)
-                keep = np.isfinite(mean) & (largest >= DIMENSION_MIN_LARGEST)
-                ax.errorbar(
-                    f[keep],
-                    mean[keep],
-                    yerr=sem[keep],
-                    linestyle=style,
-                    color=colour,
-                    linewidth=1,
-                    marker="o",
-                    markersize=2,
-                    capsize=1,
-                )
+                _dimension_curve(ax, ds, name, sample, n, f, color=colour, linestyle=style)
         ax.set_xlabel(F_LABEL)
         ax.set_ylabel(ylabel)
         _panel_label(ax, f"({label})")
@@ -715,6 +754,58 @@ def figure_topology(
     return figure
 
 
+#: the variables :func:`figure_rigidity` draws (a dataset without them gets no rigidity figure)
+RIGIDITY_FIGURE_VARIABLES = (
+    "rigid_fraction_mean",
+    "floppy_modes_per_grain_mean",
+    "largest_cluster_fraction_mean",
+)
+
+
+def figure_rigidity(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
+    """Beyond the paper: rigidity of the threshold networks beside Fig. 5 (``docs/rigidity.md``).
+
+    (a) The largest rigid cluster / N (``rigid_fraction``, solid; frictional (3, 3) pebble game)
+    and the largest connected cluster / N (``largest_cluster_fraction``, Fig. 5, dashed, same
+    colour) of the reference sample at each N; every sample at its largest N: (b) the rigid
+    fraction, (c) the floppy modes per grain F/N (trivial modes included; 3 for a network without
+    contacts). Seed means with SEM bars.
+    """
+    missing = [name for name in RIGIDITY_FIGURE_VARIABLES if name not in ds]
+    if missing:
+        raise ValueError(f"rigidity figure: the dataset has no {', '.join(missing)}")
+    figure = new_figure(13.5, 4.2)
+    axes = figure.subplots(1, 3)
+    f = ds["f"].values
+    ax = axes[0]
+    series = _series(ds, reference_sample, "size")
+    for index, (sample, n, label) in enumerate(series):
+        colour = f"C{index % 10}"
+        marker = MARKERS[index % len(MARKERS)]
+        for name, style, text in (
+            ("rigid_fraction", "-", f"{label}, rigid"),
+            ("largest_cluster_fraction", "--", f"{label}, connected"),
+        ):
+            mean, sem = _curve(ds, name, sample, n)
+            ax.errorbar(f, mean, yerr=sem, color=colour, linestyle=style, marker=marker,
+                        markersize=3 if style == "-" else 2, linewidth=1, capsize=1.5,
+                        label=text)  # fmt: skip
+    ax.set_xlabel(F_LABEL)
+    ax.set_ylabel("largest cluster / $N$")
+    ax.legend(fontsize=7, loc="upper right", title=reference_sample, title_fontsize=7)
+    _panel_label(ax, "(a)")
+    series = _series(ds, reference_sample, "sample")
+    for ax, name, ylabel, label in (
+        (axes[1], "rigid_fraction", "largest rigid cluster / $N$", "(b)"),
+        (axes[2], "floppy_modes_per_grain", "floppy modes / $N$", "(c)"),
+    ):
+        _plot_against_f(ax, ds, name, series)
+        ax.set_ylabel(ylabel)
+        _panel_label(ax, label)
+    axes[1].legend(fontsize=7, loc="upper right")
+    return figure
+
+
 def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
     """Save through a temporary file and a rename, so a figure file is never half-written."""
     with atomic_output(path) as tmp:
@@ -767,8 +858,9 @@ def make_figures(
     formats: Sequence[str] = ("png", "pdf"),
     dpi: int = 150,
 ) -> list[Path]:
-    """Write ``fig01`` … ``fig10`` in each format to ``outdir``, and ``topology`` (beyond the
-    paper, :func:`figure_topology`) when the dataset holds the persistent-homology variables.
+    """Write ``fig01`` … ``fig10`` in each format to ``outdir``, and, beyond the paper,
+    ``topology`` (:func:`figure_topology`) and ``rigidity`` (:func:`figure_rigidity`) when the
+    dataset holds their variables.
 
     Parameters
     ----------
@@ -805,4 +897,11 @@ def make_figures(
         topology = figure_topology(dataset, reference_sample)
         for fmt in formats:
             written.append(save_figure(topology, outdir / f"topology.{fmt}", dpi))
+    estimators = figure_dimension_estimators(dataset, reference_sample)
+    for fmt in formats:
+        written.append(save_figure(estimators, outdir / f"dimensions.{fmt}", dpi))
+    if all(name in dataset for name in RIGIDITY_FIGURE_VARIABLES):
+        rigid = figure_rigidity(dataset, reference_sample)
+        for fmt in formats:
+            written.append(save_figure(rigid, outdir / f"rigidity.{fmt}", dpi))
     return written

@@ -364,7 +364,9 @@ def test_figures_of_a_study_dataset_file_are_drawn(capsys, workdir, dataset_file
     argv = ["figures", dataset_file, "--packing", "p.nc", "-o", "figs", "--format", "png"]
     status, err = run_cli(capsys, *argv)
     assert status == 0, err
-    assert sorted(os.listdir(workdir / "figs")) == [f"fig{i:02d}.png" for i in range(1, 11)]
+    # the paper's ten and the estimators of Fig. 8
+    expected = [f"fig{i:02d}.png" for i in range(1, 11)] + ["dimensions.png"]
+    assert sorted(os.listdir(workdir / "figs")) == sorted(expected)
 
 
 # -- 7. numbers stored as strings ------------------------------------------------------------------

@@ -20,6 +20,7 @@ from granet.io import (
     write_packing,
 )
 from granet.network import analyze_packing, threshold_graph
+from granet.network.analyze import RIGIDITY_VARIABLES
 
 # a 6 x 5 lattice of touching discs (spacing 0.98 d); the bottom row is type 2, the others type 1;
 # ids sparse (100 + 7 k), the dump lists the atoms in a shuffled order as LAMMPS may
@@ -105,6 +106,12 @@ def test_wall_types_flag_wall_grains_and_the_metrics_treat_them_as_walls(tmp_pat
     expected = analyze_packing(walled, thresholds)
     assert set(metrics.data_vars) == set(expected.data_vars)
     for name in expected.data_vars:
+        if name in RIGIDITY_VARIABLES:
+            # the dump has tangential forces but no friction coefficient: which contacts slide
+            # is unknown, so rigidity is undefined there (the CSV, without tangential forces,
+            # counts every contact as sticking)
+            assert np.isnan(metrics[name].values).all(), name
+            continue
         np.testing.assert_array_equal(metrics[name].values, expected[name].values, err_msg=name)
     n_bulk = COLUMNS * (ROWS - 1)
     assert int(metrics["node_count"].sel(f=0.0)) == n_bulk

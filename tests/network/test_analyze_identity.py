@@ -4,7 +4,8 @@
   computed every threshold network on its own, on the small synthetic packings of
   :mod:`identity_cases` (walled and periodic, repeated and empty networks, unsorted thresholds,
   other options): every variable equal, by the rule of :mod:`granet.reproducibility` (bit-exact,
-  or to rounding for the fits on another machine).
+  or to rounding for the fits on another machine); the rigidity variables, added since, are the
+  only others.
 * On DEM packings (samples A and E, 256 grains): the Euclidean mass profiles of all networks
   from one pass equal the per-network kernel, the table kernels of the box coverings equal the
   bounded-BFS ones, and one or two threads give the same dataset.
@@ -24,6 +25,7 @@ import xarray as xr
 
 from granet.io import load_packing, write_packing
 from granet.network import analyze_packing, distance
+from granet.network.analyze import RIGIDITY_VARIABLES
 from granet.network.clusters import _single_value, connected_components
 from granet.network.fractal import (
     DEFAULT_RADII,
@@ -58,7 +60,9 @@ def test_every_variable_equals_the_previous_code(case, previous):
     make, thresholds, options = CASES[case]
     metrics = analyze_packing(make(), thresholds, **options)
     stored = previous[case]
-    assert set(metrics.data_vars) == set(stored)
+    # every stored variable, and beside them only those added since (the rigidity variables)
+    assert set(stored) <= set(metrics.data_vars)
+    assert set(metrics.data_vars) - set(stored) == set(RIGIDITY_VARIABLES)
     for name, entry in stored.items():
         expected = np.array(entry["values"], dtype=entry["dtype"]).reshape(entry["shape"])
         assert metrics[name].dtype == expected.dtype, name

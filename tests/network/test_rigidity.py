@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,6 +25,7 @@ from granet.network.rigidity import (
     rigid_clusters,
     rigid_clusters_edges,
     rigidity_matrix,
+    rigidity_statistics,
     rigidity_sweep,
     rigidity_sweep_edges,
     sliding_contacts,
@@ -489,6 +491,21 @@ def test_dem_packing_sweep_and_exact_rank(dem_packing_file):
     assert bars.clusters[0].floppy_modes == packing_rank_floppy_modes(
         contacts, 0.0, game="frictionless"
     )
+
+
+@pytest.mark.parametrize("game", ["frictional", "frictionless"])
+def test_statistics_equal_the_sweeps_cluster_dataset(dem_packing_file, game):
+    # unsorted, repeated networks (0.45 and 0.4500001), the empty network (50 and 60)
+    thresholds = np.array([1.3, 0.0, 0.45, 0.9, 1.0, 2.4, 50.0, 0.4500001, 60.0])
+    contacts = bulk_contacts(dem_packing_file)
+    expected = rigidity_sweep(contacts, thresholds, game=game).cluster_dataset()
+    got = rigidity_statistics(contacts, thresholds, game=game)
+    xr.testing.assert_identical(got, expected)
+    assert got["rigid_cluster_count"].dtype == np.int64
+    one = rigidity_statistics(dem_packing_file, 0.9, game=game)
+    xr.testing.assert_identical(one, expected.isel(f=[3]))
+    with pytest.raises(ValueError, match="finite and >= 0"):
+        rigidity_statistics(contacts, [0.0, -1.0])
 
 
 def test_sliding_reads_the_tolerance():

@@ -102,3 +102,5 @@ FIGURE_SAMPLE, FIGURE_N, FIGURE_SEED = figure_packing(config, DESIGN)
 FIGURE_NUMBERS = [f"{number:02d}" for number in range(1, 11)]
 FIGURES = [f"{RESULTS}/figures/fig{number}.{ext}" for number in FIGURE_NUMBERS for ext in ("png", "pdf")]
 FIGURES += [f"{RESULTS}/figures/topology.{ext}" for ext in ("png", "pdf")]
+FIGURES += [f"{RESULTS}/figures/dimensions.{ext}" for ext in ("png", "pdf")]
+FIGURES += [f"{RESULTS}/figures/rigidity.{ext}" for ext in ("png", "pdf")]

@@ -1,5 +1,6 @@
-# The paper's ten figures from the dataset (and one packing for Fig. 1), PNG and PDF, and the
-# topology figure (Betti curves, diagram distances).
+# The paper's ten figures from the dataset (and one packing for Fig. 1), PNG and PDF, the
+# topology figure (Betti curves, diagram distances) and the rigidity figure (rigid clusters
+# beside Fig. 5's connected ones, floppy modes).
 
 
 rule figures:
@@ -19,6 +20,10 @@ rule figures:
         [f"{RESULTS}/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
         # beyond the paper: persistent homology of the force filtration (docs/topology.md)
         [f"{RESULTS}/figures/topology.{ext}" for ext in ("png", "pdf")],
+        # beyond the paper: every estimator of d_M and d_B for the reference sample
+        [f"{RESULTS}/figures/dimensions.{ext}" for ext in ("png", "pdf")],
+        # beyond the paper: rigidity of the threshold networks (docs/rigidity.md)
+        [f"{RESULTS}/figures/rigidity.{ext}" for ext in ("png", "pdf")],
     params:
         reference_sample=FIGURE_SAMPLE,
     log:

@@ -1,4 +1,5 @@
-"""Rule figures: the paper's ten figures (granet.figures.make_figures), PNG and PDF."""
+"""Rule figures: the paper's ten figures, the topology and the rigidity figure
+(granet.figures.make_figures), PNG and PDF."""
 
 from pathlib import Path
 

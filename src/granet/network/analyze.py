@@ -2,7 +2,8 @@
 
 :func:`analyze_packing` is the entry point of ``granet analyze`` and of the study workflow. The
 definitions are those of the modules it calls (graph, degree, distance, clusters, loops, fractal,
-subnetworks) and are collected in ``docs/network.md``.
+subnetworks) and are collected in ``docs/network.md``; those of the rigidity variables
+(:data:`RIGIDITY_VARIABLES`, :mod:`granet.network.rigidity`) in ``docs/rigidity.md``.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ from granet.network.fractal import (
 )
 from granet.network.graph import BulkContacts, bulk_contacts
 from granet.network.loops import loop_statistics
+from granet.network.rigidity import rigidity_statistics
 from granet.network.subnetworks import weak_strong_subnetworks
 from granet.network.topology import force_diagram
 from granet.thresholds import DEFAULT_THRESHOLDS, parse_thresholds
@@ -255,6 +257,34 @@ TOPOLOGY_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
 VARIABLES.update(TOPOLOGY_VARIABLES)
 INTEGER_VARIABLES |= {"betti_0", "betti_1"}
 
+# rigidity of the threshold networks: the frictional (3, 3) pebble game on the bulk grains, a
+# contact sliding (1 constraint) when |F_t| >= (1 - 1e-6) mu F_n, else 2 (granet.network.rigidity,
+# docs/rigidity.md). NaN, the count included, where the packing has tangential forces but no
+# friction coefficient mu (an imported packing), so that it cannot tell sliding contacts.
+RIGIDITY_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "rigid_fraction": (("f",), "grains in the largest rigid cluster / N (pebble game)", "1"),
+    "rigid_cluster_count": (("f",), "number of rigid clusters (pebble game)", "1"),
+    "floppy_modes_per_grain": (
+        ("f",),
+        "floppy modes (3 N - independent constraints, trivial modes included) / N",
+        "1",
+    ),
+    "rigid_largest_contact_fraction": (
+        ("f",),
+        "contacts in the largest rigid cluster / contacts of the network",
+        "1",
+    ),
+}
+VARIABLES.update(RIGIDITY_VARIABLES)
+
+#: the statistic of :func:`granet.network.rigidity.rigidity_statistics` behind each variable
+RIGIDITY_STATISTICS = {
+    "rigid_fraction": "rigid_fraction",
+    "rigid_cluster_count": "rigid_cluster_count",
+    "floppy_modes_per_grain": "floppy_modes_per_grain",
+    "rigid_largest_contact_fraction": "largest_rigid_contact_fraction",
+}
+
 
 def _options(options: dict) -> AnalysisOptions:
     known = AnalysisOptions.__dataclass_fields__
@@ -451,6 +481,19 @@ def _topology_metrics(contacts: BulkContacts, per_threshold: list[dict]) -> dict
     }
 
 
+def _rigidity_metrics(contacts: BulkContacts, values: np.ndarray) -> dict:
+    """The :data:`RIGIDITY_VARIABLES` over the thresholds ``values`` (float64 arrays), all NaN
+    when the packing has tangential forces and no ``friction`` attribute."""
+    with_tangential = not np.all(np.isnan(contacts.tangential_force))
+    if with_tangential and "friction" not in contacts.attrs:
+        return {name: np.full(values.size, np.nan) for name in RIGIDITY_VARIABLES}
+    statistics = rigidity_statistics(contacts, values)
+    return {
+        name: np.asarray(statistics[statistic].values, dtype=np.float64)
+        for name, statistic in RIGIDITY_STATISTICS.items()
+    }
+
+
 def _attr_value(value):
     """A netCDF-storable version of an attribute value."""
     if isinstance(value, bool | np.bool_):
@@ -484,7 +527,8 @@ def analyze_packing(
     ``pair`` (the persistence pairs of the force filtration, see :mod:`granet.network.topology`)
     and the variables of :data:`VARIABLES`, each with ``long_name`` and ``units``; float
     variables carry ``allow_nan = 1`` and hold NaN where a quantity is undefined (no node, no
-    pair, too few points to fit). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N),
+    pair, too few points to fit; the :data:`RIGIDITY_VARIABLES` of a packing with tangential
+    forces but no ``friction`` attribute). Attributes: ``mean_force`` (<F>), ``n_bulk`` (N),
     ``n_contacts`` (bulk–bulk), ``source``, the packing's attributes prefixed ``packing_``, and
     every option.
 
@@ -545,6 +589,7 @@ def analyze_packing(
             results = {n_edges: future.result() for n_edges, future in futures.items()}
     per_threshold = [results[n_edges] for n_edges in edge_counts]
     topology = _topology_metrics(contacts, per_threshold)
+    rigidity = _rigidity_metrics(contacts, values)
 
     n_bulk = contacts.n_bulk
     coords = {
@@ -588,6 +633,8 @@ def analyze_packing(
     for name, (dims, long_name, units) in VARIABLES.items():
         if name in scalars:
             data = np.asarray(scalars[name], dtype=np.float64)
+        elif name in rigidity:
+            data = rigidity[name]
         else:
             data = np.stack([np.asarray(row[name]) for row in per_threshold])
         attrs = {"long_name": long_name, **reduced_unit_attrs(units)}

@@ -38,7 +38,9 @@ contacts enter one by one by decreasing normal force, as in :mod:`granet.network
 and the game's counts after each group of equal force are those of the threshold network, for
 every distinct force in one pass; entry k holds for f/<F> in ``[t_{k+1}, t_k)``, the last entry
 at f = 0 (the convention of :class:`granet.network.percolation.PercolationSweep`). The rigid
-cluster decomposition is computed from the game's state at the requested thresholds only.
+cluster decomposition is computed from the game's state at the requested thresholds only;
+:func:`rigidity_statistics` keeps only each decomposition's statistics (the rigidity variables
+of :func:`granet.network.analyze_packing`).
 
 **The counts are combinatorial.** The (3, 3) count is the generic rank of a body–bar framework
 (Tay's theorem). Disc contacts are not generic: every normal bar passes through both centres, so
@@ -696,26 +698,9 @@ class RigiditySweep:
         network, NaN without one), ``floppy_modes``, ``floppy_modes_per_grain``,
         ``redundant_constraints``, ``overconstrained_count``.
         """
-        rows = {
-            "rigid_fraction": [c.largest_grain_fraction for c in self.clusters],
-            "rigid_cluster_count": [c.cluster_count for c in self.clusters],
-            "largest_rigid_grains": [c.largest_grains for c in self.clusters],
-            "largest_rigid_contacts": [c.largest_contacts for c in self.clusters],
-            "largest_rigid_contact_fraction": [c.largest_contact_fraction for c in self.clusters],
-            "floppy_modes": [c.floppy_modes for c in self.clusters],
-            "floppy_modes_per_grain": [c.floppy_modes_per_grain for c in self.clusters],
-            "redundant_constraints": [c.redundant_constraints for c in self.clusters],
-            "overconstrained_count": [c.overconstrained_count for c in self.clusters],
-        }
-        ds = xr.Dataset(
-            {
-                name: ("f", np.asarray(value), {"long_name": _LONG_NAMES[name]})
-                for name, value in rows.items()
-            },
-            coords={"f": ("f", self.thresholds, {"long_name": "force threshold f/<F>"})},
+        return _statistics_dataset(
+            [cluster_statistics(c) for c in self.clusters], self.thresholds, self._attrs()
         )
-        ds.attrs.update(self._attrs())
-        return ds
 
     def _attrs(self) -> dict:
         return {
@@ -724,6 +709,39 @@ class RigiditySweep:
             "n_bulk": self.n_bulk,
             "degrees_of_freedom": self.degrees_of_freedom,
         }
+
+
+#: the rigid-cluster statistics of one decomposition, in the order of
+#: :meth:`RigiditySweep.cluster_dataset`
+CLUSTER_STATISTICS = {
+    "rigid_fraction": lambda c: c.largest_grain_fraction,
+    "rigid_cluster_count": lambda c: c.cluster_count,
+    "largest_rigid_grains": lambda c: c.largest_grains,
+    "largest_rigid_contacts": lambda c: c.largest_contacts,
+    "largest_rigid_contact_fraction": lambda c: c.largest_contact_fraction,
+    "floppy_modes": lambda c: c.floppy_modes,
+    "floppy_modes_per_grain": lambda c: c.floppy_modes_per_grain,
+    "redundant_constraints": lambda c: c.redundant_constraints,
+    "overconstrained_count": lambda c: c.overconstrained_count,
+}
+
+
+def cluster_statistics(clusters: RigidClusters) -> dict:
+    """The values of :data:`CLUSTER_STATISTICS` for one decomposition (Python ints and
+    floats)."""
+    return {name: statistic(clusters) for name, statistic in CLUSTER_STATISTICS.items()}
+
+
+def _statistics_dataset(rows, thresholds, attrs) -> xr.Dataset:
+    ds = xr.Dataset(
+        {
+            name: ("f", np.asarray([row[name] for row in rows]), {"long_name": _LONG_NAMES[name]})
+            for name in CLUSTER_STATISTICS
+        },
+        coords={"f": ("f", thresholds, {"long_name": "force threshold f/<F>"})},
+    )
+    ds.attrs.update(attrs)
+    return ds
 
 
 _LONG_NAMES = {
@@ -853,7 +871,15 @@ def _game(game: str) -> tuple[int, int]:
 # the sweep
 
 
-def _run(n_vertices, game, first, second, force, mean_force, bonds, thresholds, whole_curve):
+def _run(
+    n_vertices, game, first, second, force, mean_force, bonds, thresholds, whole_curve, reduce=None
+):
+    """The game over the contacts by decreasing force, decomposed at ``thresholds``.
+
+    ``reduce`` None keeps a :class:`RigidClusters` per threshold in ``clusters``; a function of a
+    :class:`RigidClusters` is applied to each decomposition as soon as it is made, its result
+    kept in its place and the decomposition dropped (memory O(N + C) whatever the thresholds).
+    """
     k, l_trivial = _game(game)
     order = np.argsort(-force, kind="stable")
     sorted_force = force[order]
@@ -871,7 +897,41 @@ def _run(n_vertices, game, first, second, force, mean_force, bonds, thresholds, 
     over_from = np.full(first.size, -1, dtype=np.int64)
     thresholds = np.asarray(thresholds, dtype=np.float64).reshape(-1)
     entries = _entry(distinct, mean_force, thresholds) if thresholds.size else np.zeros(0, int)
+
+    def decomposition(f, g, snapshot):
+        end = int(group_end[g]) if g >= 0 else 0
+        contact_bonds_here = np.zeros(first.size, dtype=np.int64)
+        contact_bonds_here[order[:end]] = bonds_sorted[:end]
+        label = np.full(first.size, -1, dtype=np.int64)
+        overconstrained = np.zeros(first.size, dtype=bool)
+        if g >= 0:
+            label_sorted, grain_label, grains, contacts, bond_total = snapshot
+            label[order[:end]] = label_sorted
+            # marks set after group g (by later rejected bonds) are not yet in this network
+            overconstrained[order[:end]] = (over_from[:end] >= 0) & (over_from[:end] <= g)
+            indep = int(independent[g])
+        else:
+            grain_label = np.full(n_vertices, -1, dtype=np.int64)
+            grains = contacts = bond_total = np.zeros(0, dtype=np.int64)
+            indep = 0
+        return RigidClusters(
+            game=game,
+            threshold=float(f),
+            n_grains=int(n_vertices),
+            first=first,
+            second=second,
+            contact_bonds=contact_bonds_here,
+            contact_cluster=label,
+            overconstrained=overconstrained,
+            grain_cluster=grain_label if k == l_trivial else None,
+            cluster_grains=grains,
+            cluster_contacts=contacts,
+            cluster_bonds=bond_total,
+            independent_constraints=indep,
+        )
+
     snapshots = {}
+    reduced = {}
     done_groups = 0
     total = 0
     for g in np.unique(entries[entries >= 0]).tolist():
@@ -879,43 +939,22 @@ def _run(n_vertices, game, first, second, force, mean_force, bonds, thresholds, 
             done_groups, g + 1, total, l_trivial, group_end, independent, over_from
         )
         done_groups = g + 1
-        snapshots[g] = game_state.decompose(int(group_end[g]), l_trivial, k == l_trivial)
+        snapshot = game_state.decompose(int(group_end[g]), l_trivial, k == l_trivial)
+        if reduce is None:
+            snapshots[g] = snapshot
+        else:
+            reduced[g] = reduce(decomposition(float("nan"), g, snapshot))
     if whole_curve and done_groups < m:
         game_state.advance(done_groups, m, total, l_trivial, group_end, independent, over_from)
 
     clusters = []
     for f, g in zip(thresholds.tolist(), entries.tolist(), strict=True):
-        end = int(group_end[g]) if g >= 0 else 0
-        contact_bonds_here = np.zeros(first.size, dtype=np.int64)
-        contact_bonds_here[order[:end]] = bonds_sorted[:end]
-        label = np.full(first.size, -1, dtype=np.int64)
-        overconstrained = np.zeros(first.size, dtype=bool)
-        if g >= 0:
-            label_sorted, grain_label, grains, contacts, bond_total = snapshots[g]
-            label[order[:end]] = label_sorted
-            overconstrained[order[:end]] = (over_from[:end] >= 0) & (over_from[:end] <= g)
-            indep = int(independent[g])
+        if reduce is None:
+            clusters.append(decomposition(f, g, snapshots.get(g)))
         else:
-            grain_label = np.full(n_vertices, -1, dtype=np.int64)
-            grains = contacts = bond_total = np.zeros(0, dtype=np.int64)
-            indep = 0
-        clusters.append(
-            RigidClusters(
-                game=game,
-                threshold=float(f),
-                n_grains=int(n_vertices),
-                first=first,
-                second=second,
-                contact_bonds=contact_bonds_here,
-                contact_cluster=label,
-                overconstrained=overconstrained,
-                grain_cluster=grain_label if k == l_trivial else None,
-                cluster_grains=grains,
-                cluster_contacts=contacts,
-                cluster_bonds=bond_total,
-                independent_constraints=indep,
-            )
-        )
+            if g not in reduced:  # the empty network (f at or above the largest force)
+                reduced[g] = reduce(decomposition(float("nan"), g, None))
+            clusters.append(reduced[g])
 
     # a grain is a node from the group of its strongest contact on
     grain_group = np.full(n_vertices, m, dtype=np.int64)
@@ -1038,6 +1077,54 @@ def rigid_clusters(
         whole_curve=False,
     )
     return sweep.clusters[0]
+
+
+def rigidity_statistics(
+    packing: xr.Dataset | str | os.PathLike | BulkContacts,
+    thresholds,
+    game: str = "frictional",
+    friction: float | None = None,
+    sliding_tolerance: float = SLIDING_TOLERANCE,
+    without_tangential: str = "stick",
+    sliding=None,
+) -> xr.Dataset:
+    """The rigid-cluster statistics of a packing at many thresholds, without the clusters.
+
+    Equal to ``rigidity_sweep(packing, thresholds, ...).cluster_dataset()`` (same parameters,
+    variables, attributes), but each decomposition is reduced to its statistics
+    (:data:`CLUSTER_STATISTICS`) as soon as it is made and the game stops at the smallest
+    threshold's network. Memory is O(N + C) whatever the number of thresholds, so, like the other
+    per-threshold metrics of :func:`granet.network.analyze_packing`, the thresholds are not
+    counted here: the caller's grid was bounded when it was read
+    (:func:`granet.thresholds.parse_thresholds`, ``limits.max_thresholds``,
+    ``granet analyze --max-thresholds``), and N when the packing was made (``--max-grains``,
+    ``limits.max_grains``).
+
+    Returns
+    -------
+    xr.Dataset over ``f`` (the thresholds as given): the variables of
+    :meth:`RigiditySweep.cluster_dataset`.
+    """
+    contacts = packing if isinstance(packing, BulkContacts) else bulk_contacts(packing)
+    bonds = contact_bonds(contacts, game, friction, sliding_tolerance, without_tangential, sliding)
+    values = np.atleast_1d(np.asarray(thresholds, dtype=np.float64))
+    if values.ndim != 1:
+        raise ValueError("thresholds must be a scalar or a one-dimensional array")
+    for value in values[~(np.isfinite(values) & (values >= 0))][:1]:
+        check_threshold(value)
+    sweep = _run(
+        contacts.n_bulk,
+        game,
+        contacts.first,
+        contacts.second,
+        contacts.normal_force,
+        contacts.mean_force,
+        bonds,
+        values,
+        whole_curve=False,
+        reduce=cluster_statistics,
+    )
+    return _statistics_dataset(list(sweep.clusters), sweep.thresholds, sweep._attrs())
 
 
 def _edge_list(n_vertices, first, second, bonds, game):
