@@ -35,6 +35,32 @@ presets:
         D: [2048]
         E: [2048]
       refused: {}
+  # The protocol scan's choices (snakemake --cores 2 calibration; docs/calibration.md, results/
+  # calibration.md), as named protocols: the threshold rule at a lower final pressure P* with
+  # the wall speed set by the quasi-static number u = v sqrt(k_n m) / (P d) at each sample's
+  # own P (sample D's pressure_factor 1.5 included), the relaxation tolerance scaled with
+  # (P*/3000)^2 as the scan did. Not verified by a contract (the default is the reference of
+  # every contract); max_steps raised: at dt = 1e-4 a packing takes about 5.8 M steps.
+  # low_pressure is the scan's winner (12.5 of 18 statements at A/1024, the old default 9):
+  # P(k) peaks at 3, but the study costs about 20x the default's steps (about 12 CPU-hours on
+  # this project's 2-core machine: a cluster's job, profiles/slurm).
+  low_pressure:
+    overrides:
+      target_pressure: 100.0
+      kinetic_energy_tolerance: 1.0e-5
+      wall_speed: 0.0015811388300841895     # u = 0.005 at P = 100
+      max_steps: 12000000
+    samples:
+      D: {wall_speed: 0.0023717082451262844}   # u = 0.005 at D's P = 150
+  # the runner-up (11 of 18 at A/1024; 9.5 of 21 over A, C, E / 2048): P* = 300, u = 0.01
+  low_pressure_300:
+    overrides:
+      target_pressure: 300.0
+      kinetic_energy_tolerance: 9.0e-5
+      wall_speed: 0.009486832980505138      # u = 0.01 at P = 300
+      max_steps: 8000000
+    samples:
+      D: {wall_speed: 0.014230249470757706}    # u = 0.01 at D's P = 450
 
 # Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
 # Protocol knobs not listed here (stopping rule, wall speeds, target pressure, tolerances) take

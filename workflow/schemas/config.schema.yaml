@@ -221,6 +221,8 @@ $defs:
       wall_speed: {type: number, exclusiveMinimum: 0}
       wall_speed_far: {type: number, exclusiveMinimum: 0}
       far_packing_fraction: {type: number, minimum: 0, maximum: 1}
+      approach_speed_factor: {type: number, minimum: 1}
+      approach_pressure_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
       strain_rate_far: {type: number, exclusiveMinimum: 0}
       strain_rate: {type: number, exclusiveMinimum: 0}
       wall_motion: {type: string, enum: [together, independent]}

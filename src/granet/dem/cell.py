@@ -27,9 +27,13 @@ The control state of a run is ``counters`` (int64, :data:`COUNTERS` entries) and
 * counters[1], [2], [3]: steps in the fast compression, in the slow one, after the hand-over
   (under the servo, or stopped);
 * counters[4]: steps since the kinetic energy last fell by 10 % (the stall test);
+* counters[5]: steps of the approach, the slow compression at approach_speed_factor times its
+  speed before the cell is loaded (:func:`approaching`; none when the factor is 1);
+* counters[6]: 1 once a static pressure has reached approach_pressure_fraction of the target
+  in a dense cell (:func:`approach_update`), for good; 0 before;
 * best_energy[0]: the lowest kinetic energy since the hand-over;
 * best_energy[1]: the kinetic energy of every moving grain at the last check (walls, threshold
-  rule).
+  rule or in the approach).
 """
 
 from __future__ import annotations
@@ -70,7 +74,7 @@ JAMMED = 3
 STALLED = 4
 
 #: entries of the counters array
-COUNTERS = 5
+COUNTERS = 7
 #: counters[0] while the pressure servo drives the boundary
 SERVO_ON = 1
 #: counters[0] under the threshold rule once the boundary has stopped (0: it moves freely)
@@ -94,6 +98,9 @@ class Rules(NamedTuple):
     check_interval : steps between two energy checks.
     target : the target pressure P* [m g / d].
     far_fraction : far_packing_fraction.
+    approach_factor : approach_speed_factor (1: no approach).
+    approach_pressure : approach_pressure_fraction × P* [m g / d]: the pressure that ends the
+        approach.
     servo_speed : v_s [d/τ] (``SimulationParameters.servo_speed``).
     stall_steps : the stall test's span [steps].
     tolerance_energy, tolerance_pressure : kinetic_energy_tolerance, pressure_tolerance.
@@ -108,6 +115,8 @@ class Rules(NamedTuple):
     check_interval: int
     target: float
     far_fraction: float
+    approach_factor: float
+    approach_pressure: float
     servo_speed: float
     stall_steps: int
     tolerance_energy: float
@@ -249,12 +258,47 @@ def control_phase(counters, fraction, far_fraction):
 
 
 @njit(cache=True, inline="always")
-def count_step(counters, phase):
-    """Count a step: after the hand-over (counters[3]), fast (counters[1]) or slow (counters[2])."""
+def approach_update(rules, control, fraction, pressure, density, every):
+    """End the approach for good (counters[6] = 1) at the first measurement whose pressure
+    reaches ``rules.approach_pressure`` in a dense cell (packing fraction at least far_fraction)
+    and is a static one: the kinetic pressure ``density`` · ``every`` (``every``: the kinetic
+    energy per grain of every moving grain at the last check) below :data:`QUASI_STATIC` of
+    it. From then on the slow compression is at its own speed, whatever the pressure does.
+
+    The gas the fast boundary has just swept is hot, and its collisions press on the walls far
+    more than its kinetic pressure n·E_k (A, N = 128, seed 0, at the defaults: 670 m g/d at
+    φ = 0.700, still 420 when n·E_k has fallen to 16, 0.5 % of P*; 10 m g/d at φ = 0.703, 3 n·E_k).
+    Tested on the pressure alone, or with n·E_k against 0.01 P* as the hand-over does, the
+    approach ended within 500 steps of φ = 0.7, in the gas; a loaded assembly carries its
+    pressure by enduring contacts: 30–60 m g/d at φ ≈ 0.77 with n·E_k ≈ 0.03."""
+    counters = control.counters
+    if (
+        counters[6] == 0
+        and fraction >= rules.far_fraction
+        and pressure >= rules.approach_pressure
+        and density * every < QUASI_STATIC * pressure
+    ):
+        counters[6] = 1
+
+
+@njit(cache=True, inline="always")
+def approaching(rules, counters):
+    """Whether a freely moving boundary past far_fraction is in the approach: it then moves at
+    approach_factor times its slow speed (the walls' wall_speed, the box's strain_rate). The
+    assembly does not resist it yet; with a factor of 1 there is no approach."""
+    return rules.approach_factor != 1.0 and counters[6] == 0
+
+
+@njit(cache=True, inline="always")
+def count_step(rules, counters, phase):
+    """Count a step: after the hand-over (counters[3]), fast (counters[1]), in the approach
+    (counters[5]) or slow (counters[2])."""
     if counters[0] != 0:
         counters[3] += 1
     elif phase == COMPRESS_FAST:
         counters[1] += 1
+    elif approaching(rules, counters):
+        counters[5] += 1
     else:
         counters[2] += 1
 

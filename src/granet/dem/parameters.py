@@ -78,6 +78,15 @@ class SimulationParameters:
         far_packing_fraction (walls fast while far from a dense state).
     far_packing_fraction : bulk packing fraction of the cell below which walls move at
         wall_speed_far (periodic cell: below which the box shrinks at strain_rate_far).
+    approach_speed_factor : ≥ 1; past far_packing_fraction the walls move at this factor times
+        wall_speed (periodic cell: the box at this factor times strain_rate) until the mean
+        wall pressure (the virial pressure) first reaches approach_pressure_fraction × P* as a
+        static pressure (the kinetic pressure n·E_k of every moving grain below 1 % of it), then
+        at wall_speed (strain_rate) for the rest of the compression, whatever the pressure does:
+        the approach, where the walls push an assembly that does not resist yet. 1 (the default)
+        leaves no approach.
+    approach_pressure_fraction : in [0, 1); the fraction of P* = :attr:`pressure` that ends the
+        approach (read only when approach_speed_factor > 1).
     strain_rate_far : periodic cell: compression strain rate −(1/L) dL/dt [1/τ] of the box
         side L while the packing fraction is below far_packing_fraction.
     strain_rate : periodic cell: compression strain rate [1/τ] after that, until the pressure
@@ -130,6 +139,9 @@ class SimulationParameters:
     wall_speed: float = 0.05
     wall_speed_far: float = 20.0
     far_packing_fraction: float = 0.7
+    # no approach by default: the calibrated protocol is the one measured
+    approach_speed_factor: float = 1.0
+    approach_pressure_fraction: float = 0.01
     strain_rate_far: float = 1.0
     strain_rate: float = 0.1
     wall_motion: str = "together"
@@ -223,6 +235,9 @@ _RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "wall_speed": (0.0, math.inf, False, False),
     "wall_speed_far": (0.0, math.inf, False, False),
     "far_packing_fraction": (0.0, 1.0, True, True),
+    # a factor below 1 would slow the walls where nothing resists them
+    "approach_speed_factor": (1.0, math.inf, True, False),
+    "approach_pressure_fraction": (0.0, 1.0, True, False),
     "strain_rate_far": (0.0, math.inf, False, False),
     "strain_rate": (0.0, math.inf, False, False),
     "servo_gain": (0.0, math.inf, False, False),

@@ -17,7 +17,11 @@ relaxation (``cell: periodic``; every grain is a bulk grain, no walls), as a
    grains are brought together at ε̇ d, 1 and 0.1 d/τ. Measured (sample A, seed 0,
    N = 1024–32768): the fast phase takes 9750–9950 steps (ln √7 ≈ 0.97 of strain), the slow
    one 6000–7000 under the servo rule at P* = 100 and 10500 under the threshold rule at
-   P* = 3000.
+   P* = 3000. The approach of the walled cells applies to the box too: past
+   far_packing_fraction it shrinks at approach_speed_factor × strain_rate until the virial
+   pressure first reaches approach_pressure_fraction × P* at a check as a static pressure (the
+   kinetic pressure n·E_k of every grain below 1 % of it), then at strain_rate
+   (``steps_compress_approach``; a factor of 1, the default, leaves no approach).
 3. Pressure: the virial pressure of the contacts, P = Σ_c F_c ℓ_c / (2 A) (F_c the normal force
    of contact c, ℓ_c the minimum-image distance of its centres, A = L²; the tangential force is
    normal to ℓ_c and drops out), measured every check_interval steps. The kinetic part
@@ -83,6 +87,8 @@ from granet.dem.cell import (
     Cell,
     Reading,
     agitation,
+    approach_update,
+    approaching,
     control_phase,
     count_step,
     hand_over,
@@ -285,7 +291,12 @@ class PeriodicCell(Cell):
             "target_virial_pressure": float(params.pressure),
             "kinetic_energy_per_grain": float(run.energy),
             "steps": int(run.steps),
-            **run.step_counts("steps_compress_fast", "steps_compress", "steps_box_stopped"),
+            **run.step_counts(
+                "steps_compress_fast",
+                "steps_compress",
+                "steps_box_stopped",
+                "steps_compress_approach",
+            ),
             "cell_width": width,
             "cell_height": height,
         }
@@ -320,7 +331,8 @@ def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
     """The box control: the step counted in the phase it ran in; at a check, the virial
     pressure and the kinetic energies, hand-over, phase, the strain rate of the next steps."""
     counters = control.counters
-    count_step(counters, reading.phase)
+    # (in the phase and approach the last check set the strain rate by)
+    count_step(rules, counters, reading.phase)
     if not check:
         return reading
     box = cell.box
@@ -330,12 +342,13 @@ def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
         grains.position, pairs.pair_i, pairs.pair_j, pairs.n_pairs, pairs.normal_force, box
     )
     energy = touching_energy(grains, pairs, law, rules.time_step, touched)
-    # the threshold rule's quasi-static test counts every grain (the energy above leaves out the
-    # gas)
+    # the quasi-static tests of the threshold rule and of the approach count every grain (the
+    # energy above leaves out the gas)
     every = 0.0
-    if rules.threshold_rule and counters[0] == 0:
+    if counters[0] == 0 and (rules.threshold_rule or approaching(rules, counters)):
         every = agitation(grains, law, rules.time_step)
     hand_over(rules, control, fraction, pressure, rules.n_bulk / area, every, energy)
+    approach_update(rules, control, fraction, pressure, rules.n_bulk / area, every)
     phase = control_phase(counters, fraction, rules.far_fraction)
     ratio = 1.0 - pressure / rules.target
     rate = cell.rate
@@ -345,6 +358,8 @@ def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
         rate[0] = 2.0 * rules.servo_speed / box[BOX_LENGTH_X] * min(max(ratio, -1.0), 1.0)
     elif phase == COMPRESS_FAST:
         rate[0] = cell.strain_rate_far
+    elif approaching(rules, counters):
+        rate[0] = cell.strain_rate * rules.approach_factor
     else:
         rate[0] = cell.strain_rate
     return Reading(phase, pressure, fraction, energy)

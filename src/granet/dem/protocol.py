@@ -10,7 +10,13 @@ driver for every cell.
    (:class:`granet.dem.periodic.PeriodicCell`, whose module docstring gives its own steps).
 3. Compression (walled cells; the box follows the same rules with a strain rate): while the bulk
    packing fraction of the cell is below far_packing_fraction, every wall moves inward at
-   wall_speed_far (walls fast while far from a dense state), then at wall_speed. When the wall
+   wall_speed_far (walls fast while far from a dense state), then at wall_speed. The approach
+   (``approach_speed_factor`` > 1; none at the default 1): past far_packing_fraction the walls
+   move at approach_speed_factor × wall_speed until the mean wall pressure first reaches
+   ``approach_pressure_fraction`` × P* as a static pressure (the kinetic pressure n·E_k of every
+   moving grain below 1 % of it: the gas just swept by the fast walls presses on them by its
+   collisions), then at wall_speed for the rest of the compression, whatever the pressure does
+   (latched: granet.dem.cell.approach_update). When the wall
    pressure first reaches half the target P* = target_pressure · pressure_factor while the packing
    is quasi-static (kinetic pressure n·E_k < 0.01 P*; a gas just swept by fast walls is hot), a
    pressure servo takes over: the walls move at v = v_s · clip(1 − P/P*, −1, 1) (inward when below
@@ -215,9 +221,10 @@ class ProtocolRun:
     stall_steps : see :func:`simulate_packing`.
     control : where the control stands, as :meth:`control` returns it: (the counters
         [servo on, steps fast, slow, after the hand-over, steps since the kinetic energy last
-        fell by 10 %], a 2-array: the lowest energy since the hand-over and the kinetic energy
-        of every moving grain at the last check (walls, threshold rule), the kinetic energy of
-        the last check); None at the start of a protocol.
+        fell by 10 %, steps of the approach, approach over], a 2-array: the lowest energy since
+        the hand-over and the kinetic energy of every moving grain at the last check (walls,
+        threshold rule), the kinetic energy of the last check); None at the start of a
+        protocol.
     hold : hold the cell where it is (wall speeds, strain rate zero, and kept there): :meth:`run`
         then advances the grains as :func:`granet.dem.advance` would (the same step; with the
         same box for a periodic cell).
@@ -255,6 +262,12 @@ class ProtocolRun:
         if control is None:
             control = (np.zeros(COUNTERS, np.int64), np.full(2, np.inf), math.inf)
         self.counters = np.array(control[0], np.int64)
+        if self.counters.shape != (COUNTERS,):
+            # the kernel indexes the counters unchecked
+            raise ValueError(
+                f"control: expected {COUNTERS} counters (ProtocolRun.control()), got "
+                f"{self.counters.shape}"
+            )
         self.best_energy = np.array(control[1], np.float64)
         self.kernel_control = Control(self.counters, self.best_energy)
         self.energy = float(control[2])
@@ -267,6 +280,8 @@ class ProtocolRun:
             check_interval=int(params.check_interval),
             target=float(params.pressure),
             far_fraction=float(params.far_packing_fraction),
+            approach_factor=float(params.approach_speed_factor),
+            approach_pressure=float(params.approach_pressure_fraction * params.pressure),
             servo_speed=float(params.servo_speed),
             stall_steps=self.stall_steps,
             tolerance_energy=float(params.kinetic_energy_tolerance),
@@ -325,16 +340,24 @@ class ProtocolRun:
         """Where the control stands: the ``control`` argument of a run that goes on from here."""
         return self.counters.copy(), self.best_energy.copy(), self.energy
 
-    def step_counts(self, fast: str, slow: str, stopped: str) -> dict:
+    def step_counts(self, fast: str, slow: str, stopped: str, approach: str) -> dict:
         """The step counts of the run under their names in the packing file: fast and slow
-        compression, under the servo (steps_servo) or stopped (threshold rule)."""
+        compression, under the servo (steps_servo) or stopped (threshold rule), and the
+        approach (the slow compression at approach_speed_factor times its speed)."""
         counters = self.counters
         return {
             fast: int(counters[1]),
             slow: int(counters[2]),
             "steps_servo": int(counters[3]) if self.params.stopping == "servo" else 0,
             stopped: int(counters[3]) if self.params.stopping == "threshold" else 0,
+            approach: int(counters[5]),
         }
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the approach is over: a static pressure has reached
+        approach_pressure_fraction of the target in a dense cell (once reached, for good)."""
+        return bool(self.counters[6] == 1)
 
     def state(self) -> State:
         """The grains now (copies; in a periodic cell the centres as they are, within skin/2 of
@@ -403,15 +426,17 @@ def simulate_packing(
     every parameter, seed, n_bulk, n_wall, granet_version, git_commit, packing_fraction, and
 
     * walled cells: wall_pressure, target_wall_pressure, quasi_static_number,
-      kinetic_energy_per_grain, steps (of which steps_fast_walls, steps_wall_speed, steps_servo,
-      steps_walls_stopped), cell_width, cell_height, virial_pressure;
+      kinetic_energy_per_grain, steps (of which steps_fast_walls, steps_approach_speed,
+      steps_wall_speed, steps_servo, steps_walls_stopped), cell_width, cell_height,
+      virial_pressure;
     * periodic cell (every grain a bulk grain, centres wrapped into the box, contacts by minimum
       image, the variable ``periodic_box`` (xlo, xhi, ylo, yhi) [d], which granet.network then
       reads): pressure (the controlled virial pressure of the contacts at the last check, signed
       normal forces), virial_pressure (the same from the stored contacts, normal forces clipped
       at 0), kinetic_pressure (Σ m v²/(2A)), target_virial_pressure (P*),
-      kinetic_energy_per_grain, steps (of which steps_compress_fast, steps_compress,
-      steps_servo, steps_box_stopped), cell_width, cell_height (the box sides);
+      kinetic_energy_per_grain, steps (of which steps_compress_fast,
+      steps_compress_approach, steps_compress, steps_servo, steps_box_stopped), cell_width,
+      cell_height (the box sides);
 
     then simulated_time, wall_seconds, cpu_seconds (process CPU time: the machine may be
     shared), mean_overlap, mean_normal_force, mean_contacts_per_grain.

@@ -9,7 +9,9 @@ grains whose radius shrinks (a radial rigid motion). Wall grains are fixed grain
 bulk but move only with their wall.
 
 The walls move as step 3 of the protocol says (granet.dem.protocol) and measure their pressure
-after every step.
+after every step: past far_packing_fraction at approach_speed_factor × wall_speed until the mean
+wall pressure first reaches approach_pressure_fraction × P* as a static pressure (the
+approach), then at wall_speed.
 
 The wall pressure is the total force the bulk exerts on the walls along their outward normals,
 divided by the perimeter of the cell bounded by the wall-grain centre lines moved inward by the mean
@@ -32,6 +34,8 @@ from granet.dem.cell import (
     Cell,
     Reading,
     agitation,
+    approach_update,
+    approaching,
     control_phase,
     count_step,
     hand_over,
@@ -359,7 +363,12 @@ class WalledCell(Cell):
             "quasi_static_number": float(params.quasi_static_number),
             "kinetic_energy_per_grain": float(run.energy),
             "steps": int(run.steps),
-            **run.step_counts("steps_fast_walls", "steps_wall_speed", "steps_walls_stopped"),
+            **run.step_counts(
+                "steps_fast_walls",
+                "steps_wall_speed",
+                "steps_walls_stopped",
+                "steps_approach_speed",
+            ),
             "cell_width": width,
             "cell_height": height,
             "virial_pressure": virial_pressure(
@@ -392,8 +401,9 @@ def _move(cell, grains, rules, step):
 
 @njit(cache=True)
 def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
-    """The wall control after every step: wall pressure, hand-over, phase, the wall speeds of
-    the next step; the kinetic energies at a check."""
+    """The wall control after every step: wall pressure, hand-over, the end of the approach
+    (on the mean pressure, whatever ``together``), phase, the wall speeds of the next step; the
+    kinetic energies at a check."""
     counters = control.counters
     energy = reading.energy
     wall_force = cell.wall_force
@@ -414,9 +424,15 @@ def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
     hand_over(
         rules, control, fraction, pressure, rules.n_bulk / area, control.best_energy[1], energy
     )
+    approach_update(rules, control, fraction, pressure, rules.n_bulk / area, control.best_energy[1])
     phase = control_phase(counters, fraction, rules.far_fraction)
-    count_step(counters, phase)
-    free_speed = cell.wall_speed_far if phase == COMPRESS_FAST else cell.wall_speed
+    count_step(rules, counters, phase)
+    if phase == COMPRESS_FAST:
+        free_speed = cell.wall_speed_far
+    elif approaching(rules, counters):
+        free_speed = cell.wall_speed * rules.approach_factor
+    else:
+        free_speed = cell.wall_speed
     if counters[0] == STOPPED:
         for g in range(n_walls):
             speed[g] = 0.0
@@ -432,7 +448,7 @@ def _control(cell, grains, pairs, law, rules, control, reading, check, touched):
                 speed[g] = free_speed
     if check:
         energy = touching_energy(grains, pairs, law, rules.time_step, touched)
-        if rules.threshold_rule and counters[0] == 0:
+        if counters[0] == 0 and (rules.threshold_rule or approaching(rules, counters)):
             # the agitation of every moving grain, rattlers and gas included (the energy above
             # leaves out the grains that touch nothing: in a gas, nearly all)
             control.best_energy[1] = agitation(grains, law, rules.time_step)
