@@ -21,6 +21,10 @@ if not workflow.overwrite_configfiles:
 include: "workflow/rules/common.smk"
 
 
+# the report's front page (snakemake --report report.zip): what the workflow does
+report: "workflow/report/workflow.rst"
+
+
 wildcard_constraints:
     sample=r"[A-Za-z][A-Za-z0-9_]*",
     n=r"\d+",

@@ -197,3 +197,18 @@ def test_the_committed_dataset_refits_to_rounding_on_another_cpu(other_cpu):
         stored = ds[name].transpose(*refit[name].dims).values
     assert not np.array_equal(refit[name].values, stored, equal_nan=True)  # a bitwise test fails
     assert compare_arrays(name, refit[name].values, stored).ok
+
+
+def test_maximum_likelihood_estimates_are_exact_to_the_maximisers_resolution():
+    from granet.reproducibility import OPTIMUM_RTOL, ROUNDING_RTOL, compare_arrays, tolerance
+
+    assert tolerance("cluster_exponent_mle_low") == OPTIMUM_RTOL
+    assert tolerance("box_dimension") == ROUNDING_RTOL
+    assert tolerance("node_fraction") == 0.0
+    alpha = np.array([2.05, 1.98])
+    # the size measured between two CPUs on the bootstrap ends: within the maximiser's resolution
+    moved = alpha * (1 + 5e-8)
+    assert compare_arrays("cluster_exponent_mle_low", alpha, moved).ok
+    assert not compare_arrays("box_dimension", alpha, moved).ok
+    # a change a real difference would make is not
+    assert not compare_arrays("cluster_exponent_mle_low", alpha, alpha * (1 + 1e-5)).ok

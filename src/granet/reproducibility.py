@@ -27,6 +27,17 @@ dozen points) and nothing physical: a changed network or a fit range that flips 
 far more. The floor of 1 is there because these quantities are of order one (dimensions,
 exponents, distances in units of <F>): where one comes out near zero by cancellation (the slope
 of a flat profile), its rounding error is that of its order-one inputs, not of itself.
+
+**Exact only to the maximiser's resolution** (relative tolerance :data:`OPTIMUM_RTOL`): the
+maximum-likelihood exponents of the cluster-size distribution (:data:`OPTIMUM_NAMES`: the pooled
+estimate and its bootstrap interval). The log-likelihood is flat to rounding over a range of α
+near its maximum (a quadratic maximum resolves α only to about the square root of the
+likelihood's relative rounding), so an ulp of difference in its logarithms moves the
+golden-section maximiser's answer by up to about 1e-7 relative: measured 4.9e-8 between the
+dataset committed from another CPU and this machine's rerun of the same packings (the bootstrap
+ends; the point estimate agreed bit for bit). 1e-6 admits that and nothing physical (a fit's
+statistical error is 1e-3 to 1e-1).
+
 :func:`compare_arrays` applies the rule; the tests and the ``study_verify.py`` and
 ``tradeoff_verify.py`` scripts call it.
 """
@@ -44,6 +55,20 @@ ROUNDING_RTOL = 1e-12
 #: and BLAS; persistence-diagram distances)
 ROUNDING_NAMES = ("dimension", "exponent", "diagram_distance")
 
+#: relative tolerance for the maximisers' outputs (the module docstring)
+OPTIMUM_RTOL = 1e-6
+
+#: a variable whose name contains one of these is a maximum-likelihood estimate
+OPTIMUM_NAMES = ("cluster_exponent_mle",)
+
+
+def tolerance(name: str) -> float:
+    """The relative tolerance of variable ``name`` across machines: 0 (bit-exact),
+    :data:`ROUNDING_RTOL` or :data:`OPTIMUM_RTOL` (the module docstring)."""
+    if any(part in name for part in OPTIMUM_NAMES):
+        return OPTIMUM_RTOL
+    return 0.0 if exact_across_machines(name) else ROUNDING_RTOL
+
 
 def exact_across_machines(name: str) -> bool:
     """Whether the variable ``name`` is bit-exact on every machine (see the module docstring)."""
@@ -59,6 +84,7 @@ class Comparison:
     identical: bool
     within_rounding: bool
     max_relative_difference: float
+    rtol: float = ROUNDING_RTOL
 
     @property
     def ok(self) -> bool:
@@ -72,7 +98,7 @@ class Comparison:
         largest = f"largest relative difference {self.max_relative_difference:.1e}"
         if self.ok:
             return f"equal to rounding ({largest})"
-        kind = "bit-exact" if self.exact_expected else f"rounding, rtol {ROUNDING_RTOL:g}"
+        kind = "bit-exact" if self.exact_expected else f"rounding, rtol {self.rtol:g}"
         return f"DIFFERENT ({kind} expected; {largest})"
 
 
@@ -87,19 +113,21 @@ def compare_arrays(name: str, mine, theirs) -> Comparison:
     Returns
     -------
     :class:`Comparison`: identical (same values, NaN where the other has NaN), within rounding
-    (``|a − b| <= ROUNDING_RTOL · max(|a|, |b|, 1)`` everywhere, with the same NaN and
-    infinities) and the largest difference relative to ``max(|a|, |b|, 1)``.
+    (``|a − b| <= rtol · max(|a|, |b|, 1)`` everywhere, rtol = :func:`tolerance` of the name,
+    with the same NaN and infinities) and the largest difference relative to
+    ``max(|a|, |b|, 1)``.
     """
     a, b = np.asarray(mine), np.asarray(theirs)
     exact = exact_across_machines(name)
+    rtol = tolerance(name) if not exact else ROUNDING_RTOL
     if a.shape != b.shape:
-        return Comparison(name, exact, False, False, float("inf"))
+        return Comparison(name, exact, False, False, float("inf"), rtol)
     numeric = a.dtype.kind in "fc" or b.dtype.kind in "fc"
     identical = bool(np.array_equal(a, b, equal_nan=numeric))
     if identical:
-        return Comparison(name, exact, True, True, 0.0)
+        return Comparison(name, exact, True, True, 0.0, rtol)
     if not numeric or a.dtype.kind not in "biufc" or b.dtype.kind not in "biufc":
-        return Comparison(name, exact, False, False, float("inf"))
+        return Comparison(name, exact, False, False, float("inf"), rtol)
     a, b = a.astype(np.float64), b.astype(np.float64)
     same_kind = (np.isnan(a) == np.isnan(b)).all() and np.array_equal(
         a[np.isinf(a)], b[np.isinf(a)]
@@ -110,7 +138,7 @@ def compare_arrays(name: str, mine, theirs) -> Comparison:
     largest = float(relative.max()) if relative.size else 0.0
     if not same_kind:
         largest = float("inf")
-    return Comparison(name, exact, False, bool(same_kind) and largest <= ROUNDING_RTOL, largest)
+    return Comparison(name, exact, False, bool(same_kind) and largest <= rtol, largest, rtol)
 
 
 def compare_datasets(mine, theirs, names=None) -> list[Comparison]:

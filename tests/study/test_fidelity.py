@@ -102,3 +102,12 @@ def test_report_cells_escape_the_table_separator():
     # |α| is written escaped, so the row keeps its seven cell separators
     assert "\\|α\\|" in row
     assert len(row.replace("\\|", "").split("|")) == 8
+
+
+def test_a_rounding_level_error_prints_as_no_error():
+    from granet.study.fidelity import _format
+
+    # every seed the same up to the last bits of a sum: the test study's 1.2 ± 2.2e-16
+    assert _format(1.2, 2.220446049250313e-16) == "1.2"
+    assert _format(1.2, 0.0) == "1.2"
+    assert _format(1.2345, 0.012) == "1.234 ± 0.012"

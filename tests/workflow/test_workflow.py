@@ -220,7 +220,16 @@ def test_report_holds_the_figures(study_run):
 
     with zipfile.ZipFile(report) as archive:
         names = archive.namelist()
+        pages = " ".join(
+            archive.read(name).decode("utf-8", "replace")
+            for name in names
+            if name.endswith((".html", ".js"))
+        )
     assert sum(name.endswith(".png") and "fig" in name for name in names) >= 10
+    # beyond the paper, the headline result and the front page's description of the workflow
+    for stem in ("topology.png", "dimensions.png", "rigidity.png", "fidelity.md"):
+        assert any(name.endswith(stem) for name in names), stem
+    assert "diagram_distances" in pages and "Zuriguel" in pages
 
 
 BAD_CONFIGS = [

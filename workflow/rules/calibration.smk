@@ -112,7 +112,11 @@ rule calibration_report:
         f"{RESULTS}/calibration.nc",
         code=source_files("study/calibration"),
     output:
-        png=f"{RESULTS}/figures/calibration.png",
+        png=report(
+            f"{RESULTS}/figures/calibration.png",
+            caption="../report/calibration.rst",
+            category="Protocol scan",
+        ),
         doc=f"{RESULTS}/calibration.md",
     log:
         f"{RESULTS}/logs/calibration/report.log",

@@ -6,7 +6,7 @@ rule fidelity:
         dataset=f"{RESULTS}/dataset.nc",
         code=source_files("study/fidelity.py"),
     output:
-        f"{RESULTS}/fidelity.md",
+        report(f"{RESULTS}/fidelity.md", caption="../report/fidelity.rst", category="Fidelity"),
     log:
         f"{RESULTS}/logs/fidelity.log",
     script:

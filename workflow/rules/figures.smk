@@ -18,12 +18,18 @@ rule figures:
             for number in FIGURE_NUMBERS
         ],
         [f"{RESULTS}/figures/fig{number}.pdf" for number in FIGURE_NUMBERS],
-        # beyond the paper: persistent homology of the force filtration (docs/topology.md)
-        [f"{RESULTS}/figures/topology.{ext}" for ext in ("png", "pdf")],
-        # beyond the paper: every estimator of d_M and d_B for the reference sample
-        [f"{RESULTS}/figures/dimensions.{ext}" for ext in ("png", "pdf")],
-        # beyond the paper: rigidity of the threshold networks (docs/rigidity.md)
-        [f"{RESULTS}/figures/rigidity.{ext}" for ext in ("png", "pdf")],
+        # beyond the paper: persistent homology of the force filtration (docs/topology.md), every
+        # estimator of d_M and d_B for the reference sample, the rigidity of the threshold
+        # networks (docs/rigidity.md)
+        [
+            report(
+                f"{RESULTS}/figures/{name}.png",
+                caption=f"../report/{name}.rst",
+                category="Beyond the paper",
+            )
+            for name in ("topology", "dimensions", "rigidity")
+        ],
+        [f"{RESULTS}/figures/{name}.pdf" for name in ("topology", "dimensions", "rigidity")],
     params:
         reference_sample=FIGURE_SAMPLE,
     log:

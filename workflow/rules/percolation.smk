@@ -99,8 +99,16 @@ rule percolation_report:
         code=source_files("study/percolation.py", "figures.py"),
     output:
         doc=f"results/{PERCOLATION_NAME}.md",
-        wrapping=f"results/figures/{PERCOLATION_NAME}_wrapping.png",
-        collapse=f"results/figures/{PERCOLATION_NAME}_collapse.png",
+        wrapping=report(
+            f"results/figures/{PERCOLATION_NAME}_wrapping.png",
+            caption="../report/percolation.rst",
+            category="Percolation study",
+        ),
+        collapse=report(
+            f"results/figures/{PERCOLATION_NAME}_collapse.png",
+            caption="../report/percolation.rst",
+            category="Percolation study",
+        ),
     log:
         f"results/logs/{PERCOLATION_NAME}/report.log",
     resources:

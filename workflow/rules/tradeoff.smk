@@ -128,7 +128,9 @@ rule tradeoff_report:
             ["results/tradeoff_timing.txt"] if Path("results/tradeoff_timing.txt").is_file() else []
         ),
     output:
-        png=TRADEOFF_FIGURES[0],
+        png=report(
+            TRADEOFF_FIGURES[0], caption="../report/tradeoff.rst", category="Trade study"
+        ),
         pdf=TRADEOFF_FIGURES[1],
         doc="results/tradeoff.md",
     log:

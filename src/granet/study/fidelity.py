@@ -730,10 +730,18 @@ def evaluate(ds: xr.Dataset, claims: Sequence[Claim] = CLAIMS) -> list[Row]:
     return rows
 
 
+#: an error below this fraction of the value is rounding (every seed gives the same number up to
+#: the last bits of a sum: 1.2 ± 2.2e-16), printed as no error
+ROUNDING_ERROR = 1e-9
+
+
 def _format(value: float, error: float) -> str:
+    """``value ± error`` with the error to two significant digits and the value to the same
+    decimals; the value alone (3 significant digits) without an error, or with one at the
+    rounding level of the value (:data:`ROUNDING_ERROR`)."""
     if not np.isfinite(value):
         return "–"
-    if not np.isfinite(error) or error == 0:
+    if not np.isfinite(error) or error <= ROUNDING_ERROR * abs(value):
         return f"{value:.3g}"
     digits = max(0, 1 - int(math.floor(math.log10(abs(error))))) if error > 0 else 3
     return f"{value:.{digits}f} ± {error:.{digits}f}"
