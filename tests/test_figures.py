@@ -101,7 +101,7 @@ def test_figures_use_each_sample_at_its_largest_size(dataset):
     assert figures.run_sizes(dataset, "A") == [50, 100]
     assert figures.run_sizes(dataset, "C") == [100]
     figure = figures.figure08(dataset, "A")
-    labels = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
+    labels = [t.get_text() for t in figure.legends[0].get_texts()]
     assert labels == ["A (N = 100)", "C (N = 100)"]
 
 
@@ -110,7 +110,7 @@ def test_figure08_draws_one_curve_per_sample_and_its_legend_clear_of_the_axes(da
     for ax in figure.axes[:2]:
         # one errorbar container per sample: A at N = 100 and C at N = 100
         assert len(ax.containers) == 2
-    legend = figure.axes[1].get_legend()
+    legend = figure.legends[0]
     figure.canvas.draw()
     box = legend.get_window_extent()
     for ax in figure.axes[:2]:

@@ -606,15 +606,12 @@ def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
         ax.set_ylabel(ylabel)
         _panel_label(ax, f"({label})")
     handles = [axes[1].plot([], [], color=c, marker="o")[0] for c in colours]
-    axes[1].legend(
-        handles,
-        [text for _, _, text in series],
-        fontsize=7,
-        loc="upper center",
-        bbox_to_anchor=(-0.05, -0.14),
+    # one legend for both panels, below them (the constrained layout makes room): inside a
+    # panel it covers a sample's curve
+    figure.legend(
+        handles, [text for _, _, text in series], fontsize=7, loc="outside lower center",
         ncol=len(series),
-    )
-    figure.subplots_adjust(bottom=0.22)
+    )  # fmt: skip
     return figure
 
 
