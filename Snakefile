@@ -49,4 +49,5 @@ rule all:
         f"{RESULTS}/dataset.nc",
         FIGURES,
         f"{RESULTS}/fidelity.md",
+        f"{RESULTS}/fidelity.html",
     default_target: True

@@ -111,3 +111,13 @@ def test_a_rounding_level_error_prints_as_no_error():
     assert _format(1.2, 2.220446049250313e-16) == "1.2"
     assert _format(1.2, 0.0) == "1.2"
     assert _format(1.2345, 0.012) == "1.234 ± 0.012"
+
+
+def test_the_html_report_renders_the_markdown_tables(tmp_path):
+    from granet.study.fidelity import write_report_html
+
+    source = tmp_path / "fidelity.md"
+    source.write_text("# Fidelity report\n\n| claim | verdict |\n|---|---|\n| 3.3 | **✓** |\n")
+    page = write_report_html(source, tmp_path / "fidelity.html").read_text(encoding="utf-8")
+    assert "<table>" in page and "<td>3.3</td>" in page and "<strong>✓</strong>" in page
+    assert page.startswith("<!DOCTYPE html>") and "<h1>Fidelity report</h1>" in page

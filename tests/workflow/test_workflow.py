@@ -227,7 +227,7 @@ def test_report_holds_the_figures(study_run):
         )
     assert sum(name.endswith(".png") and "fig" in name for name in names) >= 10
     # beyond the paper, the headline result and the front page's description of the workflow
-    for stem in ("topology.png", "dimensions.png", "rigidity.png", "fidelity.md"):
+    for stem in ("topology.png", "dimensions.png", "rigidity.png", "fidelity.html"):
         assert any(name.endswith(stem) for name in names), stem
     assert "diagram_distances" in pages and "Zuriguel" in pages
 

@@ -6,7 +6,11 @@ rule fidelity:
         dataset=f"{RESULTS}/dataset.nc",
         code=source_files("study/fidelity.py"),
     output:
-        report(f"{RESULTS}/fidelity.md", caption="../report/fidelity.rst", category="Fidelity"),
+        doc=f"{RESULTS}/fidelity.md",
+        # the same, rendered for snakemake --report
+        html=report(
+            f"{RESULTS}/fidelity.html", caption="../report/fidelity.rst", category="Fidelity"
+        ),
     log:
         f"{RESULTS}/logs/fidelity.log",
     script:

@@ -829,3 +829,27 @@ def write_report(dataset: str | os.PathLike, path: str | os.PathLike) -> Path:
     with xr.open_dataset(dataset) as ds:
         ds = ds.load()
     return write_text_atomic(render_report(evaluate(ds), ds), path)
+
+
+#: the page around the report's HTML: readable tables in the workflow's HTML report
+_HTML_PAGE = """<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>Fidelity report</title>
+<style>
+body {{ font-family: sans-serif; max-width: 80em; margin: 1em auto; line-height: 1.4; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ border: 1px solid #bbb; padding: 0.2em 0.5em; vertical-align: top; }}
+th {{ background: #eee; }}
+</style></head><body>
+{body}
+</body></html>
+"""
+
+
+def write_report_html(report: str | os.PathLike, path: str | os.PathLike) -> Path:
+    """The Markdown report rendered as one HTML page (Python-Markdown with its tables
+    extension), written atomically: what ``snakemake --report`` shows."""
+    import markdown
+
+    text = Path(report).read_text(encoding="utf-8")
+    body = markdown.markdown(text, extensions=["tables"])
+    return write_text_atomic(_HTML_PAGE.format(body=body), path)
