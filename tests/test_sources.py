@@ -102,14 +102,19 @@ def test_readme_counts_are_the_designs():
     study = study_design(load("config.yaml"), check_parameters=False)
     small = study_design(load("config/test.yaml"), check_parameters=False)
     trade = workflow_design(read_grid(ROOT / "config" / "tradeoff.yaml"), load("config.yaml"))
-    # simulate + metrics jobs, then gather, figures, fidelity and all
-    jobs = len(study.packings()) + len(study.metric_jobs()) + 4
+
+    # simulate and metrics jobs, a diagram-distance job per pair of samples (one sample with
+    # itself included), then gather, figures, fidelity and all
+    def pairs(design):
+        return len(design.samples) * (len(design.samples) + 1) // 2
+
+    jobs = len(study.packings()) + len(study.metric_jobs()) + pairs(study) + 4
     expected = (
         f"({jobs} jobs: {len(study.packings())} simulations, {len(study.metric_jobs())} metric "
-        "jobs, gather, figures, fidelity)"
+        f"jobs, {pairs(study)} diagram-distance jobs, gather, figures, fidelity)"
     )
     assert expected in readme
-    small_jobs = len(small.packings()) + len(small.metric_jobs()) + 4
+    small_jobs = len(small.packings()) + len(small.metric_jobs()) + pairs(small) + 4
     assert f"`--configfile config/test.yaml` ({small_jobs} jobs)" in readme
     assert (
         f"({len(trade.points())} points: candidates at {len(trade.seeds)} seeds, the reference "
