@@ -12,18 +12,23 @@ from granet.study.dataset import gather
 from granet.testing.study import write_blocks
 
 
-@pytest.fixture(scope="module")
-def dataset(tmp_path_factory):
-    config = {
+def synthetic_config(stop: float) -> dict:
+    """The synthetic study of these tests: A at two sizes, C at one, 3 seeds, f = 0..stop."""
+    return {
         "preset": "paper",
         "presets": {"paper": {}},
         "dem": {},
         "samples": {"A": {}, "C": {"friction": 0.25}},
         "sizes": {"A": [50, 100], "C": [100]},
         "seeds": 3,
-        "thresholds": {"ranges": [{"start": 0.0, "stop": 2.5, "step": 0.1}]},
+        "thresholds": {"ranges": [{"start": 0.0, "stop": stop, "step": 0.1}]},
         "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
     }
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    config = synthetic_config(stop=2.5)
     paths = write_blocks(config, tmp_path_factory.mktemp("blocks"))
     return gather(paths, config)
 
@@ -189,16 +194,7 @@ def _with_rigidity(make):
 def rigidity_dataset(tmp_path_factory):
     from granet.testing import study
 
-    config = {
-        "preset": "paper",
-        "presets": {"paper": {}},
-        "dem": {},
-        "samples": {"A": {}, "C": {"friction": 0.25}},
-        "sizes": {"A": [50, 100], "C": [100]},
-        "seeds": 3,
-        "thresholds": {"ranges": [{"start": 0.0, "stop": 2.0, "step": 0.1}]},
-        "workflow": {"seed_block": 3, "threshold_batch_width": 3.0},
-    }
+    config = synthetic_config(stop=2.0)
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(study, "synthetic_metrics", _with_rigidity(study.synthetic_metrics))
         paths = write_blocks(config, tmp_path_factory.mktemp("rigidity-blocks"))

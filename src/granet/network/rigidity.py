@@ -989,6 +989,22 @@ def _check_thresholds(thresholds) -> np.ndarray:
     return values
 
 
+def _run_contacts(contacts: BulkContacts, game, bonds, thresholds, whole_curve, reduce=None):
+    """:func:`_run` on a packing's bulk contact network."""
+    return _run(
+        contacts.n_bulk,
+        game,
+        contacts.first,
+        contacts.second,
+        contacts.normal_force,
+        contacts.mean_force,
+        bonds,
+        thresholds,
+        whole_curve=whole_curve,
+        reduce=reduce,
+    )
+
+
 def rigidity_sweep(
     packing: xr.Dataset | str | os.PathLike | BulkContacts,
     thresholds=(),
@@ -1030,17 +1046,7 @@ def rigidity_sweep(
     check_count(contacts.n_bulk, MAX_GRAINS, "bulk grains of the packing",
                 "granet.limits.MAX_GRAINS")  # fmt: skip
     bonds = contact_bonds(contacts, game, friction, sliding_tolerance, without_tangential, sliding)
-    return _run(
-        contacts.n_bulk,
-        game,
-        contacts.first,
-        contacts.second,
-        contacts.normal_force,
-        contacts.mean_force,
-        bonds,
-        _check_thresholds(thresholds),
-        whole_curve=True,
-    )
+    return _run_contacts(contacts, game, bonds, _check_thresholds(thresholds), whole_curve=True)
 
 
 def rigid_clusters(
@@ -1065,17 +1071,8 @@ def rigid_clusters(
     check_count(contacts.n_bulk, MAX_GRAINS, "bulk grains of the packing",
                 "granet.limits.MAX_GRAINS")  # fmt: skip
     bonds = contact_bonds(contacts, game, friction, sliding_tolerance, without_tangential, sliding)
-    sweep = _run(
-        contacts.n_bulk,
-        game,
-        contacts.first,
-        contacts.second,
-        contacts.normal_force,
-        contacts.mean_force,
-        bonds,
-        np.array([check_threshold(threshold)]),
-        whole_curve=False,
-    )
+    thresholds = np.array([check_threshold(threshold)])
+    sweep = _run_contacts(contacts, game, bonds, thresholds, whole_curve=False)
     return sweep.clusters[0]
 
 
@@ -1112,18 +1109,7 @@ def rigidity_statistics(
         raise ValueError("thresholds must be a scalar or a one-dimensional array")
     for value in values[~(np.isfinite(values) & (values >= 0))][:1]:
         check_threshold(value)
-    sweep = _run(
-        contacts.n_bulk,
-        game,
-        contacts.first,
-        contacts.second,
-        contacts.normal_force,
-        contacts.mean_force,
-        bonds,
-        values,
-        whole_curve=False,
-        reduce=cluster_statistics,
-    )
+    sweep = _run_contacts(contacts, game, bonds, values, False, reduce=cluster_statistics)
     return _statistics_dataset(list(sweep.clusters), sweep.thresholds, sweep._attrs())
 
 
