@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
 
-from granet import figures
+from granet.figures import paper as figures
 from granet.network.synthetic import lattice_packing
 from granet.study.dataset import gather
 from granet.testing.study import write_blocks

@@ -96,7 +96,7 @@ rule percolation_gather:
 rule percolation_report:
     input:
         PERCOLATION_DATASET,
-        code=source_files("study/percolation.py", "figures.py"),
+        code=source_files("study/percolation.py", "figures/base.py"),
     output:
         doc=f"results/{PERCOLATION_NAME}.md",
         wrapping=report(

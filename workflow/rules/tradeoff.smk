@@ -120,7 +120,7 @@ rule tradeoff_report:
     input:
         "results/tradeoff.nc",
         code=source_files(
-            "study/tradeoff", "study/sweep.py", "study/statistics.py", "study/config.py", "figures.py"
+            "study/tradeoff", "study/sweep.py", "study/statistics.py", "study/config.py", "figures/base.py"
         ),
         # the same-moment paper/fast timing, when it was measured (a declared input, so that a
         # new measurement rewrites the document)

@@ -43,17 +43,16 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import NullFormatter
 
+from granet.figures.base import F_LABEL, MARKERS, new_figure, save_figure
 from granet.io import (
     METRICS_KIND,
     PACKING_KIND,
     GranetFileError,
-    atomic_output,
     load_packing,
     minimum_image,
     open_checked,
@@ -66,19 +65,10 @@ from granet.study.dataset import DATASET_KIND
 REFERENCE_SLOPE = 1.9
 #: threshold of Fig. 6
 CLUSTER_FIGURE_THRESHOLD = 1.2
-MARKERS = ("o", "s", "^", "D", "v", "<", ">", "p", "h", "*")
-F_LABEL = r"$f/\langle F\rangle$"
 
 
 # --------------------------------------------------------------------------------------------------
 # selection helpers
-
-
-def new_figure(width: float, height: float) -> Figure:
-    """A figure with constrained layout on the Agg canvas (no pyplot state, thread-safe)."""
-    figure = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(figure)
-    return figure
 
 
 def run_sizes(ds: xr.Dataset, sample: str) -> list[int]:
@@ -801,13 +791,6 @@ def figure_rigidity(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
         _panel_label(ax, label)
     axes[1].legend(fontsize=7, loc="upper right")
     return figure
-
-
-def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
-    """Save through a temporary file and a rename, so a figure file is never half-written."""
-    with atomic_output(path) as tmp:
-        figure.savefig(tmp, format=path.suffix.lstrip("."), dpi=dpi)
-    return path
 
 
 #: dims and variables the figures read from a study dataset
