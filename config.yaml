@@ -111,3 +111,10 @@ workflow:
   seed_block: 20
   threshold_batch_width: 1.5
   figure_packing: {sample: A, size: 2048, seed: 0}
+
+# The design file of each sub-study (snakemake --cores 2 calibration | percolation | tradeoff);
+# another one for a run: --config studies='{percolation: config/percolation-large.yaml}'.
+studies:
+  calibration: config/calibration.yaml
+  percolation: config/percolation.yaml
+  tradeoff: config/tradeoff.yaml

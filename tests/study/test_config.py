@@ -221,3 +221,29 @@ def test_integers_written_as_yaml_1_1_strings_are_numbers_on_every_path():
             StudyConfigError, match=rf"seeds: expected an integer >= 1, got '{value}'"
         ):
             study_design({**yaml.safe_load(text), "seeds": value})
+
+
+def test_study_file_is_the_default_or_the_configured_design_file():
+    from granet.study.config import STUDY_FILE_DEFAULTS, study_file
+
+    assert study_file({}, "percolation") == STUDY_FILE_DEFAULTS["percolation"]
+    given = {"studies": {"percolation": "config/percolation-large.yaml"}}
+    assert study_file(given, "percolation") == "config/percolation-large.yaml"
+    assert study_file(given, "tradeoff") == STUDY_FILE_DEFAULTS["tradeoff"]
+
+
+@pytest.mark.parametrize(
+    ("studies", "study", "named"),
+    [
+        ({"percolation": ""}, "percolation", "studies.percolation"),
+        ({"percolation": 3}, "percolation", "studies.percolation"),
+        ({"percolaton": "x.yaml"}, "percolation", "percolaton"),
+        ({}, "rigidity", "rigidity"),
+        ("config/x.yaml", "percolation", "studies"),
+    ],
+)
+def test_a_bad_studies_entry_is_refused_by_name(studies, study, named):
+    from granet.study.config import StudyConfigError, study_file
+
+    with pytest.raises(StudyConfigError, match=named):
+        study_file({"studies": studies}, study)

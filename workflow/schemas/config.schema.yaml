@@ -108,6 +108,17 @@ properties:
               sample: {type: string}
               size: {type: integer, minimum: 1}
               seed: {type: integer, minimum: 0}
+  studies:
+    type: object
+    description: >-
+      the design file of each sub-study, relative to the working directory (granet.study.config.
+      STUDY_FILE_DEFAULTS); e.g. --config studies='{percolation: config/percolation-large.yaml}'
+    additionalProperties: false
+    default: {}
+    properties:
+      calibration: {type: string, minLength: 1, default: "config/calibration.yaml"}
+      percolation: {type: string, minLength: 1, default: "config/percolation.yaml"}
+      tradeoff: {type: string, minLength: 1, default: "config/tradeoff.yaml"}
   limits:
     type: object
     description: >

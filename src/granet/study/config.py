@@ -41,6 +41,7 @@ except ImportError:  # pragma: no cover - exercised only without jsonschema
 
 __all__ = [
     "CONFIG_KEYS",
+    "STUDY_FILE_DEFAULTS",
     "WORKFLOW_DEFAULTS",
     "StudyConfigError",
     "check_results_location",
@@ -62,6 +63,7 @@ __all__ = [
     "schema_error_message",
     "simulation_overrides",
     "simulation_parameters",
+    "study_file",
     "study_limits",
 ]
 
@@ -76,7 +78,16 @@ CONFIG_KEYS = (
     "thresholds",
     "workflow",
     "limits",
+    "studies",
 )
+
+#: the design file of each sub-study (``studies:``), relative to the working directory; a run
+#: picks another with ``--config studies='{percolation: config/percolation-large.yaml}'``
+STUDY_FILE_DEFAULTS: dict[str, str] = {
+    "calibration": "config/calibration.yaml",
+    "percolation": "config/percolation.yaml",
+    "tradeoff": "config/tradeoff.yaml",
+}
 
 
 #: keys of the ``workflow:`` block with their defaults
@@ -142,6 +153,30 @@ def check_top_level_keys(
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))} (expected some of "
             f"{', '.join(known)})"
         )
+
+
+def study_file(config: Mapping[str, Any], study: str) -> str:
+    """The design file of sub-study ``study`` (``calibration``, ``percolation``, ``tradeoff``):
+    ``studies.<study>`` of the study config, else :data:`STUDY_FILE_DEFAULTS`.
+
+    Raises
+    ------
+    StudyConfigError for a study not in :data:`STUDY_FILE_DEFAULTS`, an unknown key under
+    ``studies:``, or a value that is not a non-empty string.
+    """
+    if study not in STUDY_FILE_DEFAULTS:
+        raise StudyConfigError(
+            f"studies: no sub-study {study!r} (expected one of {', '.join(STUDY_FILE_DEFAULTS)})"
+        )
+    given = require_mapping(config, "studies")
+    check_top_level_keys(given, tuple(STUDY_FILE_DEFAULTS), "studies")
+    value = given.get(study, STUDY_FILE_DEFAULTS[study])
+    if not isinstance(value, str) or not value.strip():
+        raise StudyConfigError(
+            f"studies.{study}: expected the path of its design file, e.g. "
+            f"{STUDY_FILE_DEFAULTS[study]}, got {value!r}"
+        )
+    return value
 
 
 def study_limits(config: Mapping[str, Any]) -> dict[str, int]:
