@@ -39,7 +39,9 @@ presets:
   # calibration.md), as named protocols: the threshold rule at a lower final pressure P* with
   # the wall speed set by the quasi-static number u = v sqrt(k_n m) / (P d) at each sample's
   # own P (sample D's pressure_factor 1.5 included), the relaxation tolerance scaled with
-  # (P*/3000)^2 as the scan did. Not verified by a contract (the default is the reference of
+  # (P*/3000)^2 as the scan did (granet.dem.parameters.relaxation_tolerance_at, with P* itself:
+  # sample D relaxes to the tolerance of P*, not of its 1.5 P*; tests/study/test_single_source.py
+  # recomputes these numbers). Not verified by a contract (the default is the reference of
   # every contract); max_steps raised: at dt = 1e-4 a packing takes about 5.8 M steps.
   # low_pressure is the scan's winner (12.5 of 18 statements at A/1024, the old default 9):
   # P(k) peaks at 3, but the study costs about 20x the default's steps (about 12 CPU-hours on

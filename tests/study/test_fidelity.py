@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granet.study import fidelity
+from granet.study import fidelity, paper
 from granet.study.fidelity import Estimate, semilog_slope, verdict
 from granet.study.statistics import crossing_threshold
+
+from .support import ROOT
 
 F = np.round(np.arange(61) * 0.05, 6)
 K = np.arange(17)
@@ -71,11 +73,12 @@ def _rows(ds):
 
 
 def test_claims_reproduced_on_paper_like_data():
-    ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
+    slope = paper.NODE_FRACTION_SLOPE.value
+    ds = _dataset(slope=slope, peak=paper.GEODESIC_PEAK.value, triangles_at_1_5=0.0)
     rows = _rows(ds)
     assert {key: row.overall for key, row in rows.items()} == dict.fromkeys(KEYS, "reproduced")
     slopes = [e.value for e in rows["node_fraction_slope"].estimates]
-    assert np.allclose(slopes, 1.9, atol=0.02)
+    assert np.allclose(slopes, slope, atol=0.02)
 
 
 def test_claims_not_reproduced_when_the_data_differ():
@@ -121,3 +124,15 @@ def test_the_html_report_renders_the_markdown_tables(tmp_path):
     page = write_report_html(source, tmp_path / "fidelity.html").read_text(encoding="utf-8")
     assert "<table>" in page and "<td>3.3</td>" in page and "<strong>✓</strong>" in page
     assert page.startswith("<!DOCTYPE html>") and "<h1>Fidelity report</h1>" in page
+
+
+def test_the_committed_report_renders_again_from_the_committed_dataset():
+    """results/fidelity.md is what the claims give on results/dataset.nc, byte for byte: the
+    claims' words, ranges and readings (built from granet.study.paper) print as committed."""
+    dataset, report = ROOT / "results" / "dataset.nc", ROOT / "results" / "fidelity.md"
+    if not dataset.exists() or not report.exists():
+        pytest.skip("the committed study results are not in this checkout")
+    with xr.open_dataset(dataset) as ds:
+        ds = ds.load()
+    text = fidelity.render_report(fidelity.evaluate(ds), ds)
+    assert text == report.read_text(encoding="utf-8")

@@ -65,7 +65,9 @@ GATHER_CODE = source_files(
     "study/topology.py",
     "network/topology.py",
 )
-FIGURES_CODE = source_files("figures/__init__.py", "figures/base.py", "figures/paper.py")
+FIGURES_CODE = source_files(
+    "figures/__init__.py", "figures/base.py", "figures/paper.py", "study/paper.py"
+)
 
 SAMPLE_PARAMETERS = {
     sample: parameter_record(simulation_parameters(config, sample))

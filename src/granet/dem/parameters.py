@@ -206,6 +206,54 @@ class SimulationParameters:
         return dataclasses.replace(self, **changes)
 
 
+def relaxation_tolerance_at(params: SimulationParameters, target_pressure: float) -> float:
+    """The kinetic-energy tolerance of the protocol of ``params`` carried to another target P*.
+
+    The energy left when relaxation ends must stay small against the elastic energy of a
+    contact, (P* d)² / 2 k_n, so the tolerance scales as P*²:
+    ``kinetic_energy_tolerance · (target_pressure / params.target_pressure)²`` (the default,
+    9e-3 m g d at P* = 3000, is 1e-5 at P* = 100). The one home of this rule: the protocol
+    scan (granet.study.calibration.design) and the presets ``low_pressure`` and
+    ``low_pressure_300`` of config.yaml follow it.
+
+    The pressure is the target P* before ``pressure_factor``: every sample of one protocol
+    relaxes to the same tolerance. Sample D (1.5 P*) keeps the tolerance of P*, not that of its
+    own pressure (a test (1/1.5)² ≈ 0.44 times stricter against its own contacts' energy), as
+    the default protocol has always run it; following D's own pressure would change D's default
+    packings. Its wall speed, by contrast, follows its own pressure (the quasi-static number).
+
+    Parameters
+    ----------
+    params : the protocol whose ``kinetic_energy_tolerance`` and ``target_pressure`` are carried
+        (``pressure_factor`` is not read).
+    target_pressure : the new target P* [m g / d], finite and > 0.
+
+    Returns
+    -------
+    The tolerance at ``target_pressure`` [m g d].
+
+    Raises
+    ------
+    TypeError when ``params`` is not a :class:`SimulationParameters`; ValueError when
+    ``target_pressure`` is not a finite number > 0.
+    """
+    if not isinstance(params, SimulationParameters):
+        raise TypeError(
+            f"relaxation_tolerance_at: params must be SimulationParameters, got {type(params)!r}"
+        )
+    if (
+        isinstance(target_pressure, bool)
+        or not isinstance(target_pressure, (int, float))
+        or not math.isfinite(target_pressure)
+        or target_pressure <= 0
+    ):
+        raise ValueError(
+            f"relaxation_tolerance_at: target_pressure must be a finite number > 0, "
+            f"got {target_pressure!r}"
+        )
+    return params.kinetic_energy_tolerance * (target_pressure / params.target_pressure) ** 2
+
+
 #: overrides of each sample on top of the base parameters (docs/architecture.md)
 SAMPLES: dict[str, dict[str, Any]] = {
     "A": {},

@@ -60,11 +60,14 @@ from granet.io import (
 )
 from granet.network.graph import bulk_contacts, wrap_into_box
 from granet.study.dataset import DATASET_KIND
+from granet.study.paper import CLUSTER_EXPONENT, CLUSTER_THRESHOLD, NODE_FRACTION_SLOPE
 
-#: slope of the reference lines of Figs. 5 and 6 (the paper's 1.9)
-REFERENCE_SLOPE = 1.9
-#: threshold of Fig. 6
-CLUSTER_FIGURE_THRESHOLD = 1.2
+#: slope of the reference line of Fig. 5's inset: the paper's nodes/N slope (section 3.3)
+REFERENCE_SLOPE = NODE_FRACTION_SLOPE.value
+#: slope of the reference line of Fig. 6: the paper's cluster exponent at f/<F> = 1.2 (section 3.4)
+CLUSTER_REFERENCE_SLOPE = CLUSTER_EXPONENT.value
+#: threshold of Fig. 6 (the paper's n(s, 1.2))
+CLUSTER_FIGURE_THRESHOLD = CLUSTER_THRESHOLD.value
 
 
 # --------------------------------------------------------------------------------------------------
@@ -482,10 +485,10 @@ def figure06(
         x = np.geomspace(first[0][0], max(first[0][-1], first[0][0] * 10), 50)
         ax.plot(
             x,
-            first[1][0] * (x / first[0][0]) ** -REFERENCE_SLOPE,
+            first[1][0] * (x / first[0][0]) ** -CLUSTER_REFERENCE_SLOPE,
             "k--",
             linewidth=1,
-            label=f"slope {-REFERENCE_SLOPE:g} (paper)",
+            label=f"slope {-CLUSTER_REFERENCE_SLOPE:g} (paper)",
         )
     ax.set_xscale("log")
     ax.set_yscale("log")

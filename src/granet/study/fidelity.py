@@ -4,7 +4,9 @@ study dataset, one row each, every number computed from the dataset.
 Each :class:`Claim` quotes the paper's words and section, names the paper's value as a range
 (how its words are read is stated in ``reading``) and computes our value with its uncertainty
 from the dataset: the seed mean ± SEM, or, for the location of a peak or a crossing, the spread
-of that location over bootstrap resamples of the seeds. One verdict rule serves every claim:
+of that location over bootstrap resamples of the seeds. The paper's numbers, their words and
+the half-widths of their reading have one home, :mod:`granet.study.paper`: every range below is
+built from it. One verdict rule serves every claim:
 
 - **reproduced**: the interval value ± 2 σ meets the paper's range; for a one-sided statement (a
   sign or a bound) the whole interval lies on the paper's side;
@@ -29,6 +31,7 @@ import numpy as np
 import xarray as xr
 
 from granet.io import write_text_atomic
+from granet.study import paper
 from granet.study.statistics import crossing_threshold
 
 __all__ = [
@@ -436,7 +439,9 @@ def _change(f_from: float, f_to: float):
 def _triangle_seeds(ds: xr.Dataset) -> list[Estimate]:
     out = []
     for sample, n in _cases(ds, sizes=LARGEST):
-        values = np.asarray(_at(_per_seed(ds, "triangles", sample, n), 1.5).values)
+        values = np.asarray(
+            _at(_per_seed(ds, "triangles", sample, n), paper.NO_TRIANGLES_BEYOND.value).values
+        )
         out.append(Estimate(float(np.mean(values > 0)), 0.0, _label(sample, n), "triangles"))
     return out
 
@@ -515,14 +520,18 @@ def _drop_difference(ds: xr.Dataset) -> list[Estimate]:
 
 
 ALL_SAMPLES_LARGEST = {"sizes": LARGEST}
+#: the nodes/N fit range of the verdict row ("beyond f/<F> = 1", read over 1 ≤ f/<F> ≤ 2)
+SLOPE_VERDICT_RANGE = SLOPE_RANGES["1_2"]
+#: 'almost zero' read as below this fraction of N
+ALMOST_ZERO = 0.02
 
 CLAIMS: tuple[Claim, ...] = (
     Claim(
         "degree_mode",
-        "3.1",
-        "In all the cases the maximum P(k) is found for k = 3",
-        (3.0, 3.0),
-        "the mode of P(k) at f/<F> = 0 is k = 3",
+        paper.DEGREE_MODE.section,
+        paper.DEGREE_MODE.quote,
+        paper.DEGREE_MODE.reading_range,
+        f"the mode of P(k) at f/<F> = 0 is k = {paper.DEGREE_MODE.value:g}",
         _per_seed_scalar(
             ["degree_distribution"],
             lambda ds, name, s, n: np.asarray(
@@ -532,10 +541,11 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     Claim(
         "degree_2_to_4",
-        "3.1",
-        "around 95% of the particles present values of k between 2 and 4",
-        (0.925, 0.975),
-        "'around 95%' read to the nearest 5 %",
+        paper.DEGREE_2_TO_4_SHARE.section,
+        paper.DEGREE_2_TO_4_SHARE.quote,
+        paper.DEGREE_2_TO_4_SHARE.reading_range,
+        f"'around {100 * paper.DEGREE_2_TO_4_SHARE.value:g}%' read to the nearest "
+        f"{200 * paper.DEGREE_2_TO_4_SHARE.half_width:g} %",
         _per_seed_scalar(
             ["degree_distribution", "degree_distribution_interior"],
             _degree_share(2, 4),
@@ -571,20 +581,20 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     Claim(
         "geodesic_peak",
-        "3.2",
-        "The peak [of l*] near f/<F> = 1",
-        (0.9, 1.1),
-        "'near 1' read as within ±0.1",
+        paper.GEODESIC_PEAK.section,
+        paper.GEODESIC_PEAK.quote,
+        paper.GEODESIC_PEAK.reading_range,
+        f"'near {paper.GEODESIC_PEAK.value:g}' read as within ±{paper.GEODESIC_PEAK.half_width:g}",
         _peak("geodesic_distance_norm", _argmax),
     ),
     Claim(
         "node_fraction_slope",
-        "3.3",
-        "The number of nodes in the network decays exponentially, the line in both figures has "
-        "slope 1.9, as the force threshold is increased beyond f/<F> = 1",
-        (1.85, 1.95),
-        "−d ln(nodes/N)/d(f/<F>) over 1 ≤ f/<F> ≤ 2, per seed",
-        _per_seed_scalar(["node_fraction"], _node_slope(1.0, 2.0)),
+        paper.NODE_FRACTION_SLOPE.section,
+        paper.NODE_FRACTION_SLOPE.quote,
+        paper.NODE_FRACTION_SLOPE.reading_range,
+        f"−d ln(nodes/N)/d(f/<F>) over {SLOPE_VERDICT_RANGE[0]:g} ≤ f/<F> ≤ "
+        f"{SLOPE_VERDICT_RANGE[1]:g}, per seed",
+        _per_seed_scalar(["node_fraction"], _node_slope(*SLOPE_VERDICT_RANGE)),
     ),
     Claim(
         "node_fraction_below_one",
@@ -596,62 +606,65 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     Claim(
         "largest_cluster_drop",
-        "3.3",
-        "The largest cluster size dramatically drops in the vicinity of f/<F> = 1",
-        (0.9, 1.1),
-        "the f/<F> where the largest cluster falls below N/2, within ±0.1 of 1",
+        paper.LARGEST_CLUSTER_DROP.section,
+        paper.LARGEST_CLUSTER_DROP.quote,
+        paper.LARGEST_CLUSTER_DROP.reading_range,
+        "the f/<F> where the largest cluster falls below N/2, within "
+        f"±{paper.LARGEST_CLUSTER_DROP.half_width:g} of {paper.LARGEST_CLUSTER_DROP.value:g}",
         _per_seed_scalar(["largest_cluster_fraction"], _crossing_reduce(0.5)),
     ),
     Claim(
         "largest_cluster_zero",
-        "3.3",
-        "[the largest cluster] is almost zero beyond f/<F> ≃ 1.5",
-        (0.0, 0.02),
-        "'almost zero' read as below 2 % of N at f/<F> = 1.5",
-        _per_seed_scalar(["largest_cluster_fraction"], _value_at(1.5)),
+        paper.LARGEST_CLUSTER_GONE.section,
+        paper.LARGEST_CLUSTER_GONE.quote,
+        (0.0, ALMOST_ZERO),
+        f"'almost zero' read as below {100 * ALMOST_ZERO:g} % of N at f/<F> = "
+        f"{paper.LARGEST_CLUSTER_GONE.value:g}",
+        _per_seed_scalar(["largest_cluster_fraction"], _value_at(paper.LARGEST_CLUSTER_GONE.value)),
     ),
     Claim(
         "cluster_exponent_1_2",
-        "3.4",
-        "n(s, 1.2) ... In logarithmic scale it can be fitted by a line whose slope, in this case "
-        "is around 1.9",
-        (1.85, 1.95),
-        "|α| at f/<F> = 1.2, samples at N = 2048",
-        _pooled_mle(1.2),
+        paper.CLUSTER_EXPONENT.section,
+        paper.CLUSTER_EXPONENT.quote,
+        paper.CLUSTER_EXPONENT.reading_range,
+        f"|α| at f/<F> = {paper.CLUSTER_THRESHOLD.value:g}, samples at N = 2048",
+        _pooled_mle(paper.CLUSTER_THRESHOLD.value),
     ),
     Claim(
         "cluster_size_peak",
-        "3.4",
-        "a peak [of <s>] around f/<F> ≃ 1.2",
-        (1.1, 1.3),
-        "'around 1.2' read as within ±0.1",
+        paper.CLUSTER_SIZE_PEAK.section,
+        paper.CLUSTER_SIZE_PEAK.quote,
+        paper.CLUSTER_SIZE_PEAK.reading_range,
+        f"'around {paper.CLUSTER_SIZE_PEAK.value:g}' read as within "
+        f"±{paper.CLUSTER_SIZE_PEAK.half_width:g}",
         _peak("mean_cluster_size", _argmax, **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "cluster_exponent_minimum",
-        "3.4",
-        "accompanied by a minimum in α(f/<F>) around f/<F> = 1.5",
-        (1.4, 1.6),
-        "the f/<F> of the smallest |α| over 1 ≤ f/<F> ≤ 3, within ±0.1 of 1.5 "
-        f"(curve points with at least {MIN_SEEDS} seeds)",
+        paper.CLUSTER_EXPONENT_MINIMUM.section,
+        paper.CLUSTER_EXPONENT_MINIMUM.quote,
+        paper.CLUSTER_EXPONENT_MINIMUM.reading_range,
+        "the f/<F> of the smallest |α| over 1 ≤ f/<F> ≤ 3, within "
+        f"±{paper.CLUSTER_EXPONENT_MINIMUM.half_width:g} of "
+        f"{paper.CLUSTER_EXPONENT_MINIMUM.value:g} (curve points with at least {MIN_SEEDS} seeds)",
         _alpha_minimum,
     ),
     Claim(
         "mass_dimension_1_8",
-        "3.5",
-        "Both dimensions are fairly equal to 1.8 for values of f/<F>, roughly, lower than 1 "
-        "[the mass dimension]",
-        (1.75, 1.85),
-        "the mean of d_M over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
+        paper.FRACTAL_DIMENSION.section,
+        paper.FRACTAL_DIMENSION.quote + " [the mass dimension]",
+        paper.FRACTAL_DIMENSION.reading_range,
+        "the mean of d_M over 0 ≤ f/<F> < 1, within "
+        f"±{paper.FRACTAL_DIMENSION.half_width:g} of {paper.FRACTAL_DIMENSION.value:g}",
         _per_seed_scalar(MASS_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
         "box_dimension_1_8",
-        "3.5",
-        "Both dimensions are fairly equal to 1.8 for values of f/<F>, roughly, lower than 1 "
-        "[the box-counting dimension]",
-        (1.75, 1.85),
-        "the mean of d_B over 0 ≤ f/<F> < 1, within ±0.05 of 1.8",
+        paper.FRACTAL_DIMENSION.section,
+        paper.FRACTAL_DIMENSION.quote + " [the box-counting dimension]",
+        paper.FRACTAL_DIMENSION.reading_range,
+        "the mean of d_B over 0 ≤ f/<F> < 1, within "
+        f"±{paper.FRACTAL_DIMENSION.half_width:g} of {paper.FRACTAL_DIMENSION.value:g}",
         _per_seed_scalar(BOX_VARIANTS, _mean_over(0.0, 1.0), **ALL_SAMPLES_LARGEST),
     ),
     Claim(
@@ -692,18 +705,20 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     Claim(
         "no_triangles",
-        "3.6",
-        "There are no triangles beyond f/<F> ≥ 1.5",
+        paper.NO_TRIANGLES_BEYOND.section,
+        paper.NO_TRIANGLES_BEYOND.quote,
         (0.0, 0.0),
-        "the fraction of seeds with a triangle at f/<F> = 1.5 is 0",
+        f"the fraction of seeds with a triangle at f/<F> = {paper.NO_TRIANGLES_BEYOND.value:g} "
+        "is 0",
         _triangle_seeds,
     ),
     Claim(
         "weak_network",
-        "4",
-        "one 'weak' network composed of small forces and containing around 60% of grains",
-        (0.55, 0.65),
-        "'around 60%' read to the nearest 10 %; grains with a weak contact, and "
+        paper.WEAK_NETWORK_SHARE.section,
+        paper.WEAK_NETWORK_SHARE.quote,
+        paper.WEAK_NETWORK_SHARE.reading_range,
+        f"'around {100 * paper.WEAK_NETWORK_SHARE.value:g}%' read to the nearest "
+        f"{200 * paper.WEAK_NETWORK_SHARE.half_width:g} %; grains with a weak contact, and "
         "(as in Radjai et al. 1998) contacts with F ≤ <F>",
         _per_seed_scalar(
             ["weak_fraction", "weak_contact_fraction"], _value_at(0.0), **ALL_SAMPLES_LARGEST

@@ -22,6 +22,7 @@ import numpy as np
 
 from granet.dem import ContactLaw, SimulationError, SimulationParameters
 from granet.dem.integrate import check_time_step
+from granet.dem.parameters import relaxation_tolerance_at
 from granet.dem.state import disc_mass
 from granet.study import sweep
 from granet.study.config import (
@@ -216,9 +217,11 @@ def calibration_design(
             **changes,
             "stopping": "threshold",
             "target_pressure": pressure,
-            # the energy left must stay small against a contact's elastic energy (P* d)^2/2k_n
-            "kinetic_energy_tolerance": study["kinetic_energy_tolerance"]
-            * (pressure / study["target_pressure"]) ** 2,
+            # the energy left must stay small against a contact's elastic energy (P* d)^2/2k_n:
+            # the study's tolerance carried to P* (sample D's too: the rule reads P*, not 1.5 P*)
+            "kinetic_energy_tolerance": relaxation_tolerance_at(
+                SimulationParameters(**study), pressure
+            ),
         }
         params = SimulationParameters(**values)
         params = params.replace(wall_speed=wall_speed(params, number))
