@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
 
-from granet.figures import paper as figures
+from granet import figures
+from granet.figures import paper
 from granet.network.synthetic import lattice_packing
 from granet.study.dataset import gather
 from granet.testing.study import write_blocks
@@ -146,11 +147,11 @@ def test_figure08_cuts_where_the_largest_cluster_is_small_and_shares_y(dataset):
 
 def test_figure07_inset_is_positive_and_needs_enough_seeds(dataset, monkeypatch):
     # the synthetic study has 3 seeds: require all of them, then one more than there are
-    monkeypatch.setattr(figures, "MIN_EXPONENT_SEEDS", 3)
+    monkeypatch.setattr(paper, "MIN_EXPONENT_SEEDS", 3)
     inset = figures.figure07(dataset, "A").axes[0].child_axes[0]
     values = np.concatenate([c.lines[0].get_ydata() for c in inset.containers])
     assert values.size and (values[np.isfinite(values)] > 0).all()
-    monkeypatch.setattr(figures, "MIN_EXPONENT_SEEDS", 4)
+    monkeypatch.setattr(paper, "MIN_EXPONENT_SEEDS", 4)
     inset = figures.figure07(dataset, "A").axes[0].child_axes[0]
     assert sum(c.lines[0].get_xdata().size for c in inset.containers) == 0
 

@@ -66,7 +66,8 @@ GATHER_CODE = source_files(
     "network/topology.py",
 )
 FIGURES_CODE = source_files(
-    "figures/__init__.py", "figures/base.py", "figures/paper.py", "study/paper.py"
+    *(f"figures/{name}.py" for name in ("__init__", "base", "curves", "paper", "beyond", "study")),
+    "study/paper.py",
 )
 
 SAMPLE_PARAMETERS = {

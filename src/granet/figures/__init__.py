@@ -1,12 +1,25 @@
-"""Plotting, the top layer of granet: the paper's ten figures and the figures beyond it
-(:mod:`granet.figures.paper`), built on :mod:`granet.figures.base`. The study code below never
-imports this package; plots of the sub-studies live here beside the paper's.
+"""Plotting, the top layer of granet; the study code below never imports this package.
 
-The names of :mod:`granet.figures.paper` are re-exported, so ``from granet.figures import
-make_figures`` keeps working.
+======================  ===========================================================================
+module                  content
+======================  ===========================================================================
+``base``                the Agg-canvas figure, the atomic save, the f/<F> label, the markers
+``curves``              a study dataset's seed-mean curves against f/<F> (selection and drawing)
+``paper``               the paper's ten figures (Fig. 1: one packing's force network)
+``beyond``              beyond the paper: persistent homology, rigidity
+``study``               every figure of the study from its dataset (``make_figures``)
+``calibration``,        the sub-studies' plots
+``percolation``,
+``tradeoff``
+======================  ===========================================================================
+
+The names of the study's figures are re-exported here (``from granet.figures import
+make_figures``); the sub-studies' plots are imported by their module's name.
 """
 
 from granet.figures.base import F_LABEL, MARKERS, new_figure, save_figure
+from granet.figures.beyond import figure_rigidity, figure_topology
+from granet.figures.curves import run_samples, run_sizes
 from granet.figures.paper import (
     CLUSTER_FIGURE_THRESHOLD,
     DATASET_FIGURES,
@@ -25,14 +38,9 @@ from granet.figures.paper import (
     figure09,
     figure10,
     figure_dimension_estimators,
-    figure_rigidity,
-    figure_topology,
-    load_study_dataset,
     log_binned,
-    make_figures,
-    run_samples,
-    run_sizes,
 )
+from granet.figures.study import load_study_dataset, make_figures
 
 __all__ = [
     "CLUSTER_FIGURE_THRESHOLD",

@@ -27,19 +27,14 @@ fig   content
 10    P(k) of the weak (F <= <F>) and strong (F > <F>) subnetworks of the reference sample
 ====  ============================================================================================
 
-Beyond the paper, :func:`figure_topology` (file ``topology``): the Betti curves β0(f), β1(f) of
-the force filtration and the distance matrices of the persistence diagrams (``docs/topology.md``);
-:func:`figure_rigidity` (file ``rigidity``): the largest rigid cluster beside Fig. 5's largest
-connected cluster, and the floppy modes per grain (``docs/rigidity.md``).
+Beside Fig. 8, :func:`figure_dimension_estimators` (file ``dimensions``) draws every dimension
+estimator. The figures beyond the paper (topology, rigidity) are in :mod:`granet.figures.beyond`;
+:func:`granet.figures.study.make_figures` writes them all.
 
 Figures are built on :class:`matplotlib.figure.Figure` directly (Agg canvas, no pyplot state).
 """
 
 from __future__ import annotations
-
-import os
-from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -48,18 +43,16 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import NullFormatter
 
-from granet.figures.base import F_LABEL, MARKERS, new_figure, save_figure
-from granet.io import (
-    METRICS_KIND,
-    PACKING_KIND,
-    GranetFileError,
-    load_packing,
-    minimum_image,
-    open_checked,
-    packing_box,
+from granet.figures.base import F_LABEL, MARKERS, new_figure
+from granet.figures.curves import (
+    curve_series,
+    panel_label,
+    plot_against_f,
+    run_sizes,
+    seed_curve,
 )
+from granet.io import minimum_image, packing_box
 from granet.network.graph import bulk_contacts, wrap_into_box
-from granet.study.dataset import DATASET_KIND
 from granet.study.paper import CLUSTER_EXPONENT, CLUSTER_THRESHOLD, NODE_FRACTION_SLOPE
 
 #: slope of the reference line of Fig. 5's inset: the paper's nodes/N slope (section 3.3)
@@ -74,74 +67,9 @@ CLUSTER_FIGURE_THRESHOLD = CLUSTER_THRESHOLD.value
 # selection helpers
 
 
-def run_sizes(ds: xr.Dataset, sample: str) -> list[int]:
-    """The sizes N at which ``sample`` is run (``run == 1``), ascending."""
-    run = ds["run"].sel(sample=sample).values
-    return [int(n) for n, flag in zip(ds["N"].values, run, strict=True) if flag]
-
-
-def run_samples(ds: xr.Dataset) -> list[str]:
-    """Samples run at some size, in dataset order."""
-    return [str(s) for s in ds["sample"].values if run_sizes(ds, str(s))]
-
-
-def _curve(ds: xr.Dataset, name: str, sample: str, n: int, **sel) -> tuple[np.ndarray, np.ndarray]:
-    """Seed mean and SEM of ``name`` at (sample, N), optionally further selected."""
-    mean = ds[f"{name}_mean"].sel(sample=sample, N=n, **sel)
-    sem = ds[f"{name}_sem"].sel(sample=sample, N=n, **sel)
-    return np.asarray(mean.values, dtype=float), np.nan_to_num(np.asarray(sem.values, dtype=float))
-
-
 def _nearest_f(ds: xr.Dataset, value: float) -> float:
     f = ds["f"].values
     return float(f[np.argmin(np.abs(f - value))])
-
-
-def _series(ds: xr.Dataset, reference_sample: str, by: str) -> list[tuple[str, int, str]]:
-    """(sample, N, label) of the curves of a panel: ``by="size"`` the reference sample at each N
-    (largest first, as in the paper's legends), ``by="sample"`` every sample at its largest N."""
-    if by == "size":
-        return [
-            (reference_sample, n, f"N = {n}") for n in reversed(run_sizes(ds, reference_sample))
-        ]
-    return [(s, run_sizes(ds, s)[-1], f"{s} (N = {run_sizes(ds, s)[-1]})") for s in run_samples(ds)]
-
-
-def _plot_against_f(ax, ds, name, series, logy: bool = False, markersize: float = 3.5) -> None:
-    f = ds["f"].values
-    low, high = np.inf, 0.0
-    for index, (sample, n, label) in enumerate(series):
-        mean, sem = _curve(ds, name, sample, n)
-        if logy:
-            keep = mean > 0
-            mean, sem, x = mean[keep], sem[keep], f[keep]
-            # a bar reaching zero has no place on a log axis: its lower end is cut (below)
-            yerr = (np.minimum(sem, 0.999 * mean), sem)
-            if mean.size:
-                low = min(low, float(mean.min()))
-                high = max(high, float((mean + sem).max()))
-        else:
-            x, yerr = f, sem
-        ax.errorbar(
-            x,
-            mean,
-            yerr=yerr,
-            marker=MARKERS[index % len(MARKERS)],
-            markersize=markersize,
-            linewidth=1,
-            capsize=1.5,
-            label=label,
-        )
-    if logy:
-        ax.set_yscale("log")
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        if np.isfinite(low) and high > 0:
-            ax.set_ylim(low / 3, high * 1.5)
-    ax.set_xlabel(F_LABEL)
-
-
-def _panel_label(ax, text: str) -> None:
-    ax.set_title(text, loc="left", fontweight="bold", fontsize=10)
 
 
 def _exponential_reference(ax, ds, name, series, slope: float, start: float = 1.0) -> None:
@@ -150,7 +78,7 @@ def _exponential_reference(ax, ds, name, series, slope: float, start: float = 1.
         return
     f = ds["f"].values
     sample, n, _ = series[0]
-    mean, _ = _curve(ds, name, sample, n)
+    mean, _ = seed_curve(ds, name, sample, n)
     anchor = np.argmin(np.abs(f - start))
     if not np.isfinite(mean[anchor]) or mean[anchor] <= 0:
         return
@@ -341,8 +269,8 @@ def figure02(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Fig
     k = ds["k"].values
     keep = k <= k_max
     for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
-        for index, (sample, n, text) in enumerate(_series(ds, reference_sample, by)):
-            mean, sem = _curve(ds, "degree_distribution", sample, n, f=f0)
+        for index, (sample, n, text) in enumerate(curve_series(ds, reference_sample, by)):
+            mean, sem = seed_curve(ds, "degree_distribution", sample, n, f=f0)
             ax.errorbar(
                 k[keep],
                 mean[keep],
@@ -356,7 +284,7 @@ def figure02(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Fig
         ax.set_xlabel("$k$")
         ax.set_ylabel("$P(k)$")
         ax.legend(fontsize=8, title=reference_sample if by == "size" else None)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
     return figure
 
 
@@ -364,10 +292,10 @@ def figure03(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     """Fig. 3: mean degree <k> against f/<F>, (a) reference sample at each N, (b) all samples."""
     figure = new_figure(10.0, 4.2)
     for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
-        _plot_against_f(ax, ds, "mean_degree", _series(ds, reference_sample, by))
+        plot_against_f(ax, ds, "mean_degree", curve_series(ds, reference_sample, by))
         ax.set_ylabel(r"$\langle k\rangle$")
         ax.legend(fontsize=8)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
     return figure
 
 
@@ -379,15 +307,15 @@ def figure04(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     axes = figure.subplots(1, 2)
     panels = (("geodesic_distance_norm", "$l^*$"), ("diameter_norm", "$D^*$"))
     for ax, (name, ylabel), label in zip(axes, panels, "ab", strict=True):
-        _plot_against_f(ax, ds, name, _series(ds, reference_sample, "size"))
+        plot_against_f(ax, ds, name, curve_series(ds, reference_sample, "size"))
         ax.set_ylabel(ylabel)
         ax.legend(fontsize=7, loc="lower left", title=reference_sample)
         inset = ax.inset_axes((0.58, 0.55, 0.4, 0.42))
-        _plot_against_f(inset, ds, name, _series(ds, reference_sample, "sample"), markersize=2)
+        plot_against_f(inset, ds, name, curve_series(ds, reference_sample, "sample"), markersize=2)
         inset.tick_params(labelsize=6)
         inset.set_xlabel(F_LABEL, fontsize=6)
         inset.legend(fontsize=5)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
     return figure
 
 
@@ -397,18 +325,18 @@ def figure05(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     e^{-1.9 (f - 1)} (slope -1.9 in ln), anchored at f/<F> = 1 on the first curve."""
     figure = new_figure(10.0, 4.2)
     for ax, by, label in zip(figure.subplots(1, 2), ("size", "sample"), "ab", strict=True):
-        series = _series(ds, reference_sample, by)
-        _plot_against_f(ax, ds, "largest_cluster_fraction", series)
+        series = curve_series(ds, reference_sample, by)
+        plot_against_f(ax, ds, "largest_cluster_fraction", series)
         ax.set_ylabel("largest cluster / $N$")
         ax.legend(fontsize=7, loc="lower left")
         inset = ax.inset_axes((0.55, 0.5, 0.43, 0.47))
-        _plot_against_f(inset, ds, "node_fraction", series, logy=True, markersize=2)
+        plot_against_f(inset, ds, "node_fraction", series, logy=True, markersize=2)
         _exponential_reference(inset, ds, "node_fraction", series, REFERENCE_SLOPE)
         inset.legend(handles=inset.get_lines()[-1:], fontsize=6, loc="lower left")
         inset.set_ylabel("nodes / $N$", fontsize=6)
         inset.set_xlabel(F_LABEL, fontsize=6)
         inset.tick_params(labelsize=6)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
     return figure
 
 
@@ -450,8 +378,8 @@ def figure06(
     f_value = _nearest_f(ds, threshold)
     s = ds["s"].values.astype(float)
     first = None
-    for index, (sample, n, text) in enumerate(_series(ds, reference_sample, "sample")):
-        mean, _ = _curve(ds, "cluster_size_distribution", sample, n, f=f_value)
+    for index, (sample, n, text) in enumerate(curve_series(ds, reference_sample, "sample")):
+        mean, _ = seed_curve(ds, "cluster_size_distribution", sample, n, f=f_value)
         x, y = log_binned(s, mean)
         if not x.size:
             continue
@@ -513,14 +441,14 @@ def figure07(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     pooled MLE (``cluster_exponent_mle``, lines) where the dataset has it."""
     figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
-    series = _series(ds, reference_sample, "sample")
-    _plot_against_f(ax, ds, "mean_cluster_size", series)
+    series = curve_series(ds, reference_sample, "sample")
+    plot_against_f(ax, ds, "mean_cluster_size", series)
     ax.set_ylabel(r"$\langle s\rangle$")
     ax.legend(fontsize=7, loc="upper left")
     inset = ax.inset_axes((0.58, 0.52, 0.4, 0.45))
     f = ds["f"].values
     for index, (sample, n, _) in enumerate(series):
-        mean, sem = _curve(ds, "cluster_exponent", sample, n)
+        mean, sem = seed_curve(ds, "cluster_exponent", sample, n)
         keep = (_seed_count(ds, "cluster_exponent", sample, n) >= MIN_EXPONENT_SEEDS) & (f >= 1.0)
         points = inset.errorbar(
             f[keep],
@@ -568,8 +496,8 @@ PAPER_DIMENSIONS = {"mass": "mass_dimension", "box": "box_dimension"}
 def _dimension_curve(ax, ds, name, sample, n, f, **style) -> None:
     """One d(f) curve with its seed SEM, drawn only where the largest cluster holds at least
     DIMENSION_MIN_LARGEST of N (beyond, the fits mean nothing)."""
-    mean, sem = _curve(ds, name, sample, n)
-    largest, _ = _curve(ds, "largest_cluster_fraction", sample, n)
+    mean, sem = seed_curve(ds, name, sample, n)
+    largest, _ = seed_curve(ds, "largest_cluster_fraction", sample, n)
     keep = np.isfinite(mean) & (largest >= DIMENSION_MIN_LARGEST)
     ax.errorbar(
         f[keep], mean[keep], yerr=sem[keep], linewidth=1, marker="o", markersize=2, capsize=1,
@@ -584,7 +512,7 @@ def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     both panels, as in the paper; the samples' legend below the panels, clear of the curves.
     The other estimators the dataset holds: :func:`figure_dimension_estimators`."""
     figure = new_figure(10.0, 5.0)
-    series = _series(ds, reference_sample, "sample")
+    series = curve_series(ds, reference_sample, "sample")
     f = ds["f"].values
     axes = figure.subplots(1, 2, sharey=True)
     colours = [f"C{i}" for i in range(len(series))]
@@ -597,7 +525,7 @@ def figure08(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
                 _dimension_curve(ax, ds, name, sample, n, f, color=colour, linestyle="-")
         ax.set_xlabel(F_LABEL)
         ax.set_ylabel(ylabel)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
     handles = [axes[1].plot([], [], color=c, marker="o")[0] for c in colours]
     # one legend for both panels, below them (the constrained layout makes room): inside a
     # panel it covers a sample's curve
@@ -613,7 +541,7 @@ def figure_dimension_estimators(ds: xr.Dataset, reference_sample: str = "A") -> 
     (:data:`DIMENSION_VARIANTS`, line style), for the reference sample at each of its N
     (colour); the same cut at 5 % of N as Fig. 8."""
     figure = new_figure(10.0, 4.6)
-    series = _series(ds, reference_sample, "size")
+    series = curve_series(ds, reference_sample, "size")
     f = ds["f"].values
     axes = figure.subplots(1, 2, sharey=True)
     colours = [f"C{i}" for i in range(len(series))]
@@ -629,7 +557,7 @@ def figure_dimension_estimators(ds: xr.Dataset, reference_sample: str = "A") -> 
                 _dimension_curve(ax, ds, name, sample, n, f, color=colour, linestyle=style)
         ax.set_xlabel(F_LABEL)
         ax.set_ylabel(ylabel)
-        _panel_label(ax, f"({label})")
+        panel_label(ax, f"({label})")
         handles = [ax.plot([], [], color="k", linestyle=st)[0] for st, _ in styles]
         ax.legend(handles, [text for _, text in styles], fontsize=7, loc="lower left")
     handles = [axes[1].plot([], [], color=c, marker="o")[0] for c in colours]
@@ -643,12 +571,12 @@ def figure09(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
     samples; inset the same in semilog scale."""
     figure = new_figure(5.5, 4.5)
     ax = figure.add_subplot()
-    series = _series(ds, reference_sample, "sample")
-    _plot_against_f(ax, ds, "triangles", series)
+    series = curve_series(ds, reference_sample, "sample")
+    plot_against_f(ax, ds, "triangles", series)
     ax.set_ylabel("triangles")
     ax.legend(fontsize=7, loc="upper right", bbox_to_anchor=(1.0, 0.5))
     inset = ax.inset_axes((0.45, 0.55, 0.5, 0.42))
-    _plot_against_f(inset, ds, "triangles", series, logy=True, markersize=2)
+    plot_against_f(inset, ds, "triangles", series, logy=True, markersize=2)
     inset.set_xlabel(F_LABEL, fontsize=6)
     inset.tick_params(labelsize=6)
     return figure
@@ -668,7 +596,7 @@ def figure10(ds: xr.Dataset, reference_sample: str = "A", k_max: int = 9) -> Fig
             ("strong_degree_distribution", r"$F > \langle F\rangle$ (strong)"),
         )
     ):
-        mean, sem = _curve(ds, name, reference_sample, n)
+        mean, sem = seed_curve(ds, name, reference_sample, n)
         ax.errorbar(
             k[keep],
             mean[keep],
@@ -696,195 +624,3 @@ DATASET_FIGURES = {
     9: figure09,
     10: figure10,
 }
-
-
-#: the variables :func:`figure_topology` draws (a dataset without them gets no topology figure)
-TOPOLOGY_FIGURE_VARIABLES = ("betti_0_mean", "betti_1_mean", "diagram_distance")
-
-
-def figure_topology(
-    ds: xr.Dataset, reference_sample: str = "A", metric: str = "wasserstein_1"
-) -> Figure:
-    """Beyond the paper: persistent homology of the force filtration (``docs/topology.md``).
-
-    (a) β0(f/<F>) and (b) β1(f/<F>) (seed mean, SEM bars) of every sample at its largest N;
-    (c) β0 and (d) β1 mean diagram distance ``metric`` between samples (off the diagonal: seed
-    pairs of two samples; on it: distinct seeds of one), each cell with its value and a star
-    where the permutation test gives p < 0.01.
-    """
-    missing = [name for name in TOPOLOGY_FIGURE_VARIABLES if name not in ds]
-    if missing:
-        raise ValueError(f"topology figure: the dataset has no {', '.join(missing)}")
-    figure = new_figure(9.0, 7.5)
-    axes = figure.subplots(2, 2)
-    series = _series(ds, reference_sample, "sample")
-    for ax, k, label in ((axes[0, 0], 0, "(a)"), (axes[0, 1], 1, "(b)")):
-        _plot_against_f(ax, ds, f"betti_{k}", series)
-        ax.set_ylabel(f"$\\beta_{k}$")
-        _panel_label(ax, label)
-    axes[0, 1].legend(fontsize=7)
-    samples = [str(s) for s in ds["sample"].values]
-    for ax, k, label in ((axes[1, 0], 0, "(c)"), (axes[1, 1], 1, "(d)")):
-        values = ds["diagram_distance"].sel(homology=k, metric=metric).values
-        p_value = ds["diagram_distance_p_value"].sel(homology=k, metric=metric).values
-        image = ax.imshow(values, cmap="viridis")
-        figure.colorbar(image, ax=ax, shrink=0.8, label=f"{metric.replace('_', '-')} [<F>]")
-        top = np.nanmax(values) if np.isfinite(values).any() else 1.0
-        for a in range(len(samples)):
-            for b in range(len(samples)):
-                if not np.isfinite(values[a, b]):
-                    continue
-                star = "*" if p_value[a, b] < 0.01 else ""
-                ax.text(b, a, f"{values[a, b]:.3g}{star}", ha="center", va="center", fontsize=6,
-                        color="black" if values[a, b] > 0.6 * top else "white")  # fmt: skip
-        ax.set_xticks(range(len(samples)), samples)
-        ax.set_yticks(range(len(samples)), samples)
-        ax.set_title(f"$\\beta_{k}$ diagrams (* p < 0.01)", fontsize=8)
-        _panel_label(ax, label)
-    return figure
-
-
-#: the variables :func:`figure_rigidity` draws (a dataset without them gets no rigidity figure)
-RIGIDITY_FIGURE_VARIABLES = (
-    "rigid_fraction_mean",
-    "floppy_modes_per_grain_mean",
-    "largest_cluster_fraction_mean",
-)
-
-
-def figure_rigidity(ds: xr.Dataset, reference_sample: str = "A") -> Figure:
-    """Beyond the paper: rigidity of the threshold networks beside Fig. 5 (``docs/rigidity.md``).
-
-    (a) The largest rigid cluster / N (``rigid_fraction``, solid; frictional (3, 3) pebble game)
-    and the largest connected cluster / N (``largest_cluster_fraction``, Fig. 5, dashed, same
-    colour) of the reference sample at each N; every sample at its largest N: (b) the rigid
-    fraction, (c) the floppy modes per grain F/N (trivial modes included; 3 for a network without
-    contacts). Seed means with SEM bars.
-    """
-    missing = [name for name in RIGIDITY_FIGURE_VARIABLES if name not in ds]
-    if missing:
-        raise ValueError(f"rigidity figure: the dataset has no {', '.join(missing)}")
-    figure = new_figure(13.5, 4.2)
-    axes = figure.subplots(1, 3)
-    f = ds["f"].values
-    ax = axes[0]
-    series = _series(ds, reference_sample, "size")
-    for index, (sample, n, label) in enumerate(series):
-        colour = f"C{index % 10}"
-        marker = MARKERS[index % len(MARKERS)]
-        for name, style, text in (
-            ("rigid_fraction", "-", f"{label}, rigid"),
-            ("largest_cluster_fraction", "--", f"{label}, connected"),
-        ):
-            mean, sem = _curve(ds, name, sample, n)
-            ax.errorbar(f, mean, yerr=sem, color=colour, linestyle=style, marker=marker,
-                        markersize=3 if style == "-" else 2, linewidth=1, capsize=1.5,
-                        label=text)  # fmt: skip
-    ax.set_xlabel(F_LABEL)
-    ax.set_ylabel("largest cluster / $N$")
-    ax.legend(fontsize=7, loc="upper right", title=reference_sample, title_fontsize=7)
-    _panel_label(ax, "(a)")
-    series = _series(ds, reference_sample, "sample")
-    for ax, name, ylabel, label in (
-        (axes[1], "rigid_fraction", "largest rigid cluster / $N$", "(b)"),
-        (axes[2], "floppy_modes_per_grain", "floppy modes / $N$", "(c)"),
-    ):
-        _plot_against_f(ax, ds, name, series)
-        ax.set_ylabel(ylabel)
-        _panel_label(ax, label)
-    axes[1].legend(fontsize=7, loc="upper right")
-    return figure
-
-
-#: dims and variables the figures read from a study dataset
-STUDY_DATASET_DIMS = ("sample", "N", "seed", "f")
-STUDY_DATASET_VARIABLES = ("run",)
-
-#: what to do instead, for the granet files that are not a study dataset
-_INSTEAD = {
-    PACKING_KIND: "give a packing as --packing",
-    METRICS_KIND: "combine metric files into a dataset with granet gather first",
-}
-
-
-def load_study_dataset(path: str | os.PathLike) -> xr.Dataset:
-    """The study dataset in file ``path`` (``granet gather``), fully in memory.
-
-    Read with the checks of :func:`granet.io.open_checked` (missing, a directory, empty, not
-    netCDF). A granet file of another kind (a packing, a metrics file) is refused saying what it
-    is; a file with no ``granet_kind`` is read if it has the dims and variables the figures
-    use (:data:`STUDY_DATASET_DIMS`, :data:`STUDY_DATASET_VARIABLES`). Raises GranetFileError.
-    """
-    ds = open_checked(path)
-    kind = ds.attrs.get("granet_kind")
-    if kind == DATASET_KIND:
-        return ds
-    expected = f"expected a study dataset ({DATASET_KIND}, written by granet gather)"
-    if kind is not None:
-        instead = f": {_INSTEAD[kind]}" if kind in _INSTEAD else ""
-        raise GranetFileError(f"{path}: is a {kind} file, {expected}{instead}")
-    lacking = [name for name in STUDY_DATASET_DIMS if name not in ds.dims]
-    lacking += [name for name in STUDY_DATASET_VARIABLES if name not in ds]
-    if lacking:
-        raise GranetFileError(
-            f"{path}: is a netCDF file without granet_kind that lacks {', '.join(lacking)}, "
-            f"{expected}"
-        )
-    return ds
-
-
-def make_figures(
-    dataset: xr.Dataset | str | os.PathLike,
-    packing: xr.Dataset | str | os.PathLike,
-    outdir: str | os.PathLike,
-    reference_sample: str = "A",
-    formats: Sequence[str] = ("png", "pdf"),
-    dpi: int = 150,
-) -> list[Path]:
-    """Write ``fig01`` … ``fig10`` in each format to ``outdir``, and, beyond the paper,
-    ``topology`` (:func:`figure_topology`) and ``rigidity`` (:func:`figure_rigidity`) when the
-    dataset holds their variables.
-
-    Parameters
-    ----------
-    dataset : the study dataset (:func:`granet.study.dataset.gather`) or its file
-    packing : the packing drawn in Fig. 1, or its file (``granet.io`` packing format)
-    outdir : output folder (created)
-    reference_sample : the paper's "sample A" (panels that compare sizes)
-    formats : file formats, e.g. ("png", "pdf")
-    dpi : resolution of raster formats
-
-    Returns
-    -------
-    The paths written, in figure order.
-    """
-    if not isinstance(dataset, xr.Dataset):
-        dataset = load_study_dataset(dataset)
-    if not isinstance(packing, xr.Dataset):
-        packing = load_packing(packing)
-    if reference_sample not in run_samples(dataset):
-        raise ValueError(
-            f"reference sample {reference_sample!r} is not in the dataset "
-            f"(samples: {', '.join(run_samples(dataset))})"
-        )
-    outdir = Path(outdir)
-    figures = {1: figure01(packing)}
-    figures.update(
-        {number: make(dataset, reference_sample) for number, make in DATASET_FIGURES.items()}
-    )
-    written = []
-    for number in sorted(figures):
-        for fmt in formats:
-            written.append(save_figure(figures[number], outdir / f"fig{number:02d}.{fmt}", dpi))
-    if all(name in dataset for name in TOPOLOGY_FIGURE_VARIABLES):
-        topology = figure_topology(dataset, reference_sample)
-        for fmt in formats:
-            written.append(save_figure(topology, outdir / f"topology.{fmt}", dpi))
-    estimators = figure_dimension_estimators(dataset, reference_sample)
-    for fmt in formats:
-        written.append(save_figure(estimators, outdir / f"dimensions.{fmt}", dpi))
-    if all(name in dataset for name in RIGIDITY_FIGURE_VARIABLES):
-        rigid = figure_rigidity(dataset, reference_sample)
-        for fmt in formats:
-            written.append(save_figure(rigid, outdir / f"rigidity.{fmt}", dpi))
-    return written
