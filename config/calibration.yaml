@@ -2,6 +2,8 @@
 # before the scan ran; granet.study.calibration). The final pressure P* [m g/d] x the
 # quasi-static number u = v sqrt(k_n m) / (P d): the wall speed of each point is set from u. The
 # paper's stopping rule; the relaxation tolerance scaled as (P*/P_study)^2.
+# The workflow reads the file that studies.calibration of config.yaml names (this one by
+# default).
 cases: [[A, 1024]]
 seeds: 10
 pressures: [100.0, 300.0, 1000.0, 3000.0]

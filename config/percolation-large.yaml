@@ -1,7 +1,7 @@
 # The percolation study with the large sizes, for a cluster (docs/percolation.md, "Large sizes"):
 #
-#     GRANET_PERCOLATION_CONFIG=config/percolation-large.yaml \
-#         .venv-slurm/bin/snakemake --profile profiles/slurm percolation
+#     .venv-slurm/bin/snakemake --profile profiles/slurm percolation \
+#         --config studies='{percolation: config/percolation-large.yaml}'
 #
 # config/percolation.yaml plus N = 16384 and 32768, 40 seeds at every size; its own files
 # (results/percolation-large.nc, ...). About 2.8 CPU hours; one job per (sample, N), the

@@ -2,7 +2,8 @@
 # results/tradeoff.md). Every setting is applied to config.yaml the way a preset is (dem: <- the
 # setting <- the sample's overrides) and run at the study's cases with its 20 seeds; every one is
 # compared with the accurate reference, paper included. Checked by
-# workflow/schemas/tradeoff.schema.yaml and granet.study.tradeoff.grid.expand_grid.
+# workflow/schemas/tradeoff.schema.yaml and granet.study.tradeoff.design.expand_grid. The
+# workflow reads the file that studies.tradeoff of config.yaml names (this one by default).
 #
 # At the calibrated protocol (walls at 0.05 d/tau until P* = 3000, docs/calibration.md) nearly
 # every step is compression at the wall speed (A/512 seed 0: 198600 steps, 49 of them after the
@@ -25,7 +26,7 @@ cases:
 seeds: 20
 reference: accurate
 # a headline passes when |bias| < 0.25 SD of the reference's seeds, or its 95 % family-wise
-# interval (Bonferroni over the 8 headlines of a case) holds 0 (granet.study.tradeoff.dataset)
+# interval (Bonferroni over the 8 headlines of a case) holds 0 (granet.study.tradeoff.gather)
 contract: {tolerance: 0.25, confidence: 0.95}
 # f/<F> grid: 0, 0.5 and 1 for the headline results, fine where the largest cluster falls
 # below N/2 (f_half)

@@ -40,9 +40,9 @@ from granet.study.calibration.gather import claim_files, claim_jobs
 from granet.study.calibration.gather import gather as calibration_gather
 from granet.study.dataset import gather, write_dataset
 from granet.study.topology import block_diagrams, pair_distances, write_pair_distances
-from granet.study.tradeoff import dataset as tradeoff_dataset
+from granet.study.tradeoff import gather as tradeoff_gather
 from granet.study.tradeoff import measure as tradeoff_measure
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.design import expand_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -252,8 +252,8 @@ def _tradeoff_files(folder: Path) -> dict[str, Path]:
         points.append(tradeoff_measure.point_dataset(records, seeds, setting, n, sample))
     return {
         "tradeoff point": tradeoff_measure.write_point(points[0], folder / "tradeoff-point.nc"),
-        "tradeoff dataset": tradeoff_dataset.write_tradeoff(
-            tradeoff_dataset.gather(points, design), folder / "tradeoff.nc"
+        "tradeoff dataset": tradeoff_gather.write_tradeoff(
+            tradeoff_gather.gather(points, design), folder / "tradeoff.nc"
         ),
     }
 

@@ -16,7 +16,7 @@ from granet.dem import ContactLaw, SimulationParameters
 from granet.dem.parameters import _CHOICES, _FIELD_TYPES, _RANGES, SAMPLES
 from granet.study.config import WORKFLOW_DEFAULTS
 from granet.study.design import study_design
-from granet.study.tradeoff.grid import read_grid, workflow_design
+from granet.study.tradeoff.design import read_grid, workflow_design
 from granet.thresholds import DEFAULT_THRESHOLDS
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,11 +10,11 @@ factor 4 and factor 10, both at approach_pressure_fraction 0.01 (:data:`CANDIDAT
 
 What it computes. Each candidate and the unreduced default, ``paper`` (the parameters of
 config.yaml's ``dem:`` block and its samples, as the trade study resolves them:
-granet.study.tradeoff.grid), are simulated with granet.dem.simulate_packing at samples A and B,
+granet.study.tradeoff.design), are simulated with granet.dem.simulate_packing at samples A and B,
 N = 512, seeds 0..19 (the same seeds, hence the same initial placements, for every setting),
 and measured by the trade study's measurement (granet.study.tradeoff.measure.run_point:
 granet.network.analyze_packing at the thresholds of config/tradeoff.yaml, then its eight
-headlines). The points are gathered with granet.study.tradeoff.dataset.gather, whose statistics
+headlines). The points are gathered with granet.study.tradeoff.gather.gather, whose statistics
 are granet.study.statistics.compare_with_reference against ``paper``: per headline the bias of
 the seed mean b, its Welch interval and b / SD_paper; a headline passes when |b| < 0.25 SD_paper
 or its 95 % family-wise interval (Bonferroni over the 8 headlines of a case) holds 0, a case when
@@ -42,8 +42,8 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from granet.study.tradeoff.dataset import family_confidence, gather, write_tradeoff
-from granet.study.tradeoff.grid import PAPER, read_grid, workflow_design
+from granet.study.tradeoff.design import PAPER, read_grid, workflow_design
+from granet.study.tradeoff.gather import family_confidence, gather, write_tradeoff
 from granet.study.tradeoff.measure import HEADLINES, load_point, run_point, write_point
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -38,8 +38,8 @@ dataset committed from another CPU and this machine's rerun of the same packings
 ends; the point estimate agreed bit for bit). 1e-6 admits that and nothing physical (a fit's
 statistical error is 1e-3 to 1e-1).
 
-:func:`compare_arrays` applies the rule; the tests and the ``study_verify.py`` and
-``tradeoff_verify.py`` scripts call it.
+:func:`compare_arrays` applies the rule; the tests and ``granet verify`` (the checks of
+:mod:`granet.study.verify`) call it.
 """
 
 from __future__ import annotations

@@ -141,8 +141,8 @@ def test_info_on_a_dataset_gathered_with_a_config(capsys, tmp_path):
 
 def test_info_on_point_and_sweep_files(capsys, tmp_path):
     from granet.study import percolation
-    from granet.study.tradeoff.dataset import gather, write_tradeoff
-    from granet.study.tradeoff.grid import expand_grid
+    from granet.study.tradeoff.design import expand_grid
+    from granet.study.tradeoff.gather import gather, write_tradeoff
     from granet.study.tradeoff.measure import QUANTITIES, point_dataset, write_point
 
     study = {"dem": {}, "samples": {"A": {}}, "presets": {"paper": {}}}

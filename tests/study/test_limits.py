@@ -21,7 +21,7 @@ from granet.study.config import (
     study_limits,
 )
 from granet.study.design import bulk_radii, study_design
-from granet.study.tradeoff.grid import time_step_limit
+from granet.study.tradeoff.design import time_step_limit
 from granet.testing.study import small_config
 
 from .support import ROOT, SCHEMA

@@ -1,8 +1,10 @@
 """granet.study.percolation: the design, the measurement, the point files, the gather, the
-verdicts, the report; the workflow target on a tiny config."""
+verdicts, the report; the figures (granet.figures.percolation); the workflow target on a tiny
+config; the layering (no study module imports the plotting layer)."""
 
 from __future__ import annotations
 
+import ast
 import copy
 import math
 import re
@@ -15,6 +17,7 @@ import yaml
 
 from granet import __version__
 from granet.dem import sample_parameters
+from granet.figures.percolation import plot_collapse, plot_wrapping
 from granet.io import GranetFileError, git_commit
 from granet.network.clusters import connected_components
 from granet.network.graph import bulk_contacts
@@ -320,7 +323,7 @@ def test_the_report_and_figures_come_from_the_dataset(lattice, tmp_path):
     assert "| A | compatible | compatible | compatible |" in text
     assert "Ostojic (no value)" in text and "undetermined" in text
     assert f"| A | {SIDES[-1] ** 2} | 40/40 |" in text
-    for plot, name in ((percolation.plot_wrapping, "w.png"), (percolation.plot_collapse, "c.png")):
+    for plot, name in ((plot_wrapping, "w.png"), (plot_collapse, "c.png")):
         path = plot(ds, tmp_path / name)
         assert path.stat().st_size > 10_000
 
@@ -389,3 +392,117 @@ def test_tiny_real_run(tmp_path, shipped):
     for name in ("wrapping", "collapse"):
         assert (workdir / "results" / "figures" / f"percolation_{name}.png").stat().st_size > 0
     assert (workdir / "results" / "logs" / "percolation" / "A" / "N64.log").exists()
+
+
+def test_the_design_file_is_named_by_the_study_config_not_the_environment(
+    tmp_path, shipped, monkeypatch
+):
+    """studies.percolation names the design (a variable left in the environment changes
+    nothing), the files carry the design's name and lie under workflow.results."""
+    other = {**tiny(shipped, samples=["A"]), "name": "percolation-other"}
+    workdir = support.copy_workflow(tmp_path / "w", {"config/other.yaml": other})
+    monkeypatch.setenv("GRANET_PERCOLATION_CONFIG", "config/missing.yaml")
+    code, output = support.snakemake(
+        workdir,
+        "-n",
+        "percolation",
+        "--config",
+        "studies={percolation: config/other.yaml}",
+        "workflow={results: out/study}",
+        timeout=600,
+        unset="",  # keep GRANET_PERCOLATION_CONFIG set
+    )
+    assert code == 0, output[-3000:]
+    outputs = set(re.findall(r"^\s+output: (.+)$", output, flags=re.MULTILINE))
+    outputs = {path for line in outputs for path in line.split(", ")}
+    assert outputs == {
+        "out/study/percolation-other/points/A/N64.nc",
+        "out/study/percolation-other/points/A/N128.nc",
+        "out/study/percolation-other.nc",
+        "out/study/percolation-other.md",
+        "out/study/figures/percolation-other_wrapping.png",
+        "out/study/figures/percolation-other_collapse.png",
+    }, outputs
+
+
+def test_the_rule_file_reads_no_environment_and_writes_no_literal_results_path():
+    source = (ROOT / "workflow" / "rules" / "percolation.smk").read_text()
+    code = "\n".join(line for line in source.splitlines() if not line.lstrip().startswith("#"))
+    assert "environ" not in code and "GRANET_PERCOLATION_CONFIG" not in code
+    assert 'PERCOLATION_CONFIG_FILE = study_file(config, "percolation")' in code
+    # every path of its rules is built on RESULTS (workflow.results)
+    assert not re.search(r"""["']results/""", code), "a literal results/ path"
+
+
+# ---------------------------------------------------------------------------------------------
+# the layering: the plotting layer (granet.figures, matplotlib) sits above the study code
+
+STUDY_SOURCE = ROOT / "src" / "granet" / "study"
+PLOTTING = ("granet.figures", "matplotlib")
+
+
+def _imported_modules(source: str, package: tuple[str, ...]) -> list[tuple[int, str]]:
+    """(line, module) of every import in the source of a module of ``package``: ``import a.b``,
+    ``from a import b`` (as a and a.b), relative imports resolved, and
+    ``importlib.import_module`` or ``__import__`` of a literal name."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else ()
+            module = ".".join([*base, *([node.module] if node.module else [])])
+            found.append((node.lineno, module))
+            found += [(node.lineno, f"{module}.{alias.name}") for alias in node.names]
+        elif (
+            isinstance(node, ast.Call)
+            and getattr(node.func, "attr", getattr(node.func, "id", None))
+            in ("import_module", "__import__")
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+        ):
+            found.append((node.lineno, node.args[0].value))
+    return found
+
+
+def _is_plotting(module: str) -> bool:
+    return any(module == name or module.startswith(name + ".") for name in PLOTTING)
+
+
+def _plotting_imports(folder: Path) -> list[str]:
+    """'path:line module' of every import of the plotting layer in the modules under
+    ``folder`` (a folder of src/)."""
+    found = []
+    for path in sorted(folder.rglob("*.py")):
+        package = path.relative_to(ROOT / "src").with_suffix("").parts[:-1]
+        found += [
+            f"{path.relative_to(ROOT)}:{line} {module}"
+            for line, module in _imported_modules(path.read_text(), package)
+            if _is_plotting(module)
+        ]
+    return found
+
+
+def test_the_layering_check_sees_every_form_of_import():
+    source = (
+        "import matplotlib.pyplot as plt\n"
+        "from granet import figures\n"
+        "from ...figures.base import new_figure\n"
+        "def later():\n"
+        "    importlib.import_module('matplotlib')\n"
+        "from granet.figuresque import x\n"
+        "from . import design\n"
+    )
+    modules = _imported_modules(source, ("granet", "study", "percolation"))
+    assert sorted({line for line, module in modules if _is_plotting(module)}) == [1, 2, 3, 5]
+    assert (7, "granet.study.percolation.design") in modules
+
+
+def test_the_percolation_study_imports_no_plotting():
+    assert _plotting_imports(STUDY_SOURCE / "percolation") == []
+
+
+def test_no_study_module_imports_plotting():
+    """Every module of src/granet/study: the plots of the sub-studies live in granet.figures."""
+    assert _plotting_imports(STUDY_SOURCE) == []

@@ -6,10 +6,10 @@
 # cases of that file and the study's threshold grid: one job per (setting, sample, N) running
 # every seed in sequence (simulate, keep the packing, the full analysis, the scan's
 # measurements), one claims job per setting (its blocks into a study dataset, every fidelity
-# claim), then the dataset, the report and the figure, all under workflow.results. Another
-# config file: environment variable GRANET_CALIBRATION_CONFIG.
+# claim), then the dataset, the report and the figure, all under workflow.results. The design
+# file is the one studies.calibration of the study config names (default config/calibration.yaml;
+# another: --config studies='{calibration: config/other.yaml}').
 
-import os
 from functools import partial
 
 from granet.study.calibration import CalibrationConfigError, calibration_design, read_config
@@ -17,8 +17,12 @@ from granet.study.calibration import CalibrationConfigError, calibration_design,
 from granet.study.calibration.design import point_priority as calibration_point_priority
 from granet.study.calibration.design import require_design as require_calibration_design
 from granet.study.calibration.gather import claim_files, claim_jobs
+from granet.study.config import study_file
 
-CALIBRATION_CONFIG_FILE = os.environ.get("GRANET_CALIBRATION_CONFIG", "config/calibration.yaml")
+try:
+    CALIBRATION_CONFIG_FILE = study_file(config, "calibration")
+except StudyConfigError as exc:
+    raise WorkflowError(f"invalid config: {exc}")
 CALIBRATION_DIR = f"{RESULTS}/calibration"
 CALIBRATION_POINT = f"{CALIBRATION_DIR}/points/{{setting}}/{{sample}}/N{{n}}.nc"
 CALIBRATION_BLOCK = f"{CALIBRATION_DIR}/blocks/{{setting}}/{{sample}}/N{{n}}.nc"
@@ -40,7 +44,6 @@ if CALIBRATION_CONFIG is not None:
 calibration_design_or_stop = partial(
     require_calibration_design, CALIBRATION_DESIGN, CALIBRATION_CONFIG_FILE, CALIBRATION_ERROR
 )
-calibration_priority = lambda *point: calibration_point_priority(calibration_design_or_stop(), *point)
 
 
 rule calibration_point:
@@ -57,7 +60,10 @@ rule calibration_point:
     wildcard_constraints:
         setting=r"P[0-9.e+]+_u[0-9.e+-]+(_dt[0-9.e+-]+)?",
     # the longest points first (granet.study.calibration.design.point_priority)
-    priority: lambda w: calibration_priority(w.setting, w.sample, w.n)
+    priority:
+        lambda w: calibration_point_priority(
+            calibration_design_or_stop(), w.setting, w.sample, w.n
+        )
     log:
         f"{RESULTS}/logs/calibration/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
@@ -110,7 +116,7 @@ rule calibration_gather:
 rule calibration_report:
     input:
         f"{RESULTS}/calibration.nc",
-        code=source_files("study/calibration"),
+        code=source_files("study/calibration", "figures/calibration.py"),
     output:
         png=report(
             f"{RESULTS}/figures/calibration.png",

@@ -5,12 +5,16 @@
 # Samples of config/percolation.yaml in a periodic box at sizes N over seeds, on the shared sweep
 # over cases (granet.study.sweep): one job per (sample, N), every seed in sequence, each packing
 # measured by the exact percolation sweep on the config's grid f/<F>; then the finite-size
-# scaling per sample (granet.study.percolation). Another config file: environment variable
-# GRANET_PERCOLATION_CONFIG (config/percolation-large.yaml: the large sizes, for a cluster). The
-# config is checked against the study config only when a percolation target is asked for, so
+# scaling per sample (granet.study.percolation), the report and the figures
+# (granet.figures.percolation), all under workflow.results. The design file is studies.percolation
+# of the study config; another one for a run (config/percolation-large.yaml: the large sizes, for
+# a cluster):
+#
+#     snakemake --cores 2 percolation --config studies='{percolation: config/percolation-large.yaml}'
+#
+# The design is checked against the study config only when a percolation target is asked for, so
 # that a study config without its samples (config/test.yaml) still runs its own targets.
 
-import os
 from functools import partial
 
 from granet.study.percolation import (
@@ -20,10 +24,11 @@ from granet.study.percolation import (
     read_config as read_percolation_config,
     require_design as require_percolation_design,
 )
+from granet.study.config import study_file
 
-PERCOLATION_CONFIG_FILE = os.environ.get("GRANET_PERCOLATION_CONFIG", "config/percolation.yaml")
+PERCOLATION_CONFIG_FILE = study_file(config, "percolation")
 PERCOLATION_CODE = source_files(
-    "dem", "network", "study/percolation.py", "study/scaling.py", "study/sweep.py", "io.py"
+    "dem", "network", "study/percolation", "study/scaling.py", "study/sweep.py", "io.py"
 )
 
 PERCOLATION_CONFIG = read_percolation_config(PERCOLATION_CONFIG_FILE)
@@ -37,15 +42,18 @@ if PERCOLATION_CONFIG is not None:
 percolation_study = partial(
     require_percolation_design, PERCOLATION_DESIGN, PERCOLATION_CONFIG_FILE, PERCOLATION_ERROR
 )
-# the study's files carry its name (results/percolation.nc, results/percolation-large.nc, ...)
+# the study's files carry its name (results/percolation.nc, results/percolation-large.nc, ...),
+# under the study's results folder
 PERCOLATION_NAME = (PERCOLATION_CONFIG or {}).get("name", "percolation")
-PERCOLATION_POINT = f"results/{PERCOLATION_NAME}/points/{{sample}}/N{{n}}.nc"
-PERCOLATION_DATASET = f"results/{PERCOLATION_NAME}.nc"
+PERCOLATION_POINT = f"{RESULTS}/{PERCOLATION_NAME}/points/{{sample}}/N{{n}}.nc"
+PERCOLATION_DATASET = f"{RESULTS}/{PERCOLATION_NAME}.nc"
+PERCOLATION_REPORT = f"{RESULTS}/{PERCOLATION_NAME}.md"
+PERCOLATION_FIGURE = f"{RESULTS}/figures/{PERCOLATION_NAME}_{{figure}}.png"
 PERCOLATION_OUTPUTS = [
     PERCOLATION_DATASET,
-    f"results/{PERCOLATION_NAME}.md",
-    f"results/figures/{PERCOLATION_NAME}_wrapping.png",
-    f"results/figures/{PERCOLATION_NAME}_collapse.png",
+    PERCOLATION_REPORT,
+    PERCOLATION_FIGURE.format(figure="wrapping"),
+    PERCOLATION_FIGURE.format(figure="collapse"),
 ]
 
 
@@ -60,12 +68,13 @@ rule percolation_point:
         grid=lambda w: percolation_study().grid.tolist(),
         cluster_thresholds=lambda w: percolation_study().cluster_thresholds.tolist(),
     log:
-        f"results/logs/{PERCOLATION_NAME}/{{sample}}/N{{n}}.log",
+        f"{RESULTS}/logs/{PERCOLATION_NAME}/{{sample}}/N{{n}}.log",
     benchmark:
-        f"results/benchmarks/{PERCOLATION_NAME}/{{sample}}/N{{n}}.tsv"
+        f"{RESULTS}/benchmarks/{PERCOLATION_NAME}/{{sample}}/N{{n}}.tsv"
     threads: 1
     resources:
-        # measured cost and peak RSS: docs/percolation.md (granet.study.percolation.point_resources)
+        # measured cost and peak RSS: docs/percolation.md
+        # (granet.study.percolation.measure.point_resources)
         mem_mb=lambda w, attempt: point_resources(int(w.n), len(percolation_study().seeds), attempt)["mem_mb"],
         runtime=lambda w, attempt: point_resources(int(w.n), len(percolation_study().seeds), attempt)["runtime"],
     script:
@@ -83,9 +92,9 @@ rule percolation_gather:
     params:
         config=PERCOLATION_CONFIG,
     log:
-        f"results/logs/{PERCOLATION_NAME}/gather.log",
+        f"{RESULTS}/logs/{PERCOLATION_NAME}/gather.log",
     benchmark:
-        f"results/benchmarks/{PERCOLATION_NAME}/gather.tsv"
+        f"{RESULTS}/benchmarks/{PERCOLATION_NAME}/gather.tsv"
     resources:
         mem_mb=lambda w, attempt: 4000 * attempt,
         runtime=lambda w, attempt: 30 * attempt,
@@ -96,21 +105,21 @@ rule percolation_gather:
 rule percolation_report:
     input:
         PERCOLATION_DATASET,
-        code=source_files("study/percolation.py", "figures/base.py"),
+        code=source_files("study/percolation", "figures/base.py", "figures/percolation.py"),
     output:
-        doc=f"results/{PERCOLATION_NAME}.md",
+        doc=PERCOLATION_REPORT,
         wrapping=report(
-            f"results/figures/{PERCOLATION_NAME}_wrapping.png",
+            PERCOLATION_FIGURE.format(figure="wrapping"),
             caption="../report/percolation.rst",
             category="Percolation study",
         ),
         collapse=report(
-            f"results/figures/{PERCOLATION_NAME}_collapse.png",
+            PERCOLATION_FIGURE.format(figure="collapse"),
             caption="../report/percolation.rst",
             category="Percolation study",
         ),
     log:
-        f"results/logs/{PERCOLATION_NAME}/report.log",
+        f"{RESULTS}/logs/{PERCOLATION_NAME}/report.log",
     resources:
         mem_mb=lambda w, attempt: 2000 * attempt,
         runtime=lambda w, attempt: 15 * attempt,

@@ -4,34 +4,41 @@
 #
 # The settings of config/tradeoff.yaml (an accurate reference, paper, the presets of config.yaml,
 # candidate per-sample fixes, single knobs) at the study's cases (sample, N), each applied to
-# config.yaml the way a preset is. The grid file is read and checked here
-# (workflow/schemas/tradeoff.schema.yaml, then granet.study.tradeoff.grid: unknown knobs or
-# samples, unstable time steps, ... stop the workflow before any job). Another grid file:
-# environment variable GRANET_TRADEOFF_CONFIG. Its cost before running it:
-# workflow/scripts/tradeoff_cost.py.
+# config.yaml the way a preset is. The grid file, the one studies.tradeoff of the study config
+# names (default config/tradeoff.yaml; another: --config studies='{tradeoff: config/other.yaml}'),
+# is read and checked here (workflow/schemas/tradeoff.schema.yaml, then
+# granet.study.tradeoff.design: unknown knobs or samples, unstable time steps, ... stop the
+# workflow before any job). Every output goes under workflow.results. Its cost before running it:
+# workflow/scripts/tradeoff_cost.py --grid config/tradeoff.yaml.
 #
 # Granularity: one job per (setting, sample, N) running every seed in sequence, so that process
 # start-up (imports, loading the compiled kernels: a few seconds) stays small against the
 # simulations.
 
-import os
 from functools import partial
 
-from granet.study.config import plain_config
+from granet.study.config import plain_config, study_file
 from granet.study.tradeoff.cost import point_priority
-from granet.study.tradeoff.grid import (
+from granet.study.tradeoff.design import (
     TradeoffConfigError,
     read_grid,
     require_design as require_tradeoff_design,
-    study_packings,
     study_parts,
     workflow_design,
 )
+from granet.study.tradeoff.measure import study_packings
 
 
-TRADEOFF_CONFIG_FILE = os.environ.get("GRANET_TRADEOFF_CONFIG", "config/tradeoff.yaml")
-TRADEOFF_POINT = "results/tradeoff/points/{setting}/{sample}/N{n}.nc"
-TRADEOFF_FIGURES = ["results/figures/tradeoff.png", "results/figures/tradeoff.pdf"]
+try:
+    TRADEOFF_CONFIG_FILE = study_file(config, "tradeoff")
+except StudyConfigError as exc:
+    raise WorkflowError(f"invalid config: {exc}")
+TRADEOFF_POINT = f"{RESULTS}/tradeoff/points/{{setting}}/{{sample}}/N{{n}}.nc"
+TRADEOFF_DATASET = f"{RESULTS}/tradeoff.nc"
+TRADEOFF_DOCUMENT = f"{RESULTS}/tradeoff.md"
+TRADEOFF_FIGURES = [f"{RESULTS}/figures/tradeoff.png", f"{RESULTS}/figures/tradeoff.pdf"]
+# the same-moment paper/fast timing (benchmarks/study/tradeoff_timing.py --out), when measured
+TRADEOFF_TIMING = f"{RESULTS}/tradeoff_timing.txt"
 TRADEOFF_CODE = source_files("dem", "network", "study", "thresholds.py", "io.py")
 
 # the grid's form is checked at once; its settings against the study config (its samples,
@@ -64,7 +71,7 @@ rule tradeoff_point:
     input:
         code=TRADEOFF_CODE,
         # the study's own packings where the setting is the study's (paper): analysed, not
-        # simulated again (granet.study.tradeoff.grid.study_packings); else none
+        # simulated again (granet.study.tradeoff.measure.study_packings); else none
         packings=lambda w: study_packings(
             tradeoff_design(), w.setting, w.sample, w.n, SAMPLE_PARAMETERS, DESIGN.sizes,
             DESIGN.seeds, PACKING,
@@ -87,9 +94,9 @@ rule tradeoff_point:
             tradeoff_design(), w.setting, w.sample, w.n, simulated=not input.packings
         )
     log:
-        "results/logs/tradeoff/{setting}/{sample}/N{n}.log",
+        f"{RESULTS}/logs/tradeoff/{{setting}}/{{sample}}/N{{n}}.log",
     benchmark:
-        "results/benchmarks/tradeoff/{setting}/{sample}/N{n}.tsv"
+        f"{RESULTS}/benchmarks/tradeoff/{{setting}}/{{sample}}/N{{n}}.tsv"
     threads: 1
     script:
         "../scripts/tradeoff_point.py"
@@ -103,46 +110,49 @@ rule tradeoff_gather:
         ],
         code=TRADEOFF_CODE,
     output:
-        "results/tradeoff.nc",
+        TRADEOFF_DATASET,
     params:
         grid=TRADEOFF_GRID,
         # the blocks of config.yaml the settings are resolved from (dem, samples, presets)
         study=plain_config(study_parts(config)),
     log:
-        "results/logs/tradeoff/gather.log",
+        f"{RESULTS}/logs/tradeoff/gather.log",
     benchmark:
-        "results/benchmarks/tradeoff/gather.tsv"
+        f"{RESULTS}/benchmarks/tradeoff/gather.tsv"
     script:
         "../scripts/tradeoff_gather.py"
 
 
 rule tradeoff_report:
     input:
-        "results/tradeoff.nc",
+        TRADEOFF_DATASET,
         code=source_files(
-            "study/tradeoff", "study/sweep.py", "study/statistics.py", "study/config.py", "figures/base.py"
+            "study/tradeoff",
+            "study/sweep.py",
+            "study/statistics.py",
+            "study/config.py",
+            "figures/base.py",
+            "figures/tradeoff.py",
         ),
         # the same-moment paper/fast timing, when it was measured (a declared input, so that a
         # new measurement rewrites the document)
-        timing=lambda wildcards: (
-            ["results/tradeoff_timing.txt"] if Path("results/tradeoff_timing.txt").is_file() else []
-        ),
+        timing=lambda wildcards: [TRADEOFF_TIMING] if Path(TRADEOFF_TIMING).is_file() else [],
     output:
         png=report(
             TRADEOFF_FIGURES[0], caption="../report/tradeoff.rst", category="Trade study"
         ),
         pdf=TRADEOFF_FIGURES[1],
-        doc="results/tradeoff.md",
+        doc=TRADEOFF_DOCUMENT,
     log:
-        "results/logs/tradeoff/report.log",
+        f"{RESULTS}/logs/tradeoff/report.log",
     benchmark:
-        "results/benchmarks/tradeoff/report.tsv"
+        f"{RESULTS}/benchmarks/tradeoff/report.tsv"
     script:
         "../scripts/tradeoff_report.py"
 
 
 rule tradeoff:
     input:
-        "results/tradeoff.nc",
+        TRADEOFF_DATASET,
         TRADEOFF_FIGURES,
-        "results/tradeoff.md",
+        TRADEOFF_DOCUMENT,

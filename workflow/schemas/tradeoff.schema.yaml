@@ -6,7 +6,7 @@ description: >
   compared with it: named settings (an accurate reference, presets of config.yaml, per-sample
   fixes, combinations, convergence checks, reductions) and one knob at a time around paper (vary).
   Every setting is applied to config.yaml as a preset is. Checked with snakemake.utils.validate by
-  workflow/rules/tradeoff.smk; granet.study.tradeoff.grid.expand_grid adds the semantic checks
+  workflow/rules/tradeoff.smk; granet.study.tradeoff.design.expand_grid adds the semantic checks
   (samples, knob names, presets, stability of the time step).
 type: object
 additionalProperties: false

@@ -1,8 +1,9 @@
 """Rule calibration_report: the scan's report (results/calibration.md) and figure."""
 
+from granet.figures.calibration import plot
 from granet.io import write_text_atomic
 from granet.joblog import job_log
-from granet.study.calibration import plot, report
+from granet.study.calibration import report
 
 with job_log(snakemake.log[0]):  # noqa: F821
     import xarray as xr

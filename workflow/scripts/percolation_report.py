@@ -1,8 +1,10 @@
-"""Rule percolation_report: the estimates' table (results/<name>.md) and the two figures."""
+"""Rule percolation_report: the estimates' table (<results>/<name>.md) and the two figures
+(granet.figures.percolation)."""
 
+from granet.figures.percolation import plot_collapse, plot_wrapping
 from granet.io import write_text_atomic
 from granet.joblog import job_log
-from granet.study.percolation import load_dataset, plot_collapse, plot_wrapping, report
+from granet.study.percolation import load_dataset, report
 
 with job_log(snakemake.log[0]):  # noqa: F821
     dataset = load_dataset(snakemake.input[0])  # noqa: F821
@@ -10,8 +12,8 @@ with job_log(snakemake.log[0]):  # noqa: F821
     config = "config/percolation.yaml" if name == "percolation" else f"the config named {name}"
     write_text_atomic(
         f"# The force-network percolation study ({name})\n\nMade by `snakemake --cores 2 "
-        f"percolation` from results/{name}.nc ({config}); what it means: docs/percolation.md.\n\n"
-        + report(dataset),
+        f"percolation` from {snakemake.input[0]} ({config}); what it means: "  # noqa: F821
+        "docs/percolation.md.\n\n" + report(dataset),
         snakemake.output.doc,  # noqa: F821
     )
     plot_wrapping(dataset, snakemake.output.wrapping)  # noqa: F821

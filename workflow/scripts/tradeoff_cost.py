@@ -1,8 +1,8 @@
 """Estimate the cost of the trade design before running it (not a rule).
 
-    .venv/bin/python workflow/scripts/tradeoff_cost.py [--grid config/tradeoff.yaml]
-        [--packings results/packings] [--tradeoff results/tradeoff.nc] [--cores 2]
-        [--simulate-paper]
+    .venv/bin/python workflow/scripts/tradeoff_cost.py --grid config/tradeoff.yaml
+        [--config config.yaml] [--packings results/packings] [--tradeoff results/tradeoff.nc]
+        [--cores 2] [--simulate-paper]
 
 From the CPU time per packing of the study's own packings (preset paper) and the step ratios of
 an earlier trade dataset (granet.study.tradeoff.cost; none: the time step's 1/dt): CPU time per
@@ -11,17 +11,18 @@ setting, the total and the wall time on the given cores. paper's points cost the
 """
 
 import argparse
-import os
 
 import yaml
 
 from granet.study.tradeoff.cost import estimate_cost, paper_costs, step_ratios
-from granet.study.tradeoff.dataset import load_tradeoff
-from granet.study.tradeoff.grid import read_grid, workflow_design
+from granet.study.tradeoff.design import read_grid, workflow_design
+from granet.study.tradeoff.gather import load_tradeoff
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument(
-    "--grid", default=os.environ.get("GRANET_TRADEOFF_CONFIG", "config/tradeoff.yaml")
+    "--grid",
+    required=True,
+    help="the grid file (the studies.tradeoff of config.yaml, e.g. config/tradeoff.yaml)",
 )
 parser.add_argument("--config", default="config.yaml")
 parser.add_argument("--packings", default="results/packings")
@@ -33,8 +34,11 @@ parser.add_argument(
     help="count paper's points as simulated (a clone without the study's packings)",
 )
 args = parser.parse_args()
+grid = read_grid(args.grid)
+if grid is None:
+    parser.error(f"--grid {args.grid}: no such file")
 with open(args.config) as handle:
-    design = workflow_design(read_grid(args.grid), yaml.safe_load(handle))
+    design = workflow_design(grid, yaml.safe_load(handle))
 costs = paper_costs(args.packings)
 measured = step_ratios(load_tradeoff(args.tradeoff)) if args.tradeoff else []
 estimate = estimate_cost(

@@ -3,8 +3,8 @@
 import sys
 import traceback
 
-from granet.study.tradeoff.dataset import gather, write_tradeoff
-from granet.study.tradeoff.grid import workflow_design
+from granet.study.tradeoff.design import workflow_design
+from granet.study.tradeoff.gather import gather, write_tradeoff
 from granet.study.tradeoff.measure import load_point
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821

@@ -4,9 +4,9 @@ import sys
 import traceback
 from pathlib import Path
 
+from granet.figures.tradeoff import plot_tradeoff
 from granet.io import write_text_atomic
-from granet.study.tradeoff.dataset import load_tradeoff
-from granet.study.tradeoff.plot import plot_tradeoff
+from granet.study.tradeoff.gather import load_tradeoff
 from granet.study.tradeoff.report import render_document
 
 with open(snakemake.log[0], "w") as log:  # noqa: F821
@@ -14,7 +14,7 @@ with open(snakemake.log[0], "w") as log:  # noqa: F821
     try:
         dataset = load_tradeoff(snakemake.input[0])  # noqa: F821
         plot_tradeoff(dataset, [snakemake.output.png, snakemake.output.pdf])  # noqa: F821
-        # the same-moment timing of paper and fast, when it was measured (tradeoff_timing.py)
+        # the same-moment paper/fast timing, if measured (benchmarks/study/tradeoff_timing.py)
         timing = snakemake.input.timing  # noqa: F821
         text = Path(timing[0]).read_text() if timing else None
         write_text_atomic(render_document(dataset, text), snakemake.output.doc)  # noqa: F821

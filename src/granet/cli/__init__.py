@@ -30,6 +30,7 @@ SUBCOMMANDS = {
     "export": "granet.cli.export",
     "info": "granet.cli.info",
     "plot": "granet.cli.plot",
+    "verify": "granet.cli.verify",
 }
 
 
@@ -183,10 +184,10 @@ EXIT_INTERRUPTED = 130
 def main(argv: list[str] | None = None) -> int:
     """Run ``granet`` with ``argv``; returns the exit status.
 
-    0: done; 2: bad input (a bad argument, config or file; an output path that cannot be
-    written), one line on stderr, no traceback; 3: a simulation that failed (granet simulate);
-    130: interrupted (Ctrl-C), one line. Files are written atomically, so an error or an
-    interruption leaves every existing file as it was.
+    0: done; 1: a check that found a difference (granet verify); 2: bad input (a bad argument,
+    config or file; an output path that cannot be written), one line on stderr, no traceback;
+    3: a simulation that failed (granet simulate); 130: interrupted (Ctrl-C), one line. Files
+    are written atomically, so an error or an interruption leaves every existing file as it was.
     """
     command = "granet"
     try:

@@ -45,7 +45,7 @@ def _kinds() -> dict[str, tuple[str, str]]:
     from granet.study.dataset import DATASET_KIND
     from granet.study.percolation import DATASET_KIND as PERCOLATION_KIND
     from granet.study.percolation import POINT_KIND as PERCOLATION_POINT_KIND
-    from granet.study.tradeoff.dataset import TRADEOFF_KIND
+    from granet.study.tradeoff.gather import TRADEOFF_KIND
     from granet.study.tradeoff.measure import POINT_KIND as TRADEOFF_POINT_KIND
 
     return {

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from granet.study.tradeoff.dataset import gather
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.design import expand_grid
+from granet.study.tradeoff.gather import gather
 
 from .support import grid, study, synthetic_point
 

@@ -6,7 +6,7 @@ import netCDF4
 import pytest
 
 from granet.study.tradeoff.cost import estimate_cost, paper_costs, point_priority, step_ratio
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.design import expand_grid
 
 from .support import grid, study
 

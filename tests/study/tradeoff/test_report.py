@@ -1,18 +1,21 @@
-"""granet.study.tradeoff.report and .plot: the file, the tables, the document, the figure."""
+"""granet.study.tradeoff.report and granet.figures.tradeoff: the file, the tables, the document,
+the figure."""
 
 from __future__ import annotations
+
+import ast
 
 import numpy as np
 import pytest
 import xarray as xr
 
+from granet.figures.tradeoff import plot_tradeoff
 from granet.io import GranetFileError
-from granet.study.tradeoff.dataset import load_tradeoff, write_tradeoff
+from granet.study.tradeoff.gather import load_tradeoff, write_tradeoff
 from granet.study.tradeoff.measure import HEADLINES, QUANTITIES, write_point
-from granet.study.tradeoff.plot import plot_tradeoff
 from granet.study.tradeoff.report import quantity_table, render_document, verdict_table
 
-from .support import synthetic_point
+from .support import ROOT, synthetic_point
 
 
 def test_files_tables_document_and_figure(synthetic_trade, tmp_path):
@@ -60,3 +63,20 @@ def test_files_tables_document_and_figure(synthetic_trade, tmp_path):
 
     plot_tradeoff(back, [tmp_path / "t.png"], dpi=60)
     assert (tmp_path / "t.png").stat().st_size > 5_000
+
+
+@pytest.mark.parametrize("package", ["tradeoff", "calibration"])
+def test_the_study_packages_leave_plotting_to_the_figures_layer(package):
+    # layers point down: granet.figures imports the studies, never the other way round
+    folder = ROOT / "src" / "granet" / "study" / package
+    for path in sorted(folder.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            else:
+                continue
+            for name in names:
+                assert name.split(".")[0] != "matplotlib", (path.name, name)
+                assert not name.startswith("granet.figures"), (path.name, name)

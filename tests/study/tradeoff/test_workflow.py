@@ -7,11 +7,12 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from granet.io import load_packing
-from granet.study.tradeoff.dataset import load_tradeoff
-from granet.study.tradeoff.grid import workflow_design
+from granet.study.tradeoff.design import workflow_design
+from granet.study.tradeoff.gather import load_tradeoff
 
 from .. import support as study_support
 from .support import ROOT, THRESHOLDS
@@ -55,11 +56,35 @@ def test_dry_run_plans_one_job_per_point(tmp_path):
 def test_an_unstable_grid_stops_the_trade_target_before_any_job(tmp_path):
     bad = {"cases": {"A": [64]}, "seeds": 2, "thresholds": THRESHOLDS,
            "vary": {"time_step": [5.0e-3]}}  # fmt: skip
-    workdir = copy_workflow(tmp_path / "w", bad)
-    code, output = snakemake(workdir, "-n", "tradeoff")
+    # the grid file is the one studies.tradeoff names (config/tradeoff.yaml stays the shipped one)
+    workdir = copy_workflow(tmp_path / "w")
+    (workdir / "config" / "unstable.yaml").write_text(yaml.safe_dump(bad))
+    code, output = snakemake(
+        workdir, "-n", "tradeoff", "--config", "studies={tradeoff: config/unstable.yaml}"
+    )
     assert code != 0
+    assert "config/unstable.yaml" in output
     assert "stability limit" in output and "vary.time_step[0]" in output
     assert "rule tradeoff_point" not in output
+
+
+def test_a_missing_grid_file_stops_the_trade_target(tmp_path):
+    workdir = copy_workflow(tmp_path / "w")
+    studies = "studies={tradeoff: config/none.yaml}"
+    code, output = snakemake(workdir, "-n", "tradeoff", "--config", studies)
+    assert code != 0 and "needs its grid file config/none.yaml" in output
+
+
+@pytest.mark.parametrize("study", ["calibration", "tradeoff"])
+def test_the_rule_file_takes_its_design_file_from_the_study_config(study):
+    # the design file is a config key (studies.<study>), never the environment
+    text = (ROOT / "workflow" / "rules" / f"{study}.smk").read_text()
+    assert "environ" not in text and "getenv" not in text
+    assert not re.search(r"^import os\b", text, flags=re.M)
+    assert f'study_file(config, "{study}")' in text
+    # every path it writes is under the study's results folder
+    assert '"results/' not in text
+    assert not re.search(r"^def ", text, flags=re.M)  # .smk files hold no named functions
 
 
 def test_a_study_config_the_grid_is_not_made_for_runs_its_own_targets(tmp_path):
@@ -147,14 +172,16 @@ def test_a_setting_equal_to_the_studys_reads_the_studys_packings(tmp_path):
     assert re.search(
         r"rule simulate:\s*\n.*\n\s*output: results/test/packings/A/N64/seed0\.nc", output
     )
-    ds = load_tradeoff(workdir / "results" / "tradeoff.nc")
+    # every output under the study's results folder (config/test.yaml: results/test)
+    results = workdir / "results" / "test"
+    assert not (workdir / "results" / "tradeoff.nc").exists()
+    assert (results / "tradeoff.md").is_file() and (results / "figures" / "tradeoff.png").is_file()
+    ds = load_tradeoff(results / "tradeoff.nc")
     point = ds.sel(setting="time_step-0.0002", case="A/64")
     for seed in (0, 1):
-        packing = load_packing(
-            workdir / "results" / "test" / "packings" / "A" / "N64" / f"seed{seed}.nc"
-        )
+        packing = load_packing(results / "packings" / "A" / "N64" / f"seed{seed}.nc")
         # the protocol's own CPU time is the packing's: read, not measured by a second run
         assert float(point["cpu_seconds"].sel(seed=seed)) == float(packing.attrs["cpu_seconds"])
         assert float(point["steps"].sel(seed=seed)) == float(packing.attrs["steps"])
-    log = (workdir / "results" / "logs" / "tradeoff" / "paper" / "A" / "N64.log").read_text()
+    log = (results / "logs" / "tradeoff" / "paper" / "A" / "N64.log").read_text()
     assert "seed=0" in log  # paper (time step 1e-4) is not the study's: simulated

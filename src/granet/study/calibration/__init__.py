@@ -11,7 +11,8 @@ the workflow uses them:
   fidelity claims;
 - :mod:`.gather`: every point and claim into results/calibration.nc;
 - :mod:`.choice`: the rule (ranking, winner, convergence in u, Pareto front, time-step check);
-- :mod:`.report` and :mod:`.plot`: results/calibration.md and results/figures/calibration.png.
+- :mod:`.report`: results/calibration.md; its figure, results/figures/calibration.png, is drawn
+  by :mod:`granet.figures.calibration` (the top layer: nothing here imports matplotlib).
 """
 
 from granet.study.calibration.choice import choose, default_point, pareto_front, ranking
@@ -33,7 +34,6 @@ from granet.study.calibration.measure import (
     write_claims,
     write_point,
 )
-from granet.study.calibration.plot import plot
 from granet.study.calibration.report import report
 
 __all__ = [
@@ -47,7 +47,6 @@ __all__ = [
     "load_claims",
     "load_point",
     "pareto_front",
-    "plot",
     "ranking",
     "read_config",
     "report",

@@ -9,9 +9,9 @@ eight headlines — <k>(0), nodes/N, largest cluster and l* at f/<F> = 1, d_B(0)
 triangles(0.5), φ — and a few more) are compared with those of the grid's reference, an
 *accurate* setting finer than the paper's: the bias of the seed mean with its Welch interval and
 in seed SDs of the reference, and a contract verdict per (setting, case)
-(:mod:`granet.study.tradeoff.dataset`). Cost: CPU time and steps per packing.
+(:mod:`granet.study.tradeoff.gather`). Cost: CPU time and steps per packing.
 
-Settings (config/tradeoff.yaml, :func:`granet.study.tradeoff.grid.expand_grid`): ``paper``
+Settings (config/tradeoff.yaml, :func:`granet.study.tradeoff.design.expand_grid`): ``paper``
 (always), named settings (the reference, a preset of config.yaml as it stands, a preset with a
 candidate per-sample fix, combinations, a convergence check of the reference, reductions) and
 one-knob variations around paper.
@@ -21,16 +21,16 @@ A preset is published with the contract it meets (:func:`granet.study.tradeoff.c
 size its contract does not verify (``granet.study.design.check_preset_contract``).
 
 The study runs on the shared sweep over cases (:mod:`granet.study.sweep`); one topic a module,
-each imported on its own (this package imports none, so the plotting module's matplotlib is paid
-only by the report job):
+each imported on its own (this package imports none); the trade figure is drawn by
+:mod:`granet.figures.tradeoff` (the top layer: nothing here imports matplotlib):
 
 ==============  ===============================================================================
-``grid``        config/tradeoff.yaml expanded into settings over cases (k_n scaling, checks)
-``measure``     the quantities of a packing; run, write and read one (setting, sample, N) point
-``dataset``     every point gathered; biases, intervals, seed-SD units, the contract verdict
+``design``      config/tradeoff.yaml expanded into settings over cases (k_n scaling, checks)
+``measure``     the quantities of a packing; run, write and read one (setting, sample, N) point;
+                the study's packings a point analyses instead of simulating them
+``gather``      every point gathered; biases, intervals, seed-SD units, the contract verdict
 ``choice``      knobs kept, preset contracts (the config.yaml block), the Pareto front
 ``cost``        a design's CPU and wall time estimated before it runs
 ``report``      results/tradeoff.md from the dataset
-``plot``        the trade figure: cost against error per sample, with the Pareto front
 ==============  ===============================================================================
 """

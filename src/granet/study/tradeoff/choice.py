@@ -23,8 +23,8 @@ import xarray as xr
 import yaml
 
 from granet.study.config import read_preset
-from granet.study.tradeoff.dataset import family_confidence, reference_seed_count
-from granet.study.tradeoff.grid import PAPER
+from granet.study.tradeoff.design import PAPER
+from granet.study.tradeoff.gather import family_confidence, reference_seed_count
 from granet.study.tradeoff.measure import HEADLINES
 
 __all__ = [

@@ -28,7 +28,7 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from granet.study.tradeoff.grid import PAPER, TradeoffDesign
+from granet.study.tradeoff.design import PAPER, TradeoffDesign
 
 __all__ = [
     "ANALYSIS_SECONDS_PER_GRAIN",

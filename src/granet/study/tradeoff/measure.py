@@ -1,4 +1,5 @@
-"""What the trade study measures of each packing: its quantities, and a point's file.
+"""What the trade study measures of each packing: its quantities, a point's file, and the
+study's own packings a point analyses instead of simulating them (:func:`study_packings`).
 
 The *headline* quantities (:data:`HEADLINES`) are those a preset's contract is judged by, the
 results of the study a user reads off its figures:
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import xarray as xr
@@ -34,6 +35,9 @@ import xarray as xr
 from granet.network import analyze_packing
 from granet.study import sweep
 from granet.study.statistics import CLUSTER_LEVEL, crossing_threshold
+
+if TYPE_CHECKING:  # the design's module is not needed to measure a packing
+    from granet.study.tradeoff.design import TradeoffDesign
 
 __all__ = [
     "CLUSTER_LEVEL",
@@ -48,6 +52,7 @@ __all__ = [
     "load_point",
     "point_dataset",
     "run_point",
+    "study_packings",
     "write_point",
 ]
 
@@ -208,6 +213,47 @@ def run_point(
         params, n, seeds, headline_measure(thresholds), list(QUANTITIES), label, log, packings
     )
     return point_dataset(records, seeds, setting, n, sample)
+
+
+def study_packings(
+    design: TradeoffDesign,
+    setting: str,
+    sample: str,
+    n: int,
+    study_parameters: Mapping[str, Mapping[str, Any]],
+    study_sizes: Mapping[str, Any],
+    study_seeds: Any,
+    pattern: str,
+) -> list[str]:
+    """The study's own packing files of a trade point whose setting is the study's, else [].
+
+    A point (``setting``, ``sample``, N = ``n``) can analyse the study's packings instead of
+    simulating its seeds when the study runs that sample at that N, every seed of the setting
+    is a seed of the study, and the setting's resolved parameters equal the study's for that sample
+    (``paper`` when the study runs preset paper): same parameters and seeds give the same bits.
+
+    Parameters
+    ----------
+    design : the trade design
+    study_parameters : sample -> the study's parameter record (as the workflow resolves it)
+    study_sizes, study_seeds : the study design's sizes (sample -> N) and seeds
+    pattern : the study's packing path with ``{sample}``, ``{n}`` and ``{seed}``
+
+    Returns
+    -------
+    the packing paths in the order of the setting's seeds (``design.setting_seeds``), or []
+    when the point simulates its own.
+    """
+    n = int(n)
+    seeds = design.setting_seeds(setting)
+    if (
+        sample not in study_parameters
+        or n not in tuple(study_sizes.get(sample, ()))
+        or not set(seeds) <= set(study_seeds)
+        or design.parameter_record(setting, sample) != dict(study_parameters[sample])
+    ):
+        return []
+    return [pattern.format(sample=sample, n=n, seed=seed) for seed in seeds]
 
 
 def write_point(ds: xr.Dataset, path: str | Path) -> Path:

@@ -21,8 +21,8 @@ from granet.study.tradeoff.choice import (
     preset_contract,
     sample_tradeoff,
 )
-from granet.study.tradeoff.dataset import reference_seed_count
-from granet.study.tradeoff.grid import PAPER
+from granet.study.tradeoff.design import PAPER
+from granet.study.tradeoff.gather import reference_seed_count
 from granet.study.tradeoff.measure import HEADLINES, QUANTITIES, SECONDARY
 
 __all__ = [
@@ -334,7 +334,7 @@ def _seeds_text(ds: xr.Dataset) -> str:
 
 def render_document(ds: xr.Dataset, timing: str | None = None) -> str:
     """results/tradeoff.md from the trade dataset ``ds`` (so the text always matches the data);
-    ``timing``, when given, is the output of workflow/scripts/tradeoff_timing.py (a same-moment
+    ``timing``, when given, is the output of benchmarks/study/tradeoff_timing.py (a same-moment
     timing of two settings), shown verbatim."""
     seeds = int(ds.sizes["seed"])
     reference_seeds = reference_seed_count(ds)
@@ -453,7 +453,7 @@ def _timing_section(timing: str | None, ds: xr.Dataset) -> str:
 
 The grid's jobs ran at different moments of a shared machine, so their times carry different
 loads. Interleaved runs of two settings in one process, same seeds
-(`workflow/scripts/tradeoff_timing.py`, output kept in `results/tradeoff_timing.txt`):
+(`benchmarks/study/tradeoff_timing.py`, output kept in `results/tradeoff_timing.txt`):
 
 ```
 {timing.strip()}

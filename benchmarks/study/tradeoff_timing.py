@@ -1,12 +1,13 @@
-"""Same-moment timing of two trade-study settings (not a rule: the machine is shared, so the
-times of the grid's jobs, run at different moments, carry different loads).
+"""Same-moment timing of two trade-study settings (the machine is shared, so the times of the
+grid's jobs, run at different moments, carry different loads).
 
-    .venv/bin/python workflow/scripts/tradeoff_timing.py paper fast --sample A \
+    .venv/bin/python benchmarks/study/tradeoff_timing.py paper fast --sample A \
         --out results/tradeoff_timing.txt
 
 Simulates each setting of config/tradeoff.yaml on one sample at each size and seed, interleaved
 and repeated, and prints the summed wall time, CPU time and steps and their ratios (first /
-second).
+second). The file of --out is what results/tradeoff.md shows as its same-moment timing (the
+tradeoff_report rule reads it when it exists); its first line names this script and the settings.
 """
 
 import argparse
@@ -15,7 +16,7 @@ import yaml
 
 from granet.dem.protocol import simulate_packing
 from granet.io import write_text_atomic
-from granet.study.tradeoff.grid import read_grid, workflow_design
+from granet.study.tradeoff.design import read_grid, workflow_design
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("reference")

@@ -1,4 +1,4 @@
-"""granet.study.tradeoff.dataset: gathering points over cases, biases in users' units, the
+"""granet.study.tradeoff.gather: gathering points over cases, biases in users' units, the
 contract verdict, costs."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from granet.study.statistics import student_t_quantile
-from granet.study.tradeoff.dataset import family_confidence, gather
-from granet.study.tradeoff.grid import expand_grid
+from granet.study.tradeoff.design import expand_grid
+from granet.study.tradeoff.gather import family_confidence, gather
 from granet.study.tradeoff.measure import HEADLINES, QUANTITIES
 
 from .conftest import SD

@@ -1,4 +1,5 @@
-"""The trade study's grid: config/tradeoff.yaml expanded into settings over the study's cases.
+"""The trade study's design: its grid, config/tradeoff.yaml, expanded into settings over the
+study's cases.
 
 A *case* is a (sample, N) of the study; a *setting* a set of DEM parameters applied to the study
 config the way a preset is (``dem:`` ← the setting ← the sample's own overrides, as
@@ -70,7 +71,6 @@ __all__ = [
     "read_grid",
     "require_design",
     "stiffness_overrides",
-    "study_packings",
     "study_parts",
     "time_step_limit",
     "workflow_design",
@@ -99,7 +99,7 @@ SETTING_KEYS = ("overrides", "preset", "kind", "reference", "cases", "sizes", "s
 #: the kinds a named setting may state (the others are derived: reference, paper, preset, fix)
 NAMED_KINDS = ("combination", "convergence", "reduction")
 
-#: the contract every setting is judged by (granet.study.tradeoff.dataset), unless the grid says
+#: the contract every setting is judged by (granet.study.tradeoff.gather), unless the grid says
 CONTRACT_DEFAULTS = {"tolerance": 0.25, "confidence": 0.95}
 
 #: thresholds f/<F> the headline results are taken at (granet.study.tradeoff.measure)
@@ -776,44 +776,3 @@ def require_design(
             f"the trade study needs its grid file {path} (not found; see results/tradeoff.md)"
         )
     return design
-
-
-def study_packings(
-    design: TradeoffDesign,
-    setting: str,
-    sample: str,
-    n: int,
-    study_parameters: Mapping[str, Mapping[str, Any]],
-    study_sizes: Mapping[str, Any],
-    study_seeds: Any,
-    pattern: str,
-) -> list[str]:
-    """The study's own packing files of a trade point whose setting is the study's, else [].
-
-    A point (``setting``, ``sample``, N = ``n``) can analyse the study's packings instead of
-    simulating its seeds when the study runs that sample at that N, every seed of the setting
-    is a seed of the study, and the setting's resolved parameters equal the study's for that sample
-    (``paper`` when the study runs preset paper): same parameters and seeds give the same bits.
-
-    Parameters
-    ----------
-    design : the trade design
-    study_parameters : sample -> the study's parameter record (as the workflow resolves it)
-    study_sizes, study_seeds : the study design's sizes (sample -> N) and seeds
-    pattern : the study's packing path with ``{sample}``, ``{n}`` and ``{seed}``
-
-    Returns
-    -------
-    the packing paths in the order of the setting's seeds (``design.setting_seeds``), or []
-    when the point simulates its own.
-    """
-    n = int(n)
-    seeds = design.setting_seeds(setting)
-    if (
-        sample not in study_parameters
-        or n not in tuple(study_sizes.get(sample, ()))
-        or not set(seeds) <= set(study_seeds)
-        or design.parameter_record(setting, sample) != dict(study_parameters[sample])
-    ):
-        return []
-    return [pattern.format(sample=sample, n=n, seed=seed) for seed in seeds]

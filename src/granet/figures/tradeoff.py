@@ -13,9 +13,9 @@ from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter
 
-from granet.figures import new_figure, save_figure
+from granet.figures.base import new_figure, save_figure
 from granet.study.tradeoff.choice import sample_tradeoff
-from granet.study.tradeoff.dataset import reference_seed_count
+from granet.study.tradeoff.gather import reference_seed_count
 
 __all__ = ["plot_tradeoff"]
 
@@ -28,7 +28,7 @@ def plot_tradeoff(ds: xr.Dataset, paths: Sequence[str | Path], dpi: int = 150):
 
     Parameters
     ----------
-    ds : the trade dataset (:func:`granet.study.tradeoff.dataset.gather`)
+    ds : the trade dataset (:func:`granet.study.tradeoff.gather.gather`)
     paths : files to write (the format from the suffix, e.g. .png and .pdf)
     dpi : resolution of raster formats
     """

@@ -46,7 +46,7 @@ from granet.io import (
 from granet.provenance import git_commit
 from granet.study.statistics import compare_with_reference
 from granet.study.sweep import COSTS, gather_case_points, variable
-from granet.study.tradeoff.grid import PAPER, TradeoffDesign, design_record
+from granet.study.tradeoff.design import PAPER, TradeoffDesign, design_record
 from granet.study.tradeoff.measure import CLUSTER_LEVEL, HEADLINES, POINT_VARIABLES, QUANTITIES
 
 __all__ = [

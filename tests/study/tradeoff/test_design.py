@@ -1,4 +1,5 @@
-"""granet.study.tradeoff.grid: config/tradeoff.yaml expanded into checked settings over cases."""
+"""granet.study.tradeoff.design: config/tradeoff.yaml expanded into checked settings over cases;
+which points read the study's packings (granet.study.tradeoff.measure.study_packings)."""
 
 from __future__ import annotations
 
@@ -9,14 +10,14 @@ import pytest
 import yaml
 
 from granet.study.config import simulation_parameters
-from granet.study.tradeoff.grid import (
+from granet.study.tradeoff.design import (
     TradeoffConfigError,
     design_record,
     expand_grid,
-    study_packings,
     study_parts,
     workflow_design,
 )
+from granet.study.tradeoff.measure import study_packings
 
 from .support import ROOT, grid, study
 
