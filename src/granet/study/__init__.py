@@ -16,6 +16,11 @@ imports none of them, so that each caller pays only for its own imports):
 ``granet.study.tradeoff``          the speed/accuracy trade study, built on the sweep
 ``granet.study.percolation``       the force-network percolation study, built on the sweep
 ``granet.study.fidelity``          the paper's statements against the dataset (results/fidelity.md)
+``granet.study.paper``             the paper's values: section, words, our reading (one home)
+``granet.study.calibration``       the protocol scan: final pressure × quasi-static number
+``granet.study.topology``          persistence diagrams of the packings, distances between samples
+``granet.study.diagram_matching``  exact bottleneck and W1 distances between diagrams
+``granet.study.verify``            whether the code reproduces a study's stored results
 =================================  ============================================================
 
 The threshold grid of every form is read by :func:`granet.thresholds.parse_thresholds`.

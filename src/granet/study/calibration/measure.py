@@ -199,8 +199,9 @@ def wall_measures(packing: xr.Dataset, thresholds: Sequence[float]) -> dict[str,
     if interior.any():
         f = np.asarray(thresholds, dtype=np.float64)
         share = np.array([_nodes(contacts, x)[interior].mean() for x in f])
-        out["interior_node_fraction_slope_1_2"] = semilog_slope(f, share, 1.0, 2.0)
-        out["interior_node_fraction_slope_1_3"] = semilog_slope(f, share, 1.0, 3.0)
+        for key in ("1_2", "1_3"):
+            low, high = SLOPE_RANGES[key]
+            out[f"interior_node_fraction_slope_{key}"] = semilog_slope(f, share, low, high)
     return out
 
 
