@@ -31,10 +31,9 @@ def copy_workflow(target: Path, configs: dict[str, dict | Path]) -> Path:
     return target
 
 
-def snakemake(workdir: Path, *args: str, timeout: int, unset: str) -> tuple[int, str]:
-    """Run snakemake in ``workdir`` without the environment variable ``unset`` (a study's config
-    file override); returns (returncode, stdout + stderr)."""
-    env = {k: v for k, v in os.environ.items() if k != unset}
+def snakemake(workdir: Path, *args: str, timeout: int) -> tuple[int, str]:
+    """Run snakemake in ``workdir``; returns (returncode, stdout + stderr)."""
+    env = dict(os.environ)
     env["PYTHONWARNINGS"] = "ignore"
     done = subprocess.run(
         [sys.executable, "-m", "snakemake", "--directory", str(workdir), *args],

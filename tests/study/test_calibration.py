@@ -203,7 +203,7 @@ def test_the_workflow_runs_the_scan_end_to_end(tmp_path):
     workdir = copy_workflow(tmp_path / "run", configs)
     code, output = snakemake(
         workdir, "calibration", "--cores", "2", "--configfile", "config/test.yaml",
-        timeout=900, unset="GRANET_CALIBRATION_CONFIG",
+        timeout=900,
     )  # fmt: skip
     assert code == 0, output[-3000:]
     results = workdir / "results" / "test"

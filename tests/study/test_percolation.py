@@ -347,7 +347,7 @@ def copy_workflow(target: Path, percolation_config: dict) -> Path:
 
 
 def snakemake(workdir: Path, *args: str, timeout: int = 600):
-    return support.snakemake(workdir, *args, timeout=timeout, unset="GRANET_PERCOLATION_CONFIG")
+    return support.snakemake(workdir, *args, timeout=timeout)
 
 
 def test_dry_run_plans_one_job_per_sample_and_size(tmp_path, shipped):
@@ -410,7 +410,6 @@ def test_the_design_file_is_named_by_the_study_config_not_the_environment(
         "studies={percolation: config/other.yaml}",
         "workflow={results: out/study}",
         timeout=600,
-        unset="",  # keep GRANET_PERCOLATION_CONFIG set
     )
     assert code == 0, output[-3000:]
     outputs = set(re.findall(r"^\s+output: (.+)$", output, flags=re.MULTILINE))

@@ -27,7 +27,7 @@ def copy_workflow(target: Path, grid_config: dict | None = None) -> Path:
 
 
 def snakemake(workdir: Path, *args: str, timeout: int = 240):
-    return study_support.snakemake(workdir, *args, timeout=timeout, unset="GRANET_TRADEOFF_CONFIG")
+    return study_support.snakemake(workdir, *args, timeout=timeout)
 
 
 def job_counts(output: str) -> dict[str, int]:
