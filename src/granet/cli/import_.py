@@ -8,6 +8,8 @@ Examples::
     granet import --format lammps --particles atoms.dump --contacts contacts.dump -o packing.nc
     granet import --format lammps --particles atoms.dump --contacts contacts.dump \\
         --wall-type 2 -o packing.nc
+    granet import --format lammps --particles atoms.dump --contacts contacts.dump \\
+        --friction 0.5 -o packing.nc
 
 The formats are described in docs/interop.md (and :mod:`granet.interop`).
 """
@@ -66,14 +68,25 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="lammps: atom types of the wall grains (the atoms dump needs a type column); "
         "default: no wall grain",
     )
+    parser.add_argument(
+        "--friction",
+        type=float,
+        default=None,
+        metavar="MU",
+        help="the grains' friction coefficient mu (finite, >= 0), recorded on the packing so "
+        "that the frictional rigidity analysis can tell sliding contacts (|F_t| at mu F_n); "
+        "without it a packing with tangential forces gets NaN rigidity",
+    )
     parser.set_defaults(func=run)
     return parser
 
 
 def run(args) -> int:
     from granet.cli import check_input_file, refuse_overwriting_input
+    from granet.interop.tables import friction_value
     from granet.io import check_output_path, write_packing
 
+    friction = friction_value(args.friction, "--friction")
     for source, option in ((args.particles, "--particles"), (args.contacts, "--contacts")):
         check_input_file(source, option)
         refuse_overwriting_input(source, args.output)
@@ -95,7 +108,7 @@ def run(args) -> int:
                 "--box without --periodic: only periodic boxes are stored (a walled cell is "
                 "given by wall grains, the wall column)"
             )
-        packing = read_csv_packing(args.particles, args.contacts, box=args.box)
+        packing = read_csv_packing(args.particles, args.contacts, box=args.box, friction=friction)
     else:
         from granet.interop.lammps import DEFAULT_LOCAL_COLUMNS, read_lammps_packing
         from granet.limits import integer_value
@@ -104,6 +117,8 @@ def run(args) -> int:
             raise ValueError("--box/--periodic are for --format csv (a dump has its own bounds)")
         columns = args.local_columns or DEFAULT_LOCAL_COLUMNS
         wall_types = [integer_value(text, "--wall-type") for text in args.wall_type or ()]
-        packing = read_lammps_packing(args.particles, args.contacts, columns, wall_types)
+        packing = read_lammps_packing(
+            args.particles, args.contacts, columns, wall_types, friction=friction
+        )
     write_packing(packing, args.output)
     return 0

@@ -20,6 +20,7 @@ import xarray as xr
 from granet.interop.tables import (
     check_pairs,
     csv_rows,
+    friction_value,
     index_of_ids,
     parse_rows,
     read_lines,
@@ -43,7 +44,9 @@ def read_csv_table(path: str | Path, required: tuple[str, ...], optional: tuple[
     return parse_rows(path, header, rows, required, optional, INTEGER_COLUMNS)
 
 
-def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> xr.Dataset:
+def read_csv_packing(
+    particles: str | Path, contacts: str | Path, box=None, friction: float | None = None
+) -> xr.Dataset:
     """A validated packing dataset from a particle table and a contact table.
 
     Parameters
@@ -51,6 +54,9 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
     particles : CSV file ``id,x,y,radius[,wall]``
     contacts : CSV file ``i,j,normal_force[,tangential_force]`` (particle ids)
     box : periodic bounds (xlo, xhi, ylo, yhi) or None
+    friction : the grains' friction coefficient μ (finite, >= 0), recorded as the packing's
+        ``friction`` attribute so that the frictional pebble game can tell sliding contacts
+        (|F_t| at μ F_n); None records none
 
     Returns
     -------
@@ -62,7 +68,9 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
     GranetFileError naming the file and the line or column: missing columns, values that are not
     numbers, NaN, repeated particle ids, unknown ids in a contact, repeated pairs, a particle in
     contact with itself, a negative normal force; then any check of the packing itself.
+    ValueError for a negative or non-finite ``friction``.
     """
+    mu = friction_value(friction)
     grains = read_csv_table(particles, PARTICLE_COLUMNS, ("wall",))
     pairs = read_csv_table(contacts, CONTACT_COLUMNS, ("tangential_force",))
     if not len(grains):
@@ -91,6 +99,13 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
         raise GranetFileError(
             f"{particles}: line {grains.line[k]}, column 'radius': non-positive radius"
         )
+    attrs = {
+        "source_format": "csv",
+        "source_particles": Path(particles).name,
+        "source_contacts": Path(contacts).name,
+    }
+    if mu is not None:
+        attrs["friction"] = mu
     return packing_from_arrays(
         np.column_stack([grains.columns["x"], grains.columns["y"]]),
         radius,
@@ -101,9 +116,5 @@ def read_csv_packing(particles: str | Path, contacts: str | Path, box=None) -> x
         tangential_force=pairs.columns.get("tangential_force"),
         box=box,
         particle_id=ids,
-        attrs={
-            "source_format": "csv",
-            "source_particles": Path(particles).name,
-            "source_contacts": Path(contacts).name,
-        },
+        attrs=attrs,
     )

@@ -37,6 +37,7 @@ import xarray as xr
 from granet.interop.tables import (
     Table,
     check_pairs,
+    friction_value,
     index_of_ids,
     parse_rows,
     unique_ids,
@@ -222,7 +223,11 @@ def read_lammps_contacts(path: str | Path, columns=DEFAULT_LOCAL_COLUMNS) -> tup
 
 
 def read_lammps_packing(
-    atoms: str | Path, contacts: str | Path, columns=DEFAULT_LOCAL_COLUMNS, wall_types=()
+    atoms: str | Path,
+    contacts: str | Path,
+    columns=DEFAULT_LOCAL_COLUMNS,
+    wall_types=(),
+    friction: float | None = None,
 ) -> xr.Dataset:
     """A validated packing from a LAMMPS ``dump custom`` (atoms) and ``dump local`` (contacts).
 
@@ -233,7 +238,12 @@ def read_lammps_packing(
     there is no wall grain. Refused with the file and line named: missing columns, unknown atom
     ids, pairs listed twice, NaN, a negative normal force of a touching pair, dumps of different
     timesteps; wall types the dump cannot give (:func:`wall_of_types`).
+
+    ``friction`` (μ, finite and >= 0; the pair style's ``xmu``) is recorded as the packing's
+    ``friction`` attribute, so that the frictional pebble game can tell sliding contacts (p4 at
+    μ F_n); None records none, and a negative or non-finite value is refused (ValueError).
     """
+    mu = friction_value(friction)
     wall_types = () if wall_types is None else tuple(wall_types)
     grains, box, step_atoms = read_lammps_atoms(atoms, with_type=bool(wall_types))
     pairs, step_pairs = read_lammps_contacts(contacts, columns)
@@ -291,6 +301,8 @@ def read_lammps_packing(
             "source_pairs_not_touching": int(np.count_nonzero(~touching)),
         },
     )
+    if mu is not None:
+        ds.attrs["friction"] = mu
     if wall is not None:
         ds.attrs["source_wall_types"] = " ".join(map(str, sorted(set(map(int, wall_types)))))
     return ds

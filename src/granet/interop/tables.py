@@ -231,3 +231,35 @@ def check_pairs(table: Table, first: np.ndarray, second: np.ndarray, ids: np.nda
             f"{table.path}: lines {table.line[a]} and {table.line[b]}: the pair of particles "
             f"({ids[first[a]]}, {ids[second[a]]}) is listed twice"
         )
+
+
+def friction_value(value, name: str = "friction") -> float | None:
+    """The friction coefficient μ to record on an imported packing (its ``friction`` attribute,
+    read by the frictional pebble game to tell sliding contacts, docs/rigidity.md).
+
+    Parameters
+    ----------
+    value : μ as a number, or None (no μ recorded)
+    name : the option or argument named in the error
+
+    Returns
+    -------
+    float μ, or None.
+
+    Raises
+    ------
+    ValueError for a value that is not a number, NaN, infinite or negative.
+    """
+    if value is None:
+        return None
+    try:
+        mu = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} {value!r}: the friction coefficient μ must be a number >= 0"
+        ) from None
+    if not (math.isfinite(mu) and mu >= 0):
+        raise ValueError(
+            f"{name} {value!r}: the friction coefficient μ must be a finite number >= 0"
+        )
+    return mu
