@@ -293,7 +293,7 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     path = Path(path)
     prefix, suffix = f".{path.name}.", ".tmp"
     host, now = _host_label(), time.time()
-    removed = []
+    removed: list[Path] = []
     try:
         entries = list(os.scandir(path.parent))
     except OSError:

@@ -73,13 +73,15 @@ def simulation_progress(
     most one line every ``interval`` seconds of wall-clock time: step, simulated time, packing
     fraction, wall pressure, kinetic energy per grain. Logging does not change the simulation.
     """
-    last = {"phase": None, "time": -float("inf")}
+    last_phase: str | None = None
+    last_time = -float("inf")
 
     def report(info: dict) -> None:
+        nonlocal last_phase, last_time
         now = clock()
-        if info["phase"] == last["phase"] and now - last["time"] < interval:
+        if info["phase"] == last_phase and now - last_time < interval:
             return
-        last.update(phase=info["phase"], time=now)
+        last_phase, last_time = info["phase"], now
         logger.info(
             "%s: step %d, t = %.4g tau, packing fraction %.4f, pressure %.4g, "
             "kinetic energy per grain %.3g",

@@ -110,7 +110,7 @@ def refit_dimension(
     exponent = np.full(values.shape[:-1], np.nan)
     stderr = np.full(values.shape[:-1], np.nan)
     for index in np.ndindex(*values.shape[:-1]):
-        if spec.centres is None:
+        if centres is None:
             fit = box_dimension(scale, values[index], (low, high))
         else:
             fit = mass_dimension(scale, values[index], centres[index], (low, high), min_centres)

@@ -12,6 +12,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -547,8 +548,9 @@ def analyze_packing(
         contacts.position[contacts.first] - contacts.position[contacts.second], contacts.box
     )
     boundary = boundary_distance(contacts.position, contacts.wall_position, contacts.box)
+    cells = CellList(contacts.position, cell_size=2.0, box=contacts.box)
     context = {
-        "cells": CellList(contacts.position, cell_size=2.0, box=contacts.box),
+        "cells": cells,
         "boundary": boundary,
         "interior": boundary > opt.interior_distance,
         # the longest contact bounds the Euclidean reach of one edge (chemical mass profile);
@@ -558,7 +560,7 @@ def analyze_packing(
 
     # nested edge sets: equal edge counts mean equal networks, computed once
     edge_counts = [int(np.count_nonzero(contacts.edge_mask(value))) for value in values]
-    first_of = {}
+    first_of: dict[int, float] = {}
     for value, n_edges in zip(values, edge_counts, strict=True):
         first_of.setdefault(n_edges, float(value))
     # the distinct networks from the densest down: each one's nodes are nodes of the one before,
@@ -568,7 +570,7 @@ def analyze_packing(
     clusters = {n_edges: connected_components(networks[n_edges]) for n_edges in order}
     labels = np.stack([clusters[n_edges].label for n_edges in order])
     if opt.threads == 1:
-        profiles = euclidean_mass_profiles(context["cells"], labels, boundary, opt.radii)
+        profiles = euclidean_mass_profiles(cells, labels, boundary, opt.radii)
         results = {}
         for n_edges, profile in zip(order, profiles, strict=True):
             graph = networks.pop(n_edges)
@@ -580,7 +582,7 @@ def analyze_packing(
         # order (integer sums over runs of centres, one network per task)
         with ThreadPoolExecutor(max_workers=opt.threads) as pool:
             profiles = euclidean_mass_profiles(
-                context["cells"], labels, boundary, opt.radii, opt.threads, pool.map
+                cells, labels, boundary, opt.radii, opt.threads, pool.map
             )
             futures = {}
             for n_edges, profile in zip(order, profiles, strict=True):
@@ -619,8 +621,8 @@ def analyze_packing(
         ),
     }
     # CF units: granet's reduced units (d, edges, nodes) as "1" with a units_note
-    for _, _, attrs in coords.values():
-        attrs.update(reduced_unit_attrs(attrs.pop("units")))
+    for _, _, coord_attrs in coords.values():
+        coord_attrs.update(reduced_unit_attrs(coord_attrs.pop("units")))
     scalars = {
         "weak_degree_distribution": subnet_weak.degree_distribution,
         "strong_degree_distribution": subnet_strong.degree_distribution,
@@ -637,13 +639,13 @@ def analyze_packing(
             data = rigidity[name]
         else:
             data = np.stack([np.asarray(row[name]) for row in per_threshold])
-        attrs = {"long_name": long_name, **reduced_unit_attrs(units)}
+        var_attrs: dict[str, Any] = {"long_name": long_name, **reduced_unit_attrs(units)}
         if name in INTEGER_VARIABLES:
             data = data.astype(np.int64)
         else:
             data = data.astype(np.float64)
-            attrs["allow_nan"] = 1
-        data_vars[name] = (dims, data, attrs)
+            var_attrs["allow_nan"] = 1
+        data_vars[name] = (dims, data, var_attrs)
     ds = xr.Dataset(data_vars, coords=coords)
 
     ds["box_dimension"].attrs["fit_range"] = np.asarray(opt.box_fit_range, dtype=np.float64)
@@ -665,7 +667,7 @@ def analyze_packing(
         f"log bins, edge ratio {opt.cluster_bin_factor}, from s = 2 to the first empty bin"
     )
 
-    attrs = {
+    attrs: dict[str, Any] = {
         "Conventions": CONVENTIONS,
         "mean_force": contacts.mean_force,
         "n_bulk": n_bulk,

@@ -193,10 +193,10 @@ def cluster_exponent(
     if finite.size == 0:
         return NO_FIT
     s_max = int(finite.max())
-    edges = [2]
-    while edges[-1] <= s_max:
-        edges.append(max(edges[-1] + 1, int(np.ceil(edges[-1] * bin_factor))))
-    edges = np.asarray(edges, dtype=np.int64)
+    bin_edges = [2]
+    while bin_edges[-1] <= s_max:
+        bin_edges.append(max(bin_edges[-1] + 1, int(np.ceil(bin_edges[-1] * bin_factor))))
+    edges = np.asarray(bin_edges, dtype=np.int64)
     counts = np.histogram(finite, bins=edges)[0]
     empty = np.flatnonzero(counts == 0)
     n_bins = int(empty[0]) if empty.size else counts.size

@@ -48,7 +48,8 @@ def _popcount(typingctx, value):
 @njit(cache=True, nogil=True)
 def popcount(value):
     """Number of set bits of a uint64."""
-    return _popcount(value)
+    # numba passes the typing context of the intrinsic itself: the kernel gives only the value
+    return _popcount(value)  # type: ignore[call-arg]
 
 
 @njit(cache=True, nogil=True)
@@ -390,4 +391,7 @@ def distance_table(graph: CSRGraph, depth: int) -> DistanceTable:
     """Every geodesic distance up to ``depth`` (1 <= depth < FAR) as a :class:`DistanceTable`."""
     if int(depth) < 1:
         raise ValueError(f"depth must be >= 1, got {depth}")
-    return distances_and_table(graph, None, depth)[2]
+    table = distances_and_table(graph, None, depth)[2]
+    if table is None:  # a depth >= 1 always builds the table
+        raise RuntimeError(f"no distance table was built at depth {depth}")
+    return table

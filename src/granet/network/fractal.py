@@ -1476,10 +1476,13 @@ def euclidean_mass_profiles(
         )  # fmt: skip
 
     parts = list(map_chunks(run, list(zip(edges[:-1], edges[1:], strict=True))))
-    sum_same, sum_all, n_centres, sum_every = (sum(part[k] for part in parts) for k in range(4))
+    # int64 counts: the chunks' sums add up exactly in any order
+    sum_same, sum_all, n_centres, sum_every = (
+        np.sum([part[k] for part in parts], axis=0) for k in range(4)
+    )
     n_nodes = np.count_nonzero(node, axis=1)
     every_centres = np.repeat(n_nodes[:, np.newaxis], radii.size, axis=1).astype(np.int64)
-    out = []
+    out: list[tuple[np.ndarray, ...]] = []
     for t in range(labels.shape[0]):
         same, every, centres = _mean_profiles(sum_same[t], sum_all[t], n_centres[t])
         same_all_centres, _, _ = _mean_profiles(sum_every[t], sum_every[t], every_centres[t])

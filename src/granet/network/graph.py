@@ -18,8 +18,8 @@ multi-edges.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -130,7 +130,7 @@ def csr_to_networkx(csr: CSRGraph, with_isolated: bool = True) -> nx.Graph:
     """The networkx graph of ``csr`` (vertex labels 0..n-1; isolated vertices kept if asked)."""
     import networkx as nx
 
-    graph = nx.Graph()
+    graph: nx.Graph[int] = nx.Graph()
     degree = csr.degree
     if with_isolated:
         graph.add_nodes_from(range(csr.n_vertices))
@@ -220,7 +220,7 @@ def mean_normal_force(force: np.ndarray) -> float:
     return float((force / scale).mean()) * scale
 
 
-def bulk_contacts(packing: xr.Dataset | str | Path) -> BulkContacts:
+def bulk_contacts(packing: xr.Dataset | str | os.PathLike) -> BulkContacts:
     """Read a packing (file or dataset) and keep its bulk grains and bulk–bulk contacts.
 
     Parameters
@@ -303,7 +303,7 @@ def wrap_into_box(position: np.ndarray, box: np.ndarray) -> np.ndarray:
     return np.where(wrapped >= low + length, low, wrapped)
 
 
-def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -> nx.Graph:
+def threshold_graph(packing: xr.Dataset | str | os.PathLike | BulkContacts, f: float) -> nx.Graph:
     """The contact network at force threshold ``f`` (in units of <F>) as a networkx graph.
 
     Parameters
@@ -324,7 +324,9 @@ def threshold_graph(packing: xr.Dataset | str | Path | BulkContacts, f: float) -
     keep = contacts.edge_mask(f)
     import networkx as nx
 
-    graph = nx.Graph(mean_force=contacts.mean_force, threshold=float(f), n_bulk=contacts.n_bulk)
+    graph: nx.Graph[int] = nx.Graph(
+        mean_force=contacts.mean_force, threshold=float(f), n_bulk=contacts.n_bulk
+    )
     first = contacts.first[keep]
     second = contacts.second[keep]
     nodes = np.unique(np.concatenate([first, second]))

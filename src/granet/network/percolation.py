@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -254,18 +255,19 @@ class PercolationSweep:
         """Wrap flags of one event: ``"x"``, ``"y"``, ``"either"`` (x or y: R^(e) of Newman & Ziff
         2001), ``"both"`` (x and y: their R^(b)) or ``"cross"`` (one cluster wrapping in two
         independent directions). Raises ValueError without a box."""
-        if not self.periodic:
+        wraps_x, wraps_y, wraps_cross = self.wraps_x, self.wraps_y, self.wraps_cross
+        if not self.periodic or wraps_x is None or wraps_y is None or wraps_cross is None:
             raise ValueError("wrapping is defined for a periodic box only; this network has none")
         if kind == "x":
-            return self.wraps_x
+            return wraps_x
         if kind == "y":
-            return self.wraps_y
+            return wraps_y
         if kind == "either":
-            return self.wraps_x | self.wraps_y
+            return wraps_x | wraps_y
         if kind == "both":
-            return self.wraps_x & self.wraps_y
+            return wraps_x & wraps_y
         if kind == "cross":
-            return self.wraps_cross
+            return wraps_cross
         raise ValueError(f"unknown wrapping kind {kind!r} (known: {', '.join(WRAP_KINDS)})")
 
     def wrapping_threshold(self, kind: str = "either") -> float:
@@ -371,8 +373,8 @@ class PercolationSweep:
         ds.attrs.update(self._attrs())
         return ds
 
-    def _attrs(self) -> dict:
-        attrs = {
+    def _attrs(self) -> dict[str, Any]:
+        attrs: dict[str, Any] = {
             "mean_force": self.mean_force,
             "n_bulk": self.n_bulk,
             "periodic": int(self.periodic),

@@ -60,15 +60,15 @@ def lattice_packing(
     position = np.column_stack([x[keep], y[keep]]) + rng.normal(0.0, jitter, size=(n_bulk, 2))
 
     # lattice neighbours: right, and the two sites of the next row
-    pairs = []
+    lattice_pairs = []
     for r, c in zip(row[keep], col[keep], strict=True):
         here = site_of[r * n_x + c]
         shift = r % 2  # odd rows are shifted right by half a spacing
         for dr, dc in ((0, 1), (1, shift - 1), (1, shift)):
             rr, cc = r + dr, c + dc
             if 0 <= rr < n_y and 0 <= cc < n_x and site_of[rr * n_x + cc] >= 0:
-                pairs.append((here, site_of[rr * n_x + cc]))
-    pairs = np.asarray(pairs, dtype=np.int64)
+                lattice_pairs.append((here, site_of[rr * n_x + cc]))
+    pairs = np.asarray(lattice_pairs, dtype=np.int64)
     gap = np.hypot(*(position[pairs[:, 0]] - position[pairs[:, 1]]).T)
     n_contacts = min(pairs.shape[0], int(round(mean_degree * n_bulk / 2.0)))
     chosen = np.sort(np.argsort(gap, kind="stable")[:n_contacts])
@@ -78,24 +78,24 @@ def lattice_packing(
     # walls: grains one spacing outside the lattice's bounding box
     low = position.min(axis=0) - 1.0
     high = position.max(axis=0) + 1.0
-    wall = []
+    wall_points = []
     for t in np.arange(low[0], high[0] + 1e-9, 1.0):
-        wall += [(t, low[1]), (t, high[1])]
+        wall_points += [(t, low[1]), (t, high[1])]
     for t in np.arange(low[1] + 1.0, high[1] - 1e-9, 1.0):
-        wall += [(low[0], t), (high[0], t)]
-    wall = np.asarray(wall)
+        wall_points += [(low[0], t), (high[0], t)]
+    wall = np.asarray(wall_points)
     all_position = np.vstack([position, wall])
     n_grain = all_position.shape[0]
     is_wall = np.zeros(n_grain, dtype=np.int8)
     is_wall[n_bulk:] = 1
 
     # bulk-wall and wall-wall contacts: pairs within 1.05 spacings involving a wall grain
-    extra = []
+    wall_pairs = []
     for w in range(n_bulk, n_grain):
         distance = np.hypot(*(all_position - all_position[w]).T)
         for j in np.flatnonzero((distance < 1.05) & (np.arange(n_grain) != w)):
-            extra.append((min(j, w), max(j, w)))
-    extra = np.unique(np.asarray(extra, dtype=np.int64).reshape(-1, 2), axis=0)
+            wall_pairs.append((min(j, w), max(j, w)))
+    extra = np.unique(np.asarray(wall_pairs, dtype=np.int64).reshape(-1, 2), axis=0)
     contacts = np.vstack([np.sort(bulk_pairs, axis=1), extra])
     n_contact = contacts.shape[0]
     normal_force = rng.exponential(1.0, size=n_contact)

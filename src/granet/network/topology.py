@@ -159,7 +159,7 @@ def force_diagram(contacts: BulkContacts) -> ForceDiagram:
     tree.compute_persistence(min_persistence=0.0, persistence_dim_max=True)
     if len(tree.persistence_intervals_in_dimension(2)):
         raise ValueError("the interaction complex has a 2-dimensional class: beta_2 > 0")
-    births, deaths, homology = [], [], []
+    births, deaths, homologies = [], [], []
     for dimension in (0, 1):
         intervals = np.asarray(tree.persistence_intervals_in_dimension(dimension))
         intervals = intervals.reshape(-1, 2)
@@ -170,10 +170,10 @@ def force_diagram(contacts: BulkContacts) -> ForceDiagram:
         keep = birth > death
         births.append(birth[keep])
         deaths.append(death[keep])
-        homology.append(np.full(np.count_nonzero(keep), dimension, dtype=np.int64))
+        homologies.append(np.full(np.count_nonzero(keep), dimension, dtype=np.int64))
     birth = np.concatenate(births)
     death = np.concatenate(deaths)
-    homology = np.concatenate(homology)
+    homology = np.concatenate(homologies)
     order = np.lexsort((-death, -birth, homology))
     n_vertices = int(np.unique(np.concatenate([contacts.first, contacts.second])).size)
     n_triangles = int(tree.num_simplices() - n_vertices - contacts.first.size)

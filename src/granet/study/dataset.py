@@ -130,7 +130,8 @@ def _check_block_axes(path: str, block: xr.Dataset) -> xr.Dataset:
 def _check_same_variables(blocks: Sequence[tuple[str, xr.Dataset]]) -> None:
     """Refuse metric files that do not all hold the same variables: a variable one file lacks
     would become NaN for its seeds, as if undefined."""
-    held = [(path, set(block.data_vars)) for path, block in blocks]
+    # variable names read from netCDF are strings
+    held = [(path, set(map(str, block.data_vars))) for path, block in blocks]
     every = set().union(*(names for _, names in held))
     for name in sorted(every):
         holders = [path for path, names in held if name in names]
@@ -165,7 +166,7 @@ def _check_dem_parameters(
         if not recorded:
             continue
         sample = str(block.attrs["sample"])
-        if isinstance(samples, Mapping) and sample in samples:
+        if config is not None and isinstance(samples, Mapping) and sample in samples:
             if sample not in expected_by_sample:
                 expected_by_sample[sample] = simulation_parameters(config, sample).to_attrs()
             for name, value in expected_by_sample[sample].items():
@@ -458,10 +459,10 @@ def _study_axes(
             )
         if not np.array_equal(group_f, f_milli):
             grid = "the config's threshold grid" if design is not None else "the other files' grid"
-            extra = sorted(set(group_f.tolist()) - set(f_milli.tolist()))
-            missing = sorted(set(f_milli.tolist()) - set(group_f.tolist()))
-            found = [f"f/<F> = {_thresholds_text(extra)} not in it"] if extra else []
-            found += [f"f/<F> = {_thresholds_text(missing)} of it missing"] if missing else []
+            extra_f = sorted(set(group_f.tolist()) - set(f_milli.tolist()))
+            missing_f = sorted(set(f_milli.tolist()) - set(group_f.tolist()))
+            found = [f"f/<F> = {_thresholds_text(extra_f)} not in it"] if extra_f else []
+            found += [f"f/<F> = {_thresholds_text(missing_f)} of it missing"] if missing_f else []
             raise ValueError(
                 f"gather: {sample} N={n} was analysed at other thresholds than {grid} "
                 f"({'; '.join(found)})"

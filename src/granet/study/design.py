@@ -275,9 +275,9 @@ def check_preset_contract(config: Mapping[str, Any], design: StudyDesign) -> Non
     preset = read_preset(config)
     cases = [(sample, n) for sample in design.samples for n in design.sizes[sample]]
     problems = contract_problems(preset, cases)
-    if not problems:
-        return
     contract = preset.contract
+    if contract is None or not problems:  # a preset without a contract has no problems
+        return
     placeholder = ""
     if contract.status == "placeholder":
         placeholder = (

@@ -58,6 +58,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from granet.network.clusters import fit_power_law
 from granet.network.percolation import WRAP_KINDS
@@ -267,7 +268,7 @@ def _point(f, sizes, curves, thresholds, weights, evaluate_at) -> dict:
 
 def finite_size_scaling(
     f,
-    sizes: Sequence[float],
+    sizes: ArrayLike,
     wrapping: Sequence[np.ndarray],
     largest_fraction: Sequence[np.ndarray],
     susceptibility: Sequence[np.ndarray],

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
+from numpy.typing import ArrayLike
 from scipy import special, stats
 
 from granet.network.powerlaw import cluster_exponent_mle
@@ -272,7 +273,7 @@ def pooled_cluster_exponent(ds: xr.Dataset, seed: int = 0) -> xr.Dataset:
 CLUSTER_LEVEL = 0.5
 
 
-def crossing_threshold(f: Sequence[float], fraction: Sequence[float], level: float = CLUSTER_LEVEL):
+def crossing_threshold(f: ArrayLike, fraction: ArrayLike, level: float = CLUSTER_LEVEL) -> float:
     """The threshold at which ``fraction`` first falls below ``level``, interpolated linearly.
 
     With f sorted ascending and j the first index with fraction[j] < level (j ≥ 1):

@@ -34,7 +34,7 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 import xarray as xr
@@ -220,8 +220,13 @@ class CaseSetting:
     seeds: tuple[int, ...] | None = None
 
 
+#: the class of a case sweep's settings (covariant: a sweep of a subclass's settings is a sweep of
+#: CaseSetting); a study's design names its own, e.g. ``CaseSweep[TradeoffSetting]``
+_SettingT_co = TypeVar("_SettingT_co", bound=CaseSetting, covariant=True)
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class CaseSweep:
+class CaseSweep(Generic[_SettingT_co]):
     """An expanded sweep over cases: the cases, seeds, settings and their parameter records.
 
     Attributes
@@ -236,10 +241,10 @@ class CaseSweep:
 
     cases: tuple[tuple[str, int], ...]
     seeds: tuple[int, ...]
-    settings: tuple[CaseSetting, ...]
+    settings: tuple[_SettingT_co, ...]
     records: Mapping[str, Mapping[str, dict[str, Any]]]
 
-    def setting(self, name: str) -> CaseSetting:
+    def setting(self, name: str) -> _SettingT_co:
         """The setting called ``name`` (KeyError naming the known ones otherwise)."""
         for setting in self.settings:
             if setting.name == name:
@@ -278,7 +283,7 @@ class CaseSweep:
         return self.seeds if seeds is None else tuple(seeds)
 
 
-def reference_indices(sweep: Sweep | CaseSweep) -> list[int]:
+def reference_indices(sweep: Sweep | CaseSweep[CaseSetting]) -> list[int]:
     """For each setting (design order), the index of its reference setting."""
     names = list(sweep.names)
     return [names.index(s.reference) for s in sweep.settings]
@@ -525,7 +530,7 @@ def gather_points(
 
 def gather_case_points(
     points: Sequence[xr.Dataset],
-    sweep: CaseSweep,
+    sweep: CaseSweep[CaseSetting],
     variables: Mapping[str, tuple[str, str]],
     setting_coords: Mapping[str, tuple] | None = None,
     setting_variables: Mapping[str, tuple] | None = None,
@@ -581,10 +586,10 @@ def gather_case_points(
                 f"{label} gather: {setting} {case_label(sample, n)} has seeds {point_seeds}, "
                 f"the design {expected_seeds}"
             )
-        missing = sorted(set(point_seeds) - set(seeds))
-        if missing:
+        unknown_seeds = sorted(set(point_seeds) - set(seeds))
+        if unknown_seeds:
             raise ValueError(
-                f"{label} gather: setting {setting} has seeds {missing} the sweep does not "
+                f"{label} gather: setting {setting} has seeds {unknown_seeds} the sweep does not "
                 f"({seeds})"
             )
         i, j = names.index(setting), cases.index((sample, n))

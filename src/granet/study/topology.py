@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import partial
@@ -218,11 +218,12 @@ class SampleDiagrams:
 
 
 def _per_seed(
-    birth: np.ndarray, death: np.ndarray, homology: np.ndarray, seeds: Sequence[int]
+    birth: np.ndarray, death: np.ndarray, homology: np.ndarray, seeds: Iterable[int]
 ) -> tuple[tuple[int, ...], dict[int, list[np.ndarray]]]:
     """Seeds with a diagram and their (birth, death) pairs per homology, from (seed, pair) arrays
     (NaN-padded)."""
-    kept, diagrams = [], {k: [] for k in HOMOLOGY}
+    kept: list[int] = []
+    diagrams: dict[int, list[np.ndarray]] = {k: [] for k in HOMOLOGY}
     for row, seed in enumerate(seeds):
         b, d, h = birth[row], death[row], homology[row]
         if not np.isfinite(b).any():
@@ -267,10 +268,8 @@ def block_diagrams(paths: Sequence[str | os.PathLike]) -> SampleDiagrams:
         return SampleDiagrams(sample, 0, (), {k: [] for k in HOMOLOGY})
     names = ["diagram_birth", "diagram_death", "diagram_homology"]
     stacked = xr.concat(pad_pairs([block[names] for block in blocks]), dim="seed").sortby("seed")
-    seeds, diagrams = _per_seed(
-        *(stacked[name].transpose("seed", "pair").values for name in names),
-        stacked["seed"].values,
-    )
+    birth, death, homology = (stacked[name].transpose("seed", "pair").values for name in names)
+    seeds, diagrams = _per_seed(birth, death, homology, stacked["seed"].values)
     return SampleDiagrams(sample, n if seeds else 0, seeds, diagrams)
 
 

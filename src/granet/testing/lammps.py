@@ -73,6 +73,7 @@ import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -848,7 +849,8 @@ def dense_packing(
     system = DiscSystem(position, velocity, omega, radius, disc_mass(radius), fixed, box)
     cache.mkdir(parents=True, exist_ok=True)
     partial = cached.with_suffix(".tmp.npz")
-    extra = {} if box is None else {"box": np.array(box)}
+    # Any: a mapping to arrays would clash, for the type checker, with savez's allow_pickle flag
+    extra: dict[str, Any] = {} if box is None else {"box": np.array(box)}
     np.savez(
         partial,
         position=system.position,
@@ -915,12 +917,12 @@ def two_discs(impact_parameter: float = 0.0, spin: float = 0.0) -> DiscSystem:
     r1, r2 = 0.5, 7.0 / 18.0
     gap = 0.05
     return DiscSystem(
-        position=[[-r1 - gap / 2, 0.0], [r2 + gap / 2, impact_parameter]],
-        velocity=[[1.0, 0.0], [-1.0, 0.0]],
-        omega=[spin, 0.0],
-        radius=[r1, r2],
-        mass=[1.0, (2 * r2) ** 2],
-        fixed=[False, False],
+        position=np.array([[-r1 - gap / 2, 0.0], [r2 + gap / 2, impact_parameter]]),
+        velocity=np.array([[1.0, 0.0], [-1.0, 0.0]]),
+        omega=np.array([spin, 0.0]),
+        radius=np.array([r1, r2]),
+        mass=np.array([1.0, (2 * r2) ** 2]),
+        fixed=np.array([False, False]),
     )
 
 
@@ -994,4 +996,5 @@ def position_difference(first: DiscSystem, second: DiscSystem) -> np.ndarray:
     """(n, 2) differences of the centres of two states of one system, by minimum image when the
     first has a periodic box (a centre wrapped by one code and not yet by the other is where it
     was)."""
-    return minimum_image(first.position - second.position, first.box)
+    box = None if first.box is None else np.asarray(first.box, dtype=np.float64)
+    return minimum_image(first.position - second.position, box)
