@@ -16,6 +16,7 @@ or case, a missing results file), one line.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 #: exit status when a check ran and found a difference
 EXIT_DIFFERENT = 1
@@ -131,14 +132,17 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def parse_spec(text: str, fields: tuple[str, ...], example: str) -> tuple:
+def parse_spec(text: str, fields: tuple[str, ...], example: str) -> tuple[Any, ...]:
     """``text`` split at ``:`` into ``fields`` (a field named ``N`` or ``seed`` an integer >= 0
-    for seeds, >= 1 for N); ValueError naming the argument otherwise."""
+    for seeds, >= 1 for N); ValueError naming the argument otherwise.
+
+    The returned tuple holds an int for each ``N`` or ``seed`` field and a str for the others
+    (typed ``Any`` per item, because which is which depends on ``fields``)."""
     parts = text.split(":")
     form = ":".join(fields)
     if len(parts) != len(fields) or not all(part.strip() for part in parts):
         raise ValueError(f"{text!r}: expected {form}, e.g. {example}")
-    values = []
+    values: list[int | str] = []
     for field, part in zip(fields, parts, strict=True):
         if field in ("N", "seed"):
             smallest = 1 if field == "N" else 0

@@ -24,8 +24,19 @@ def new_figure(width: float, height: float) -> Figure:
     return figure
 
 
-def save_figure(figure: Figure, path: Path, dpi: int) -> Path:
-    """Save through a temporary file and a rename, so a figure file is never half-written."""
+def save_figure(figure: Figure, path: Path, dpi: float) -> Path:
+    """Save through a temporary file and a rename, so a figure file is never half-written.
+
+    Parameters
+    ----------
+    figure : the figure to save.
+    path : the output file; its suffix names the format.
+    dpi : the resolution in dots per inch (raster formats).
+
+    Returns
+    -------
+    ``path``.
+    """
     with atomic_output(path) as tmp:
         figure.savefig(tmp, format=path.suffix.lstrip("."), dpi=dpi)
     return path

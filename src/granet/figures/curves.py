@@ -56,6 +56,8 @@ def plot_against_f(ax, ds, name, series, logy: bool = False, markersize: float =
     low, high = np.inf, 0.0
     for index, (sample, n, label) in enumerate(series):
         mean, sem = seed_curve(ds, name, sample, n)
+        # one bar half-length for both sides, or (lower, upper) lengths on a log axis
+        yerr: np.ndarray | tuple[np.ndarray, np.ndarray]
         if logy:
             keep = mean > 0
             mean, sem, x = mean[keep], sem[keep], f[keep]

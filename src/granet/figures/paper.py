@@ -346,10 +346,10 @@ def log_binned(s: np.ndarray, density: np.ndarray, factor: float = 2.0):
     keeps its slope). Returns (geometric bin centres, binned density), empty bins left out."""
     s = np.asarray(s, dtype=float)
     density = np.nan_to_num(np.asarray(density, dtype=float))
-    edges = [s[0]]
-    while edges[-1] <= s[-1]:
-        edges.append(max(np.ceil(edges[-1] * factor), edges[-1] + 1))
-    edges = np.asarray(edges)
+    bin_edges = [s[0]]
+    while bin_edges[-1] <= s[-1]:
+        bin_edges.append(max(np.ceil(bin_edges[-1] * factor), bin_edges[-1] + 1))
+    edges = np.asarray(bin_edges)
     index = np.searchsorted(edges, s, side="right") - 1
     total = np.bincount(index, weights=density, minlength=edges.size - 1)
     # the last bin ends at the largest size stored
@@ -390,16 +390,16 @@ def figure06(
             first = (x, y)
         if "cluster_exponent_mle" in ds:
             at = dict(sample=sample, N=n, f=f_value)
-            alpha = float(ds["cluster_exponent_mle"].sel(**at))
-            s_min = float(ds["cluster_exponent_mle_smin"].sel(**at))
+            alpha = float(ds["cluster_exponent_mle"].sel(at))
+            s_min = float(ds["cluster_exponent_mle_smin"].sel(at))
             if np.isfinite(alpha) and np.isfinite(s_min):
                 # normalised on the clusters at and above s_min: Σ_{s ≥ s_min} n(s) = C Σ s^−α
                 tail = s >= s_min
                 grid = np.geomspace(s_min, s[tail][np.nan_to_num(mean[tail]) > 0].max(), 40)
                 for value, style in (
                     (alpha, "-"),
-                    (float(ds["cluster_exponent_mle_low"].sel(**at)), ":"),
-                    (float(ds["cluster_exponent_mle_high"].sel(**at)), ":"),
+                    (float(ds["cluster_exponent_mle_low"].sel(at)), ":"),
+                    (float(ds["cluster_exponent_mle_high"].sel(at)), ":"),
                 ):
                     norm = np.nansum(mean[tail]) / np.sum(s[tail] ** -abs(value))
                     ax.plot(

@@ -13,6 +13,7 @@ geometric check: the centres of measured grains may leave small gaps between tou
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -99,7 +100,7 @@ def read_csv_packing(
         raise GranetFileError(
             f"{particles}: line {grains.line[k]}, column 'radius': non-positive radius"
         )
-    attrs = {
+    attrs: dict[str, Any] = {
         "source_format": "csv",
         "source_particles": Path(particles).name,
         "source_contacts": Path(contacts).name,

@@ -24,7 +24,7 @@ import math
 import os
 import posixpath
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, MutableMapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -212,24 +212,25 @@ def coerce_config_parameters(config: dict[str, Any]) -> None:
     """
     if isinstance(config.get("dem"), Mapping):
         config["dem"] = _coerce_dem(config["dem"])
+    # the blocks are coerced in place, so only mutable ones (YAML gives dicts) are taken
     samples = config.get("samples")
-    if isinstance(samples, Mapping):
+    if isinstance(samples, MutableMapping):
         _coerce_table(samples)
     presets = config.get("presets")
-    if isinstance(presets, Mapping):
+    if isinstance(presets, MutableMapping):
         for name, preset in presets.items():
-            if not isinstance(preset, Mapping):
+            if not isinstance(preset, MutableMapping):
                 continue
             if not _contract_form(preset):
                 presets[name] = _coerce_dem(preset)
                 continue
             if isinstance(preset.get("overrides"), Mapping):
                 preset["overrides"] = _coerce_dem(preset["overrides"])
-            if isinstance(preset.get("samples"), Mapping):
+            if isinstance(preset.get("samples"), MutableMapping):
                 _coerce_table(preset["samples"])
 
 
-def _coerce_table(table: dict[str, Any]) -> None:
+def _coerce_table(table: MutableMapping[str, Any]) -> None:
     """Coerce each mapping of a name -> DEM parameters table in place."""
     for name, values in table.items():
         if isinstance(values, Mapping):
@@ -674,8 +675,14 @@ def simulation_parameters(config: Mapping[str, Any], sample: str):
 
 
 def parameter_record(params: Any) -> dict[str, Any]:
-    """A plain, sorted dict of a parameter object (for Snakemake ``params:`` and attributes)."""
-    if dataclasses.is_dataclass(params):
+    """A plain, sorted dict of a parameter object (for Snakemake ``params:`` and attributes):
+    a dataclass instance, an object with ``to_attrs()`` or a mapping; TypeError for a class."""
+    if isinstance(params, type):
+        raise TypeError(
+            f"parameter_record: expected a parameter object, got the class {params.__name__}"
+        )
+    # (a class is refused above; the isinstance test narrows the type for dataclasses.asdict)
+    if dataclasses.is_dataclass(params) and not isinstance(params, type):
         record = dataclasses.asdict(params)
     elif hasattr(params, "to_attrs"):
         record = dict(params.to_attrs())

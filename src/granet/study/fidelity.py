@@ -199,12 +199,12 @@ def _bootstrap_location(curves: np.ndarray, f: np.ndarray, locate) -> tuple[floa
     curves = curves[:, usable]
     f = f[usable]
     value = locate(f, np.nanmean(curves, axis=0))
-    draws = []
+    located = []
     for _ in range(BOOTSTRAP_RESAMPLES):
         pick = rng.integers(0, curves.shape[0], curves.shape[0])
         with np.errstate(all="ignore"):
-            draws.append(locate(f, np.nanmean(curves[pick], axis=0)))
-    draws = np.asarray(draws)
+            located.append(locate(f, np.nanmean(curves[pick], axis=0)))
+    draws = np.asarray(located)
     draws = draws[np.isfinite(draws)]
     error = float(draws.std(ddof=1)) if draws.size > 1 else math.nan
     return float(value), error

@@ -116,8 +116,8 @@ def _compare_packing(new_path: Path, stored_path: Path, label: str, report: Repo
     arrays = [
         k for k in shared if not np.array_equal(new[k].values, stored[k].values, equal_nan=True)
     ]
-    only_stored = sorted(k for k in stored.data_vars if k not in new.data_vars)
-    only_new = sorted(k for k in new.data_vars if k not in stored.data_vars)
+    only_stored = sorted(str(k) for k in stored.data_vars if k not in new.data_vars)
+    only_new = sorted(str(k) for k in new.data_vars if k not in stored.data_vars)
     attrs = [
         k
         for k in new.attrs
@@ -268,8 +268,8 @@ def verify_study(
                         f"f {batch} ({exc})"
                     ) from None
                 label = f"{sample}/N{n} block {index}, f {batch}, against"
-                for what, other in (("metric block", stored), (str(dataset_path), cells)):
-                    reproduced &= _compare_block(fresh, other, f"{label} {what}", report)
+                for what, against in (("metric block", stored), (str(dataset_path), cells)):
+                    reproduced &= _compare_block(fresh, against, f"{label} {what}", report)
     return reproduced
 
 
@@ -338,9 +338,13 @@ def verify_calibration(
     for setting in settings:
         with tempfile.TemporaryDirectory(prefix="granet-verify-calibration-") as folder:
             scratch = Path(folder)
+
+            def seed_path(seed: int, folder: Path = scratch) -> Path:
+                return folder / f"seed{seed}.nc"
+
             block, point = run_point(
                 design.parameters(setting, sample), sample, n, design.seeds, design.thresholds,
-                lambda seed, folder=scratch: folder / f"seed{seed}.nc", setting,
+                seed_path, setting,
             )  # fmt: skip
         stored = load_point(root / "points" / where[setting])
         block_path = root / "blocks" / where[setting]
@@ -367,7 +371,7 @@ def verify_calibration(
                     problems.append(f"{name}: not in the recomputed metric block")
                     continue
                 theirs = stored_block[name].transpose(*block[name].dims).values
-                verdicts.append(compare_arrays(name, block[name].values, theirs))
+                verdicts.append(compare_arrays(str(name), block[name].values, theirs))
         summary = summarize(verdicts, problems)
         report(f"{setting} {sample}/N{n}: {len(verdicts)} variables, {summary}")
         reproduced &= all(v.ok for v in verdicts) and not problems
@@ -468,10 +472,14 @@ def verify_tradeoff(
         if not path.is_file() and case not in {str(c) for c in dataset["case"].values}:
             raise ValueError(f"{point}: neither {path} nor a case {case} of {dataset_path}")
         plans.append((point, setting, sample, int(n), path, case))
+    current = None
     try:
-        current = workflow_design(read_grid(grid_path), study_config)
+        grid = read_grid(grid_path)
+        if grid is None:
+            report(f"(no current grid {grid_path}: the points are not compared with it)")
+        else:
+            current = workflow_design(grid, study_config)
     except (TradeoffConfigError, TypeError) as exc:
-        current = None
         report(f"(the current grid {grid_path} does not expand on {config_name}: {exc})")
     reproduced = True
     for point, setting, sample, n, path, case in plans:

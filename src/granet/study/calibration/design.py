@@ -77,7 +77,7 @@ class CalibrationSetting(sweep.CaseSetting):
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class CalibrationDesign(sweep.CaseSweep):
+class CalibrationDesign(sweep.CaseSweep[CalibrationSetting]):
     """The expanded scan: the sweep, its axes and the study's threshold grid."""
 
     pressures: tuple[float, ...]
@@ -258,7 +258,7 @@ def calibration_design(
             )
         )
 
-    extra_cases = ()
+    extra_cases: tuple[tuple[str, int], ...] = ()
     if runner_up is not None:
         point = (float(runner_up["pressure"]), float(runner_up["quasi_static"]))
         if point[0] not in pressures or point[1] not in numbers:

@@ -64,7 +64,7 @@ def gather(
     data = {name: np.full(grid, np.nan) for name in POINT_VARIABLES}
     f_local = None
     local = None
-    claim_keys = None
+    claim_keys: list[str] | None = None
     runner_up = None
     check = None
     for setting in design.settings:
@@ -84,6 +84,8 @@ def gather(
                 runner_up = setting
         else:
             check = setting
+    if claim_keys is None:
+        raise ValueError("calibration gather: the design has no grid setting to take claims from")
     claim_grid = (len(pressures), len(numbers), len(claim_keys))
     overall = np.full(claim_grid, VERDICT_CODES["not available"], dtype=np.int8)
     value = np.full((*claim_grid, len(cases)), np.nan)

@@ -162,7 +162,9 @@ def _nodes(contacts: BulkContacts, f: float) -> np.ndarray:
     return mask
 
 
-def wall_measures(packing: xr.Dataset, thresholds: Sequence[float]) -> dict[str, float]:
+def wall_measures(
+    packing: xr.Dataset, thresholds: Sequence[float] | np.ndarray
+) -> dict[str, float]:
     """Where the strong network lives in the cell, and the interior-only slope (module
     docstring). Corners are those of the bounding box of the bulk grains' centres: NaN for a
     circular cell (``cell: circle``), every wall quantity NaN for a periodic box."""
@@ -197,11 +199,11 @@ def wall_measures(packing: xr.Dataset, thresholds: Sequence[float]) -> dict[str,
         )
     interior = wall_distance > INTERIOR_DISTANCE
     if interior.any():
-        f = np.asarray(thresholds, dtype=np.float64)
-        share = np.array([_nodes(contacts, x)[interior].mean() for x in f])
+        grid = np.asarray(thresholds, dtype=np.float64)
+        share = np.array([_nodes(contacts, x)[interior].mean() for x in grid])
         for key in ("1_2", "1_3"):
             low, high = SLOPE_RANGES[key]
-            out[f"interior_node_fraction_slope_{key}"] = semilog_slope(f, share, low, high)
+            out[f"interior_node_fraction_slope_{key}"] = semilog_slope(grid, share, low, high)
     return out
 
 

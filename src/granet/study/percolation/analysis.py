@@ -177,11 +177,14 @@ def scaling_estimates(ds: xr.Dataset, log: Callable[[str], None] | None = None) 
             if log is not None:
                 log(f"{sample}: fewer than two sizes with two jammed seeds; no estimate")
             continue
+        wrapping, largest_fraction, susceptibility = zip(*inputs, strict=True)
         try:
             result = finite_size_scaling(
                 f,
                 [math.sqrt(sizes[j]) for j in used],
-                *zip(*inputs, strict=True),
+                wrapping,
+                largest_fraction,
+                susceptibility,
                 evaluate_at=evaluate_at,
                 n_boot=n_boot,
                 seed=boot_seed,

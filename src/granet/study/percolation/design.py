@@ -78,7 +78,7 @@ class PercolationConfigError(ValueError):
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class PercolationDesign(sweep.CaseSweep):
+class PercolationDesign(sweep.CaseSweep[sweep.CaseSetting]):
     """The expanded study: the sweep over (sample, N) cases plus the analysis settings.
 
     Attributes (besides those of :class:`granet.study.sweep.CaseSweep`)

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 import yaml
+from numpy.typing import ArrayLike
 
 from granet.study.config import read_preset
 from granet.study.tradeoff.design import PAPER
@@ -159,7 +160,7 @@ def preset_contract(ds: xr.Dataset, preset: str) -> dict[str, Any]:
         holding = [int(ds["N"].values[j]) for j in cases if met[i, j]]
         if holding:
             verified[sample] = holding
-        refused[sample] = _refusal(ds, i, [j for j in cases if not met[i, j]])
+        refused[sample] = _refusal(ds, i, [int(j) for j in cases if not met[i, j]])
     name = str(ds["setting"].values[i])
     return {
         "setting": name,
@@ -202,12 +203,16 @@ def preset_block(ds: xr.Dataset, preset: str) -> str:
     return yaml.safe_dump({preset: block}, sort_keys=False, default_flow_style=None)
 
 
-def pareto_front(cost: Sequence[float], error: Sequence[float]) -> np.ndarray:
+def pareto_front(cost: ArrayLike, error: ArrayLike) -> np.ndarray:
     """Which points (cost_i, error_i) no other point dominates.
 
     Point i is dominated when some j has cost_j <= cost_i and error_j <= error_i with at least
     one of the two strictly smaller; points with a NaN coordinate are never on the front and
     dominate nothing. Equal points are all on the front.
+
+    Parameters
+    ----------
+    cost, error : the points' two coordinates, 1-D and of one length
 
     Returns
     -------
@@ -243,7 +248,7 @@ def sample_tradeoff(ds: xr.Dataset, sample: str) -> list[dict[str, Any]]:
     if cases.size == 0:
         raise KeyError(f"the trade dataset has no case of sample {sample!r}")
     paper = _index(ds, PAPER)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for i, name in enumerate(ds["setting"].values):
         if ds["kind"].values[i] not in FRONT_KINDS or not ds["run"].values[i, cases].all():
             continue

@@ -138,7 +138,7 @@ class TradeoffSetting(CaseSetting):
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class TradeoffDesign(CaseSweep):
+class TradeoffDesign(CaseSweep[TradeoffSetting]):
     """The expanded trade study: a :class:`granet.study.sweep.CaseSweep` whose first setting is
     the reference, with the threshold grid every packing is analysed on and the contract.
 
