@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granet.study import fidelity, paper
+from granet.study import fidelity, fidelity_report, paper
 from granet.study.fidelity import Estimate, semilog_slope, verdict
 from granet.study.statistics import crossing_threshold
 
@@ -93,14 +93,14 @@ def test_missing_variables_are_reported_not_invented():
     ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
     (row,) = fidelity.evaluate(ds, [c for c in fidelity.CLAIMS if c.key == "weak_network"])
     assert row.overall == "not available"
-    text = fidelity.render_report([row], ds)
+    text = fidelity_report.render_report([row], ds)
     assert "not available" in text and "weak_contact_fraction" in text
 
 
 def test_report_cells_escape_the_table_separator():
     ds = _dataset(slope=1.9, peak=1.0, triangles_at_1_5=0.0)
     claims = [c for c in fidelity.CLAIMS if c.key == "cluster_exponent_1_2"]
-    text = fidelity.render_report(fidelity.evaluate(ds, claims), ds)
+    text = fidelity_report.render_report(fidelity.evaluate(ds, claims), ds)
     row = next(line for line in text.splitlines() if line.startswith("| 3.4"))
     # |α| is written escaped, so the row keeps its seven cell separators
     assert "\\|α\\|" in row
@@ -108,7 +108,7 @@ def test_report_cells_escape_the_table_separator():
 
 
 def test_a_rounding_level_error_prints_as_no_error():
-    from granet.study.fidelity import _format
+    from granet.study.fidelity_report import _format
 
     # every seed the same up to the last bits of a sum: the test study's 1.2 ± 2.2e-16
     assert _format(1.2, 2.220446049250313e-16) == "1.2"
@@ -117,7 +117,7 @@ def test_a_rounding_level_error_prints_as_no_error():
 
 
 def test_the_html_report_renders_the_markdown_tables(tmp_path):
-    from granet.study.fidelity import write_report_html
+    from granet.study.fidelity_report import write_report_html
 
     source = tmp_path / "fidelity.md"
     source.write_text("# Fidelity report\n\n| claim | verdict |\n|---|---|\n| 3.3 | **✓** |\n")
@@ -134,5 +134,5 @@ def test_the_committed_report_renders_again_from_the_committed_dataset():
         pytest.skip("the committed study results are not in this checkout")
     with xr.open_dataset(dataset) as ds:
         ds = ds.load()
-    text = fidelity.render_report(fidelity.evaluate(ds), ds)
+    text = fidelity_report.render_report(fidelity.evaluate(ds), ds)
     assert text == report.read_text(encoding="utf-8")

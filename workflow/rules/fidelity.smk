@@ -4,7 +4,7 @@
 rule fidelity:
     input:
         dataset=f"{RESULTS}/dataset.nc",
-        code=source_files("study/fidelity.py", "study/paper.py"),
+        code=source_files("study/fidelity.py", "study/fidelity_report.py", "study/paper.py"),
     output:
         doc=f"{RESULTS}/fidelity.md",
         # the same, rendered for snakemake --report

@@ -15,7 +15,8 @@ imports none of them, so that each caller pays only for its own imports):
 ``granet.study.sweep``             the shared sweep: named DEM settings × N × seeds, run, gather
 ``granet.study.tradeoff``          the speed/accuracy trade study, built on the sweep
 ``granet.study.percolation``       the force-network percolation study, built on the sweep
-``granet.study.fidelity``          the paper's statements against the dataset (results/fidelity.md)
+``granet.study.fidelity``          the paper's statements against the dataset, one verdict rule
+``granet.study.fidelity_report``   the rows written as results/fidelity.md and fidelity.html
 ``granet.study.paper``             the paper's values: section, words, our reading (one home)
 ``granet.study.calibration``       the protocol scan: final pressure × quasi-static number
 ``granet.study.topology``          persistence diagrams of the packings, distances between samples
