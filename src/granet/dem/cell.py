@@ -441,7 +441,8 @@ def register_cell(view_class: type, start, move, control) -> None:
 
 
 def _hooks(cell) -> CellHooks | None:
-    return _HOOKS.get(getattr(cell, "instance_class", None))
+    view_class = getattr(cell, "instance_class", None)
+    return None if view_class is None else _HOOKS.get(view_class)
 
 
 def start_cell(cell, rules, control, reading):

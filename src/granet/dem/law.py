@@ -165,7 +165,7 @@ class ContactLaw:
         """Whether the tangential force, its history and the rotation are computed."""
         return not (self.friction == 0.0 and self.frictionless_reduction)
 
-    def kernel_parameters(self) -> HookeParameters:
+    def kernel_parameters(self) -> HookeParameters | HertzMindlinParameters:
         """The law's parameters as the compiled pair kernel reads them."""
         return HookeParameters(
             normal_stiffness=float(self.normal_stiffness),
@@ -319,7 +319,8 @@ def _law_kernel(
     pair_tangential_force, law, time_step, update_history, store_pairs, force, torque,
     pair_reduced_mass, use_pair_reduced_mass, box,
 ):  # fmt: skip
-    kernel = _PAIR_KERNELS.get(getattr(law, "instance_class", None))
+    view_class = getattr(law, "instance_class", None)
+    kernel = None if view_class is None else _PAIR_KERNELS.get(view_class)
     if kernel is None:
         return None
 

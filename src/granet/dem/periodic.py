@@ -190,6 +190,7 @@ class PeriodicCell(Cell):
     """
 
     blow_up_hint = "strain rate or time step too large?"
+    box: np.ndarray  # always set: the cell is periodic
 
     def __init__(self, bounds, rate: float):
         self.box = box_array(bounds)

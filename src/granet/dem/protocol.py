@@ -387,6 +387,7 @@ def start_protocol(
     neighbour reach 2 r_max + skin).
     """
     rng, gas = random_gas(params, n, seed)
+    cell: Cell
     if params.cell == "periodic":
         state, cell = PeriodicCell.around(params, gas)
     else:

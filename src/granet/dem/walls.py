@@ -116,10 +116,10 @@ def build_walls(params: SimulationParameters, half_size: float, rng: np.random.G
     steps *= 2.0 * math.pi / steps.sum()
     angle = np.concatenate(([0.0], np.cumsum(steps[:-1])))
     unit = np.stack([np.cos(angle), np.sin(angle)], axis=1)
-    walls = np.stack([np.zeros(count, np.int64), np.full(count, -1)], axis=1)
-    directions = np.zeros((count, 2, 2))
-    directions[:, 0] = -unit
-    return ring * unit, r, walls, directions, 1
+    ring_walls = np.stack([np.zeros(count, np.int64), np.full(count, -1)], axis=1)
+    ring_directions = np.zeros((count, 2, 2))
+    ring_directions[:, 0] = -unit
+    return ring * unit, r, ring_walls, ring_directions, 1
 
 
 @njit(cache=True)
@@ -172,8 +172,8 @@ def _move_walls(position, velocity, wall_grains, wall_of, wall_base, wall_direct
 def _wall_forces(force, wall_grains, wall_of, wall_direction, wall_force):
     """The total force the grains exert on each wall along its outward normal, into
     ``wall_force`` (minus the force on the wall grains along the inward direction)."""
-    for g in range(wall_force.shape[0]):
-        wall_force[g] = 0.0
+    for w in range(wall_force.shape[0]):
+        wall_force[w] = 0.0
     for k in range(wall_grains.shape[0]):
         i = np.uint64(wall_grains[k])  # unsigned: no negative-index wraparound code
         fx = force[i, 0]
