@@ -63,6 +63,17 @@ presets:
       max_steps: 8000000
     samples:
       D: {wall_speed: 0.014230249470757706}    # u = 0.01 at D's P = 450
+  # the rule's default after the winner's convergence check (docs/calibration.md, "The winner's
+  # checks"): at u = 0.0025 <k>(0) moved by 0.94 seed SD (beyond 2 sigma_Delta), so the rule
+  # names the slower walls; about 5.9 M steps per A/1024 packing at dt = 2e-4, twice the winner's
+  low_pressure_slow:
+    overrides:
+      target_pressure: 100.0
+      kinetic_energy_tolerance: 1.0e-5
+      wall_speed: 0.0007905694150420947     # u = 0.0025 at P = 100
+      max_steps: 24000000
+    samples:
+      D: {wall_speed: 0.0011858541225631422}   # u = 0.0025 at D's P = 150
 
 # Base DEM parameters (granet.dem.SimulationParameters field names): the paper's values.
 # Protocol knobs not listed here (stopping rule, wall speeds, target pressure, tolerances) take

@@ -17,6 +17,6 @@ overrides:
   max_steps: 8000000
 # set once the grid was scored (results/calibration.md): the rule's runner-up at the study's
 # other samples at N = 2048, and the paired time-step check at the study's own dt, of the
-# runner-up (the winner's, about 45 CPU-min at dt = 1e-4, is still to be run)
+# runner-up (the winner's: benchmarks/study/calibration_winner_checks.py)
 runner_up: {pressure: 300.0, quasi_static: 0.01, cases: [[A, 2048], [C, 2048], [E, 2048]]}
 time_step_check: {pressure: 300.0, quasi_static: 0.01, time_step: 1.0e-4}

@@ -45,7 +45,7 @@ CLAIMS_READ_AT = {
 #: tests check the claims against them, so they must not move when the home does)
 SLOPE_LITERAL_ALLOWED = {"study/paper.py", "testing/study.py"}
 
-PRESETS = ("low_pressure", "low_pressure_300")
+PRESETS = ("low_pressure", "low_pressure_300", "low_pressure_slow")
 
 
 # ---------------------------------------------------------------------------------------------
