@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from granet.dem import SimulationError, sample_parameters
+from granet.dem.placement import bulk_radii
 from granet.dem.protocol import grain_radii, start_protocol
 from granet.limits import LIMIT_DEFAULTS, MAX_GRAINS, MAX_JOBS, MAX_SEEDS, MAX_THRESHOLDS
 from granet.study.config import (
@@ -20,7 +21,7 @@ from granet.study.config import (
     simulation_parameters,
     study_limits,
 )
-from granet.study.design import bulk_radii, study_design
+from granet.study.design import study_design
 from granet.study.tradeoff.design import time_step_limit
 from granet.testing.study import small_config
 
@@ -256,3 +257,30 @@ def _leaves(value):
             yield from _leaves(item)
     else:
         yield value
+
+
+def test_the_time_step_limit_of_a_design_is_the_protocols_for_its_discs():
+    """A sample of large discs only (B) is limited by the large disc, as the protocol is, not by
+    a small disc it does not hold; a bidisperse sample by the small one at every N."""
+    from granet.dem.integrate import stability_limit
+    from granet.dem.law import ContactLaw
+    from granet.dem.parameters import sample_parameters
+    from granet.dem.placement import protocol_time_step_limit
+    from granet.dem.state import disc_mass
+    from granet.study.tradeoff.design import time_step_limit
+
+    def limit_for(params, diameter):
+        radius = np.array([0.5 * diameter])
+        law = ContactLaw.from_parameters(params)
+        mass = disc_mass(radius, params.diameter_large)
+        return stability_limit(law, mass, params.stability_fraction, radius=radius)
+
+    a, b = sample_parameters("A"), sample_parameters("B")
+    assert protocol_time_step_limit(b) == limit_for(b, b.diameter_large)
+    assert protocol_time_step_limit(a) == limit_for(a, a.diameter_small)
+    assert protocol_time_step_limit(b) > protocol_time_step_limit(a)
+    assert time_step_limit(b) == protocol_time_step_limit(b)
+    # at N = 1 a sample with fraction_large 0.6 holds one large disc and no small one
+    mostly_large = a.replace(fraction_large=0.6)
+    assert protocol_time_step_limit(mostly_large, 1) == limit_for(a, a.diameter_large)
+    assert protocol_time_step_limit(mostly_large) == limit_for(a, a.diameter_small)

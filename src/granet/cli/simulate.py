@@ -122,16 +122,11 @@ def check_stable_time_step(params, sample: str, n: int) -> None:
     """Refuse (ValueError: bad input, exit status 2) a time step the simulation would refuse at
     its start, with the simulation's own test (:func:`granet.dem.integrate.check_time_step` for
     the lightest of the n bulk discs), as the workflow's config check does."""
-    from granet.dem.integrate import SimulationError, check_time_step
-    from granet.dem.law import ContactLaw
-    from granet.dem.state import disc_mass
-    from granet.study.design import bulk_radii
+    from granet.dem.integrate import SimulationError
+    from granet.dem.placement import check_protocol_time_step
 
-    masses = disc_mass(bulk_radii(params, n), params.diameter_large)
     try:
-        check_time_step(
-            ContactLaw.from_parameters(params), masses, params.time_step, params.stability_fraction
-        )
+        check_protocol_time_step(params, n)
     except SimulationError as exc:
         raise ValueError(
             f"parameter 'time_step' = {params.time_step!r} for sample {sample} at N = {n}: {exc}"

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from granet.dem.integrate import SimulationError, check_time_step
+from granet.dem.integrate import SimulationError, check_time_step, stability_limit
 from granet.dem.law import ContactLaw
 from granet.dem.neighbours import spatial_order
 from granet.dem.parameters import SimulationParameters
@@ -33,6 +33,56 @@ def grain_radii(params: SimulationParameters, n: int, rng: np.random.Generator) 
     radii = np.full(n, 0.5 * params.diameter_small)
     radii[:n_large] = 0.5 * params.diameter_large
     return radii[rng.permutation(n)]
+
+
+def bulk_radii(params: SimulationParameters, n: int | None = None) -> np.ndarray:
+    """The distinct radii of the bulk discs of a packing of n grains, without drawing them.
+
+    :func:`grain_radii` draws exactly n_L = round(fraction_large · n) large discs and n − n_L small
+    ones; this is the same count in O(1) memory, so that checking a config with N = 10^8
+    allocates nothing. ``n`` None: the radii a packing of some N may hold (small discs unless
+    every disc is large, fraction_large = 1; large ones unless fraction_large = 0).
+
+    Returns
+    -------
+    float64 array: d_small/2 if there are small discs, then d_large/2 if there are large ones
+    """
+    if n is None:
+        small, large = params.fraction_large < 1.0, params.fraction_large > 0.0
+    else:
+        n_large = int(round(params.fraction_large * n))
+        small, large = n_large < n, n_large > 0
+    radii = []
+    if small:
+        radii.append(0.5 * params.diameter_small)
+    if large:
+        radii.append(0.5 * params.diameter_large)
+    return np.array(radii, dtype=np.float64)
+
+
+def protocol_time_step_limit(params: SimulationParameters, n: int | None = None) -> float:
+    """The largest time step the protocol accepts for ``params`` at N = n (None: at every N):
+    :func:`granet.dem.integrate.stability_limit` of the law for the lightest bulk disc
+    (:func:`bulk_radii`), the test :func:`random_gas` applies before anything moves [τ]."""
+    radius = bulk_radii(params, n)
+    mass = disc_mass(radius, params.diameter_large)
+    law = ContactLaw.from_parameters(params)
+    return stability_limit(law, mass, params.stability_fraction, radius=radius)
+
+
+def check_protocol_time_step(params: SimulationParameters, n: int | None = None) -> None:
+    """Raise :class:`SimulationError` when the protocol would refuse ``params.time_step`` at
+    N = n (None: at some N), with the message of :func:`granet.dem.integrate.check_time_step`;
+    the one check that designs, the workflow's config check and ``granet simulate`` apply before
+    a run."""
+    radius = bulk_radii(params, n)
+    check_time_step(
+        ContactLaw.from_parameters(params),
+        disc_mass(radius, params.diameter_large),
+        params.time_step,
+        params.stability_fraction,
+        radius=radius,
+    )
 
 
 _PLACEMENT_ATTEMPTS = 2000

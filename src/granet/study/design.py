@@ -13,9 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from granet.dem.integrate import SimulationError, check_time_step
-from granet.dem.law import ContactLaw
-from granet.dem.state import disc_mass
+from granet.dem.integrate import SimulationError
+from granet.dem.placement import check_protocol_time_step
 from granet.limits import check_count, check_seed
 from granet.study.config import (
     CONFIG_KEYS,
@@ -45,7 +44,6 @@ __all__ = [
     "StudyDesign",
     "batch_index",
     "batch_label",
-    "bulk_radii",
     "check_preset_contract",
     "check_stable_time_step",
     "figure_packing",
@@ -298,7 +296,8 @@ def check_stable_time_step(config: Mapping[str, Any], sample: str, sizes: Sequen
     The test is the simulation's own (``granet.dem.integrate.check_time_step``, called by
     ``granet.dem.protocol.start_protocol``): dt <= stability_fraction · min(2/ω_max, 2/c_max)
     for the lightest bulk grain of the packing. Which discs a packing holds depends on N
-    (exactly round(fraction_large · N) large ones, :func:`bulk_radii`), so each N is tested.
+    (exactly round(fraction_large · N) large ones, :func:`granet.dem.placement.bulk_radii`), so
+    each N is tested (:func:`granet.dem.placement.check_protocol_time_step`).
 
     Parameters
     ----------
@@ -313,41 +312,14 @@ def check_stable_time_step(config: Mapping[str, Any], sample: str, sizes: Sequen
     :func:`granet.study.config.simulation_parameters` for parameters it refuses.
     """
     params = simulation_parameters(config, sample)
-    law = ContactLaw.from_parameters(params)
     for n in sorted(sizes):
-        masses = disc_mass(bulk_radii(params, n), params.diameter_large)
         try:
-            check_time_step(law, masses, params.time_step, params.stability_fraction)
+            check_protocol_time_step(params, n)
         except SimulationError as exc:
             raise StudyConfigError(
                 f"{_time_step_key(config, sample)} = {params.time_step!r} for sample {sample} at "
                 f"N = {n}: {exc}"
             ) from exc
-
-
-def bulk_radii(params: Any, n: int) -> np.ndarray:
-    """The distinct radii of the n bulk discs of a packing, without drawing them.
-
-    ``granet.dem.protocol.grain_radii`` draws exactly n_L = round(fraction_large · n) large discs
-    and n − n_L small ones; this is the same count, in O(1) memory, so that checking a config with
-    N = 10^8 allocates nothing.
-
-    Parameters
-    ----------
-    params : ``granet.dem.SimulationParameters`` (diameters, fraction_large)
-    n : number of bulk discs
-
-    Returns
-    -------
-    float64 array: d_small/2 if n_L < n, then d_large/2 if n_L > 0
-    """
-    n_large = int(round(params.fraction_large * n))
-    radii = []
-    if n_large < n:
-        radii.append(0.5 * params.diameter_small)
-    if n_large > 0:
-        radii.append(0.5 * params.diameter_large)
-    return np.array(radii, dtype=np.float64)
 
 
 def _time_step_key(config: Mapping[str, Any], sample: str) -> str:

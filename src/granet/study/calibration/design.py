@@ -18,12 +18,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from granet.dem import ContactLaw, SimulationError, SimulationParameters
-from granet.dem.integrate import check_time_step
+from granet.dem import SimulationError, SimulationParameters
 from granet.dem.parameters import relaxation_tolerance_at
-from granet.dem.state import disc_mass
+from granet.dem.placement import check_protocol_time_step
 from granet.study import sweep
 from granet.study.config import (
     StudyConfigError,
@@ -225,13 +222,7 @@ def calibration_design(
         }
         params = SimulationParameters(**values)
         params = params.replace(wall_speed=wall_speed(params, number))
-        smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
-        check_time_step(
-            ContactLaw.from_parameters(params),
-            smallest,
-            params.time_step,
-            params.stability_fraction,
-        )
+        check_protocol_time_step(params)
         return parameter_record(params)
 
     settings, records = [], {}

@@ -18,9 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from granet.dem import ContactLaw, SimulationError, SimulationParameters
-from granet.dem.integrate import check_time_step
-from granet.dem.state import disc_mass
+from granet.dem import SimulationError, SimulationParameters
+from granet.dem.placement import check_protocol_time_step
 from granet.network.percolation import WRAP_KINDS
 from granet.study import sweep
 from granet.study.config import (
@@ -237,14 +236,8 @@ def percolation_design(
         record = {**base, **overrides}
         try:
             params = SimulationParameters(**record)
-            # the smallest disc sets the stability limit (refused before any job runs)
-            smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
-            check_time_step(
-                ContactLaw.from_parameters(params),
-                smallest,
-                params.time_step,
-                params.stability_fraction,
-            )
+            # the protocol's own test, refused before any job runs
+            check_protocol_time_step(params)
         except (TypeError, ValueError, SimulationError) as exc:
             raise PercolationConfigError(f"overrides (sample {sample}): {exc}") from None
         if params.cell != "periodic":

@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from granet.dem import ContactLaw, SimulationParameters, stability_limit
-from granet.dem.state import disc_mass
+from granet.dem import SimulationParameters
+from granet.dem.placement import protocol_time_step_limit
 from granet.study.config import (
     StudyConfigError,
     check_top_level_keys,
@@ -203,10 +203,9 @@ def stiffness_overrides(
 
 
 def time_step_limit(params: SimulationParameters) -> float:
-    """The engine's largest accepted time step for ``params`` (its smallest, lightest disc) [τ]:
-    ``granet.dem.stability_limit`` of the contact law for a disc of diameter d_small / 2."""
-    smallest = disc_mass(np.array([0.5 * params.diameter_small]), params.diameter_large)
-    return stability_limit(ContactLaw.from_parameters(params), smallest, params.stability_fraction)
+    """The engine's largest accepted time step for ``params`` at every N [τ]
+    (:func:`granet.dem.placement.protocol_time_step_limit`)."""
+    return protocol_time_step_limit(params)
 
 
 def study_parts(study_config: Mapping[str, Any]) -> dict[str, Any]:
