@@ -106,7 +106,16 @@ def test_grain_count_above_the_limit_is_refused_before_allocating(capsys, workdi
         main([*argv, "--max-grains", "10000000", "--quiet"])
 
 
-def test_interrupt_is_one_line_and_status_130(capsys, workdir, monkeypatch):
+@pytest.fixture
+def live_interrupt():
+    """Ctrl-C live, as at a terminal: a process started in the background by a non-interactive
+    shell inherits SIGINT ignored, and granet simulate then leaves it ignored (on purpose)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_interrupt_is_one_line_and_status_130(capsys, workdir, monkeypatch, live_interrupt):
     import granet.dem.protocol
 
     def interrupted(params, n, seed, progress):
@@ -122,7 +131,7 @@ def test_interrupt_is_one_line_and_status_130(capsys, workdir, monkeypatch):
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-def test_second_interrupt_stops_at_once(capsys, workdir, monkeypatch):
+def test_second_interrupt_stops_at_once(capsys, workdir, monkeypatch, live_interrupt):
     import granet.dem.protocol
 
     def interrupted_twice(params, n, seed, progress):
