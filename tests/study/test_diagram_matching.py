@@ -10,6 +10,9 @@ import networkx as nx
 import numpy as np
 import pytest
 from gudhi.hera import wasserstein_distance as hera_wasserstein
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linear_sum_assignment
 
 from granet.study import diagram_matching
 from granet.study.diagram_matching import bottleneck_distance, wasserstein_1_distance
@@ -208,3 +211,101 @@ def test_empty_and_single_diagrams():
     assert bottleneck_distance(point, np.array([[3.5, 1.0]])) == 0.5
     with pytest.raises(ValueError, match="finite"):
         bottleneck_distance(np.array([[np.inf, 0.0]]), point)
+
+
+def _wasserstein_by_full_assignment(first, second):
+    """W1 as a plain square assignment: the points of each diagram and the diagonal copies of
+    the other's (GUDHI's and hera's graph), solved by scipy."""
+    n1, n2 = len(first), len(second)
+    size = n1 + n2
+    if size == 0:
+        return 0.0
+    big = 1e9
+    cost = np.full((size, size), big)
+    for i, p in enumerate(first):
+        for j, q in enumerate(second):
+            cost[i, j] = _cost(p, q)
+        cost[i, n2 + i] = _half_persistence(p)
+    for j, q in enumerate(second):
+        cost[n1 + j, j] = _half_persistence(q)
+    cost[n1:, n2:] = 0.0
+    rows, cols = linear_sum_assignment(cost)
+    return float(cost[rows, cols].sum())
+
+
+def _grid_point(pair):
+    """(birth, death) on a grid of 0.1 (ties in every cost), death 0 for a third of them."""
+    birth, death = pair
+    return (birth / 10, max(min(death, birth - 1), 0) / 10)
+
+
+_grid_diagrams = st.lists(
+    st.tuples(st.integers(1, 30), st.integers(-15, 30)).map(_grid_point), max_size=25
+)
+_float_diagrams = st.lists(
+    st.tuples(st.floats(0.01, 3.0), st.floats(0.0, 1.0), st.booleans()).map(
+        lambda t: (t[0], 0.0 if t[2] else t[0] * t[1])
+    ),
+    max_size=25,
+)
+
+
+def _as_diagram(points):
+    diagram = np.array(points, dtype=np.float64).reshape(-1, 2)
+    return diagram[diagram[:, 0] > diagram[:, 1]]
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.one_of(
+        st.tuples(_grid_diagrams, _grid_diagrams), st.tuples(_float_diagrams, _float_diagrams)
+    )
+)
+def test_wasserstein_paths_equal_the_plain_assignment(pair):
+    """The line path (the path's flow, then the routing of the off-line points over the arcs an
+    optimal flow needs, from potentials tightened towards the deficits) and the dense assignment
+    (row reduction, each row's edges cheaper than the diagonal) give the optimum of the plain
+    square assignment, on ties too."""
+    first, second = (_as_diagram(points) for points in pair)
+    expected = _wasserstein_by_full_assignment(first, second)
+    x1, y1 = diagram_matching._points(first)
+    x2, y2 = diagram_matching._points(second)
+    dense = diagram_matching._assignment_wasserstein(x1, y1, x2, y2)
+    assert dense == pytest.approx(expected, rel=1e-12, abs=1e-12)
+    for a, b in (((x1, y1), (x2, y2)), ((x2, y2), (x1, y1))):
+        line, ok = diagram_matching._line_graph_wasserstein(*a, *b, 0.0)
+        assert ok
+        assert line == pytest.approx(expected, rel=1e-12, abs=1e-12)
+    assert wasserstein_1_distance(first, second) == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
+def test_wasserstein_line_path_with_as_many_off_line_points_on_both_sides():
+    """Equal numbers of off-line points: the diagonal has no deficit and units may pass it."""
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        loops = [np.column_stack([rng.uniform(0.1, 2.0, 40), np.zeros(40)]) for _ in range(2)]
+        filled = [_diagram(rng, 12, 0.0) for _ in range(2)]
+        count = min(len(filled[0]), len(filled[1]))
+        first, second = (
+            np.concatenate([lo, fi[:count]]) for lo, fi in zip(loops, filled, strict=True)
+        )
+        x1, y1 = diagram_matching._points(first)
+        x2, y2 = diagram_matching._points(second)
+        line, ok = diagram_matching._line_graph_wasserstein(x1, y1, x2, y2, 0.0)
+        assert ok
+        expected = _wasserstein_by_full_assignment(first, second)
+        assert line == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.tuples(
+        st.lists(st.tuples(st.integers(1, 30), st.integers(-15, 30)).map(_grid_point), max_size=12),
+        st.lists(st.tuples(st.integers(1, 30), st.integers(-15, 30)).map(_grid_point), max_size=12),
+    )
+)
+def test_bottleneck_equals_the_plain_search_where_it_must_raise(pair):
+    """The threshold search that goes on from where it was blocked (the reached rows' cheapest
+    edges kept in a heap) gives the smallest feasible cost, as the bisection by maximum flow."""
+    first, second = (_as_diagram(points) for points in pair)
+    assert bottleneck_distance(first, second) == _bottleneck_by_flow(first, second)

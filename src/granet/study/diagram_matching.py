@@ -18,17 +18,22 @@ bisection with the same floating-point differences as the costs; rounding is mon
   search can go on, so the result is exactly one of the costs. (GUDHI's exact mode,
   ``gudhi.bottleneck_distance(..., e=0)``, returns the same double on most diagrams and a larger
   cost on a few.) Line columns already reached are skipped with a union-find, so a search costs
-  about its number of rows, not rows times range.
+  about its number of rows, not rows times range. A blocked search goes on from what it reached:
+  each reached row keeps a lower bound of its cheapest edge to an unreached column in a heap,
+  and only the rows with an edge at the raised threshold are searched again.
 * :func:`wasserstein_1_distance`: the minimum total cost, a min-cost flow. When most points lie
   on one line: the line points form a path (gap costs), every path node can exchange with the
   diagonal, and the exact dynamic programme over the flow on each gap (:func:`_line_flow`)
   solves that part in O(points × largest flow). The other points are joined to it exactly:
   every path node within their distance to the line at that distance (two 4-ary trees over
   the path, and path nodes at the ends of that window), the other diagram's such points
-  directly, the diagonal; their units are then routed by shortest augmenting paths from the
-  path's optimal flow and potentials. Otherwise the dense shortest-augmenting-path assignment
-  (Jonker-Volgenant / Crouse) with the diagonal as a private column of every row. Both are
-  optimal up to floating-point rounding.
+  directly, the diagonal; the off-line points of the supplying diagram only send and those of
+  the other only receive (a unit passing through one is never cheaper than the direct route).
+  Their units are then routed by shortest augmenting paths from the path's optimal flow, with
+  potentials tightened towards the deficits first and the sources taken by decreasing
+  potential. Otherwise the dense shortest-augmenting-path assignment (Jonker-Volgenant /
+  Crouse) with the diagonal as a private column of every row, from a row reduction, on each
+  row's edges cheaper than the diagonal. Both are optimal up to floating-point rounding.
 """
 
 from __future__ import annotations
@@ -160,6 +165,43 @@ def _lower_bound(rx, ry, rh, lx, yline, ox, oy):
     return bound
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _next_edge(i, cap, rx, ry, lx, yline, ox, oy, nxt, prv, col_stamp, stamp):
+    """The cheapest edge from row i to a column not reached in search ``stamp``, or ``cap`` if
+    none is cheaper (the columns as in :func:`_cover_threshold`)."""
+    n_line = lx.size
+    best = cap
+    if n_line:
+        offset = abs(ry[i] - yline)
+        at = _range_start(lx, rx[i], 0.0)
+        right = _find_next(nxt, col_stamp, stamp, min(at, n_line), n_line)
+        if right < n_line:
+            c = max(abs(lx[right] - rx[i]), offset)
+            if c < best:
+                best = c
+        left = _find_previous(prv, col_stamp, stamp, at - 1)
+        if left >= 0:
+            c = max(abs(rx[i] - lx[left]), offset)
+            if c < best:
+                best = c
+    start = _range_start(ox, rx[i], 0.0)
+    k = start
+    while k < ox.size and ox[k] - rx[i] < best:
+        if col_stamp[n_line + k] != stamp:
+            c = _linf(rx[i], ry[i], ox[k], oy[k])
+            if c < best:
+                best = c
+        k += 1
+    k = start - 1
+    while k >= 0 and rx[i] - ox[k] < best:
+        if col_stamp[n_line + k] != stamp:
+            c = _linf(rx[i], ry[i], ox[k], oy[k])
+            if c < best:
+                best = c
+        k -= 1
+    return best
+
+
 @njit(cache=True, nogil=True)
 def _cover_threshold(rx, ry, rh, lx, yline, ox, oy, r):
     """Smallest threshold >= r at which every row with h > threshold can be matched to its own
@@ -174,20 +216,33 @@ def _cover_threshold(rx, ry, rh, lx, yline, ox, oy, r):
     row_stamp = np.zeros(n, dtype=np.int64)
     col_from = np.zeros(m, dtype=np.int64)
     queue = np.empty(n, dtype=np.int64)
+    pending = np.empty(n, dtype=np.int64)
+    rescanned = np.empty(n, dtype=np.int64)
+    heap_keys = np.empty(n)
+    heap_rows = np.empty(n, dtype=np.int64)
     # skip structure over visited line columns (versioned by search)
     nxt = np.arange(1, n_line + 1, dtype=np.int64)
     prv = np.arange(-1, n_line - 1, dtype=np.int64)
     stamp = 0
     for root in range(n):
+        if rh[root] <= r:
+            continue
+        stamp += 1
+        row_stamp[root] = stamp
+        queue[0] = root
+        head, tail = 0, 1
+        end_col, end_row = -1, -1
+        n_heap, evaluated, lightest, n_pending, n_rescanned = 0, 0, np.inf, 0, 0
         while rh[root] > r:
-            stamp += 1
-            row_stamp[root] = stamp
-            queue[0] = root
-            head, tail = 0, 1
-            end_col, end_row = -1, -1
-            while head < tail and end_col < 0:
-                i = queue[head]
-                head += 1
+            while (n_pending > 0 or head < tail) and end_col < 0:
+                if n_pending > 0:
+                    n_pending -= 1
+                    i = pending[n_pending]
+                    rescanned[n_rescanned] = i
+                    n_rescanned += 1
+                else:
+                    i = queue[head]
+                    head += 1
                 k_line = n_line
                 if n_line and abs(ry[i] - yline) <= r:
                     k_line = _find_next(nxt, col_stamp, stamp, _range_start(lx, rx[i], r), n_line)
@@ -244,43 +299,44 @@ def _cover_threshold(rx, ry, rh, lx, yline, ox, oy, r):
                     k = previous
                 break
             # blocked: the next threshold at which this search reaches further, i.e. the cheapest
-            # edge from a reached row to an unreached column, or a reached row turning light
-            following = np.inf
-            for q in range(tail):
+            # edge from a reached row to an unreached column, or a reached row turning light.
+            # Every reached row keeps a lower bound of its cheapest edge in a heap (columns
+            # reached only raise it): the smallest is recomputed until it holds
+            for q in range(evaluated, tail):
+                if rh[queue[q]] < lightest:
+                    lightest = rh[queue[q]]
+            following = lightest
+            for q in range(evaluated, tail):
                 i = queue[q]
-                if rh[i] < following:
-                    following = rh[i]
-            for q in range(tail):
-                i = queue[q]
-                if n_line:
-                    offset = abs(ry[i] - yline)
-                    at = _range_start(lx, rx[i], 0.0)
-                    right = _find_next(nxt, col_stamp, stamp, min(at, n_line), n_line)
-                    if right < n_line:
-                        c = max(abs(lx[right] - rx[i]), offset)
-                        if c < following:
-                            following = c
-                    left = _find_previous(prv, col_stamp, stamp, at - 1)
-                    if left >= 0:
-                        c = max(abs(rx[i] - lx[left]), offset)
-                        if c < following:
-                            following = c
-                start = _range_start(ox, rx[i], 0.0)
-                k = start
-                while k < ox.size and ox[k] - rx[i] < following:
-                    if col_stamp[n_line + k] != stamp:
-                        c = _linf(rx[i], ry[i], ox[k], oy[k])
-                        if c < following:
-                            following = c
-                    k += 1
-                k = start - 1
-                while k >= 0 and rx[i] - ox[k] < following:
-                    if col_stamp[n_line + k] != stamp:
-                        c = _linf(rx[i], ry[i], ox[k], oy[k])
-                        if c < following:
-                            following = c
-                    k -= 1
+                c = _next_edge(i, following, rx, ry, lx, yline, ox, oy, nxt, prv, col_stamp, stamp)
+                n_heap = _heap_push(heap_keys, heap_rows, n_heap, c, i)
+            evaluated = tail
+            for q in range(n_rescanned):
+                i = rescanned[q]
+                c = _next_edge(i, following, rx, ry, lx, yline, ox, oy, nxt, prv, col_stamp, stamp)
+                n_heap = _heap_push(heap_keys, heap_rows, n_heap, c, i)
+            n_rescanned = 0
+            while n_heap > 0 and heap_keys[0] < following:
+                i = heap_rows[0]
+                c = _next_edge(i, following, rx, ry, lx, yline, ox, oy, nxt, prv, col_stamp, stamp)
+                if c == heap_keys[0]:
+                    following = c
+                    break
+                n_heap = _heap_pop(heap_keys, heap_rows, n_heap)
+                n_heap = _heap_push(heap_keys, heap_rows, n_heap, c, i)
             r = following
+            # the search goes on at the larger threshold, where it reaches what it reached:
+            # a reached row that may now go to the diagonal gives its column up, else the rows
+            # with an edge at r are searched again (the columns reached are skipped)
+            for q in range(1, tail):
+                if rh[queue[q]] <= r:
+                    end_row = queue[q]
+                    end_col = col4row[end_row]
+                    break
+            while n_heap > 0 and heap_keys[0] <= r:
+                pending[n_pending] = heap_rows[0]
+                n_pending += 1
+                n_heap = _heap_pop(heap_keys, heap_rows, n_heap)
     return r
 
 
@@ -349,7 +405,10 @@ def _heap_pop(keys, values, size):
 
 @njit(cache=True, nogil=True)
 def _dense_assign(x1, y1, h1, x2, y2, h2):
-    """:func:`_assign` on every edge, with the costs computed as needed (no candidate lists)."""
+    """Shortest augmenting paths (Jonker-Volgenant / Crouse) for the minimum-cost matching of
+    the rows (diagram 1) to the columns (diagram 2, then a private diagonal column per row), on
+    the edges cheaper than both points' diagonals (the others never beat the diagonal), costs
+    less both diagonal costs. Returns the column of every row (>= m: its diagonal)."""
     n = x1.size
     m = x2.size
     ncol = m + n
@@ -362,7 +421,35 @@ def _dense_assign(x1, y1, h1, x2, y2, h2):
     final = np.zeros(ncol, dtype=np.bool_)
     visited_rows = np.empty(n, dtype=np.int64)
     visited_cols = np.empty(ncol, dtype=np.int64)
+    # the edges of every row (columns ascending), and row reduction: every row's price is its
+    # cheapest edge (its diagonal if none is cheaper), which it takes if that column is free;
+    # the prices are feasible, the edges taken tight and the free columns' prices zero, so the
+    # searches start from there (the edge lists grow by doubling: only the edges are stored)
+    edge_ptr = np.zeros(n + 1, dtype=np.int64)
+    edge_col = np.empty(16 * n + 16, dtype=np.int64)
+    edge_cost = np.empty(16 * n + 16)
+    z = 0
+    for i in range(n):
+        best, pick = 0.0, m + i
+        for j in range(m):
+            c = _linf(x1[i], y1[i], x2[j], y2[j]) - h1[i] - h2[j]
+            if c < 0.0:
+                if z == edge_col.size:
+                    edge_col = np.concatenate((edge_col, np.empty(z, dtype=np.int64)))
+                    edge_cost = np.concatenate((edge_cost, np.empty(z)))
+                edge_col[z] = j
+                edge_cost[z] = c
+                z += 1
+            if c < best:
+                best, pick = c, j
+        edge_ptr[i + 1] = z
+        u[i] = best
+        if row4col[pick] < 0:
+            col4row[i] = pick
+            row4col[pick] = i
     for current in range(n):
+        if col4row[current] >= 0:
+            continue
         dist[:] = np.inf
         final[:] = False
         i = current
@@ -371,14 +458,15 @@ def _dense_assign(x1, y1, h1, x2, y2, h2):
         visited_rows[0] = current
         while True:
             base = low - u[i]
-            # relax row i and pick the nearest column in one pass (labels only decrease)
+            # relax row i's edges, then pick the nearest column (labels only decrease)
+            for z in range(edge_ptr[i], edge_ptr[i + 1]):
+                j = edge_col[z]
+                if not final[j] and base + edge_cost[z] - v[j] < dist[j]:
+                    dist[j] = base + edge_cost[z] - v[j]
+                    path[j] = i
             best, pick = np.inf, -1
             for j in range(m):
                 if not final[j]:
-                    c = _linf(x1[i], y1[i], x2[j], y2[j]) - h1[i] - h2[j]
-                    if c < 0.0 and base + c - v[j] < dist[j]:
-                        dist[j] = base + c - v[j]
-                        path[j] = i
                     if dist[j] < best or (dist[j] == best and row4col[j] < 0):
                         best, pick = dist[j], j
             j = m + i
@@ -680,24 +768,29 @@ def _line_graph_wasserstein(x1, y1, x2, y2, yline):
         start_flow[e] = max(y[k], 0)
         start_flow[e + 1] = max(-y[k], 0)
         e += 2
+    # an off-line point of the first diagram only sends (to the diagonal, the path below it, the
+    # other diagram's points), one of the second only receives: a unit passing through one is
+    # never cheaper than the direct route (triangle inequality), so those arcs are left out
     for q in range(n_off):
         o = offs[q]
-        tail[e], head[e], cost[e] = base_off + q, diag, ph[o]
-        tail[e + 1], head[e + 1], cost[e + 1] = diag, base_off + q, ph[o]
-        e += 2
+        if q < off1.size:
+            tail[e], head[e], cost[e] = base_off + q, diag, ph[o]
+        else:
+            tail[e], head[e], cost[e] = diag, base_off + q, ph[o]
+        e += 1
     for q in range(n_off):
         for z in range(n_cover[q]):
             t = covers[q, z]
-            down = t if t < p else base_down + t
-            up = t if t < p else base_up + t
-            tail[e], head[e], cost[e] = base_off + q, down, reach[q]
-            tail[e + 1], head[e + 1], cost[e + 1] = up, base_off + q, reach[q]
-            e += 2
+            if q < off1.size:
+                tail[e], head[e] = base_off + q, t if t < p else base_down + t
+            else:
+                tail[e], head[e] = t if t < p else base_up + t, base_off + q
+            cost[e] = reach[q]
+            e += 1
     for z in range(n_pairs):
-        u, v, c = base_off + pair_first[z], base_off + pair_second[z], pair_cost[z]
-        tail[e], head[e], cost[e] = u, v, c
-        tail[e + 1], head[e + 1], cost[e + 1] = v, u, c
-        e += 2
+        tail[e], head[e] = base_off + pair_first[z], base_off + pair_second[z]
+        cost[e] = pair_cost[z]
+        e += 1
     n_arcs = e
     # potentials of the nodes off the path: shortest distances from the path and the diagonal
     # over arcs of zero flow (they keep every reduced cost >= 0)
@@ -786,21 +879,48 @@ def _line_graph_wasserstein(x1, y1, x2, y2, yline):
         ptr[res_tail[a] + 1] += 1
     for v in range(n_nodes):
         ptr[v + 1] += ptr[v]
+    # the residual arcs stored in the order of their tails (a search reads a node's arcs in one
+    # run of memory), each with the place of its reverse
     fill = ptr[:-1].copy()
-    adjacent = np.empty(n_res, dtype=np.int64)
+    place = np.empty(n_res, dtype=np.int64)
     for a in range(n_res):
-        adjacent[fill[res_tail[a]]] = a
+        place[a] = fill[res_tail[a]]
         fill[res_tail[a]] += 1
+    arc_tail = np.empty(n_res, dtype=np.int64)
+    arc_head = np.empty(n_res, dtype=np.int64)
+    arc_cost = np.empty(n_res)
+    arc_capacity = np.empty(n_res, dtype=np.int64)
+    arc_reverse = np.empty(n_res, dtype=np.int64)
+    for a in range(n_res):
+        z = place[a]
+        arc_tail[z], arc_head[z], arc_cost[z] = res_tail[a], res_head[a], res_cost[a]
+        arc_capacity[z] = capacity[a]
+        arc_reverse[z] = place[a ^ 1]
     excess = np.zeros(n_nodes, dtype=np.int64)
     for a in off1:
         excess[node_of[a]] += 1
     for b in off2:
         excess[node_of[n1 + b]] -= 1
     excess[diag] += off2.size - off1.size
-    _route(n_nodes, ptr, adjacent, res_tail, res_head, res_cost, capacity, potential, excess)
+    _toward_deficits(n_nodes, arc_tail, arc_head, arc_cost, arc_capacity, potential, excess)
+    # the second diagram's off-line points only receive (one unit each)
+    receiver = np.zeros(n_nodes, dtype=np.bool_)
+    receiver[base_off + off1.size : base_off + n_off] = True
+    _route(
+        n_nodes,
+        ptr,
+        arc_tail,
+        arc_head,
+        arc_cost,
+        arc_capacity,
+        arc_reverse,
+        potential,
+        excess,
+        receiver,
+    )
     total = 0.0
     for a in range(n_arcs):
-        total += capacity[2 * a + 1] * cost[a]
+        total += arc_capacity[place[2 * a + 1]] * cost[a]
     return total, True
 
 
@@ -816,20 +936,79 @@ def _flow_cost_line(gap, diagonal, flow, y):
 
 
 @njit(cache=True, nogil=True)
-def _route(n_nodes, ptr, adjacent, res_tail, res_head, res_cost, capacity, potential, excess):
+def _toward_deficits(n_nodes, arc_tail, arc_head, arc_cost, capacity, potential, excess):
+    """Lower every potential by its node's reduced distance to the nearest node with deficit
+    (Dijkstra backwards from them; nodes not reached by the largest one settled): the reduced
+    costs stay >= 0 and the routes to the deficits cost nothing, so the searches of
+    :func:`_route` start tight."""
+    n_res = arc_tail.size
+    in_ptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    for a in range(n_res):
+        in_ptr[arc_head[a] + 1] += 1
+    for v in range(n_nodes):
+        in_ptr[v + 1] += in_ptr[v]
+    fill = in_ptr[:-1].copy()
+    incoming = np.empty(n_res, dtype=np.int64)
+    for a in range(n_res):
+        incoming[fill[arc_head[a]]] = a
+        fill[arc_head[a]] += 1
+    dist = np.full(n_nodes, np.inf)
+    done = np.zeros(n_nodes, dtype=np.bool_)
+    heap_keys = np.empty(n_res + n_nodes)
+    heap_values = np.empty(n_res + n_nodes, dtype=np.int64)
+    size = 0
+    for v in range(n_nodes):
+        if excess[v] < 0:
+            dist[v] = 0.0
+            size = _heap_push(heap_keys, heap_values, size, 0.0, v)
+    last = 0.0
+    while size > 0:
+        d = heap_keys[0]
+        v = heap_values[0]
+        size = _heap_pop(heap_keys, heap_values, size)
+        if done[v] or d > dist[v]:
+            continue
+        done[v] = True
+        last = d
+        for z in range(in_ptr[v], in_ptr[v + 1]):
+            a = incoming[z]
+            if capacity[a] <= 0:
+                continue
+            u = arc_tail[a]
+            if done[u]:
+                continue
+            # a reduced cost below zero is rounding: taken as zero
+            nd = d + max(arc_cost[a] + potential[u] - potential[v], 0.0)
+            if nd < dist[u]:
+                dist[u] = nd
+                size = _heap_push(heap_keys, heap_values, size, nd, u)
+    for u in range(n_nodes):
+        potential[u] -= dist[u] if done[u] else last
+
+
+@njit(cache=True, nogil=True)
+def _route(
+    n_nodes, ptr, arc_tail, arc_head, arc_cost, capacity, reverse, potential, excess, receiver
+):
     """Successive shortest augmenting paths (Dijkstra on reduced costs) from every node with
     excess to the nearest node with deficit, until none is left. Nodes reached at no extra
-    reduced cost (the path's flow-carrying stretches) go on a stack instead of the heap."""
+    reduced cost (the path's flow-carrying stretches) go on a stack instead of the heap. The arcs
+    of node u are ``ptr[u] .. ptr[u + 1] - 1``; ``reverse`` is the place of each one's reverse.
+    A ``receiver`` node has no arc out but the reverses of its arcs in and a deficit of one
+    unit: at most one of them has capacity (that of the arc its unit came by), the only one read."""
+    feeder = np.full(n_nodes, -1, dtype=np.int64)
     dist = np.zeros(n_nodes)
     parent = np.full(n_nodes, -1, dtype=np.int64)
     seen = np.zeros(n_nodes, dtype=np.int64)
     done = np.zeros(n_nodes, dtype=np.int64)
     settled = np.empty(n_nodes, dtype=np.int64)
-    heap_keys = np.empty(res_tail.size + n_nodes)
-    heap_values = np.empty(res_tail.size + n_nodes, dtype=np.int64)
-    stack = np.empty(res_tail.size + n_nodes, dtype=np.int64)
+    heap_keys = np.empty(arc_tail.size + n_nodes)
+    heap_values = np.empty(arc_tail.size + n_nodes, dtype=np.int64)
+    stack = np.empty(arc_tail.size + n_nodes, dtype=np.int64)
     stamp = 0
-    for s in range(n_nodes):
+    sources = np.flatnonzero(excess > 0)
+    sources = sources[np.argsort(-potential[sources], kind="mergesort")]
+    for s in sources:
         while excess[s] > 0:
             stamp += 1
             dist[s] = 0.0
@@ -839,6 +1018,9 @@ def _route(n_nodes, ptr, adjacent, res_tail, res_head, res_cost, capacity, poten
             top = 1
             n_settled = 0
             target = -1
+            # the shortest distance to a deficit found so far: nothing at or beyond it is settled
+            # before the search ends, so it is not queued
+            ceiling = np.inf
             while size > 0 or top > 0:
                 if top > 0:
                     top -= 1
@@ -858,21 +1040,31 @@ def _route(n_nodes, ptr, adjacent, res_tail, res_head, res_cost, capacity, poten
                 if excess[u] < 0:
                     target = u
                     break
-                for z in range(ptr[u], ptr[u + 1]):
-                    a = adjacent[z]
+                first, last = ptr[u], ptr[u + 1]
+                if receiver[u]:
+                    first = feeder[u] if feeder[u] >= 0 else last
+                    last = first + 1 if feeder[u] >= 0 else last
+                for a in range(first, last):
                     if capacity[a] <= 0:
                         continue
-                    v = res_head[a]
+                    v = arc_head[a]
                     if done[v] == stamp:
                         continue
-                    nd = d + res_cost[a] + potential[u] - potential[v]
+                    nd = d + arc_cost[a] + potential[u] - potential[v]
+                    if nd >= ceiling:
+                        continue
                     if seen[v] != stamp or nd < dist[v]:
                         seen[v] = stamp
                         dist[v] = nd
                         parent[v] = a
+                        if excess[v] < 0:
+                            ceiling = nd
                         if nd <= d:
                             stack[top] = v
                             top += 1
+                            if excess[v] < 0:
+                                # no node is nearer: it is settled next, as the target
+                                break
                         else:
                             size = _heap_push(heap_keys, heap_values, size, nd, v)
             far = dist[target]
@@ -884,13 +1076,15 @@ def _route(n_nodes, ptr, adjacent, res_tail, res_head, res_cost, capacity, poten
             while v != s:
                 a = parent[v]
                 amount = min(amount, capacity[a])
-                v = res_tail[a]
+                v = arc_tail[a]
             v = target
             while v != s:
                 a = parent[v]
                 capacity[a] -= amount
-                capacity[a ^ 1] += amount
-                v = res_tail[a]
+                capacity[reverse[a]] += amount
+                if receiver[v]:
+                    feeder[v] = reverse[a]
+                v = arc_tail[a]
             excess[s] -= amount
             excess[target] += amount
 
