@@ -67,50 +67,43 @@ def add_parser(subparsers) -> None:
         epilog=EXIT_HELP,
     )
     studies = parser.add_subparsers(dest="study", required=True, metavar="STUDY")
-    formatter = argparse.RawDescriptionHelpFormatter
 
-    study = studies.add_parser(
-        "study",
-        help="the main study: packings, metric blocks and dataset.nc of one seed block",
-        description=STUDY_HELP,
-        epilog=EXIT_HELP,
-        formatter_class=formatter,
-    )
+    def add_study(name: str, help: str, description: str) -> argparse.ArgumentParser:
+        """One study's parser with the options every study takes (--config, --results)."""
+        study = studies.add_parser(
+            name,
+            help=help,
+            description=description,
+            epilog=EXIT_HELP,
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        study.add_argument(
+            "--config", default="config.yaml", help="study config (default config.yaml)"
+        )
+        study.add_argument(
+            "--results", help="results folder (default: the config's workflow.results, results)"
+        )
+        return study
+
+    study = add_study(
+        "study", "the main study: packings, metric blocks and dataset.nc of one seed block",
+        STUDY_HELP,
+    )  # fmt: skip
     study.add_argument("block", help="sample:N whose first seed block is regenerated, e.g. A:512")
     study.add_argument("packings", nargs="*", help="further sample:N:seed packings")
-    study.add_argument("--config", default="config.yaml", help="study config (default config.yaml)")
-    study.add_argument(
-        "--results", help="results folder (default: the config's workflow.results, results)"
-    )
 
-    calibration = studies.add_parser(
-        "calibration",
-        help="points of the protocol scan",
-        description=CALIBRATION_HELP,
-        epilog=EXIT_HELP,
-        formatter_class=formatter,
-    )
+    calibration = add_study("calibration", "points of the protocol scan", CALIBRATION_HELP)
     calibration.add_argument("settings", nargs="+", help="grid settings, e.g. P3000_u0.05")
     calibration.add_argument("--sample", default="A", help="sample of the points (default A)")
     calibration.add_argument("--n", type=int, default=1024, help="N of the points (default 1024)")
-    calibration.add_argument(
-        "--config", default="config.yaml", help="study config (default config.yaml)"
-    )
     calibration.add_argument(
         "--grid",
         help="calibration grid (default: the config's studies.calibration, "
         "config/calibration.yaml)",
     )
-    calibration.add_argument(
-        "--results", help="results folder (default: the config's workflow.results, results)"
-    )
 
-    tradeoff = studies.add_parser(
-        "tradeoff",
-        help="trade-study points and the preset contracts of config.yaml",
-        description=TRADEOFF_HELP,
-        epilog=EXIT_HELP,
-        formatter_class=formatter,
+    tradeoff = add_study(
+        "tradeoff", "trade-study points and the preset contracts of config.yaml", TRADEOFF_HELP
     )
     tradeoff.add_argument("points", nargs="*", help="setting:sample:N, e.g. paper:A:512")
     tradeoff.add_argument(
@@ -120,13 +113,7 @@ def add_parser(subparsers) -> None:
         "--grid", help="current grid (default: the config's studies.tradeoff, config/tradeoff.yaml)"
     )
     tradeoff.add_argument(
-        "--config", default="config.yaml", help="study config (default config.yaml)"
-    )
-    tradeoff.add_argument(
         "--dataset", help="trade dataset (default RESULTS/tradeoff.nc: results/tradeoff.nc)"
-    )
-    tradeoff.add_argument(
-        "--results", help="results folder (default: the config's workflow.results, results)"
     )
     tradeoff.add_argument("--contract", action="store_true", help="check config.yaml's contracts")
     parser.set_defaults(func=run)

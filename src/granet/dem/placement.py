@@ -60,13 +60,18 @@ def bulk_radii(params: SimulationParameters, n: int | None = None) -> np.ndarray
     return np.array(radii, dtype=np.float64)
 
 
+def _lightest_discs(params: SimulationParameters, n: int | None):
+    """(law, masses, radii) of the distinct bulk discs (:func:`bulk_radii`) the stability
+    limit is taken over."""
+    radius = bulk_radii(params, n)
+    return ContactLaw.from_parameters(params), disc_mass(radius, params.diameter_large), radius
+
+
 def protocol_time_step_limit(params: SimulationParameters, n: int | None = None) -> float:
     """The largest time step the protocol accepts for ``params`` at N = n (None: at every N):
     :func:`granet.dem.integrate.stability_limit` of the law for the lightest bulk disc
     (:func:`bulk_radii`), the test :func:`random_gas` applies before anything moves [τ]."""
-    radius = bulk_radii(params, n)
-    mass = disc_mass(radius, params.diameter_large)
-    law = ContactLaw.from_parameters(params)
+    law, mass, radius = _lightest_discs(params, n)
     return stability_limit(law, mass, params.stability_fraction, radius=radius)
 
 
@@ -75,14 +80,8 @@ def check_protocol_time_step(params: SimulationParameters, n: int | None = None)
     N = n (None: at some N), with the message of :func:`granet.dem.integrate.check_time_step`;
     the one check that designs, the workflow's config check and ``granet simulate`` apply before
     a run."""
-    radius = bulk_radii(params, n)
-    check_time_step(
-        ContactLaw.from_parameters(params),
-        disc_mass(radius, params.diameter_large),
-        params.time_step,
-        params.stability_fraction,
-        radius=radius,
-    )
+    law, mass, radius = _lightest_discs(params, n)
+    check_time_step(law, mass, params.time_step, params.stability_fraction, radius=radius)
 
 
 _PLACEMENT_ATTEMPTS = 2000

@@ -874,18 +874,9 @@ def _line_graph_wasserstein(x1, y1, x2, y2, yline):
             u, v = res_tail[a], res_head[a]
             if not (res_cost[a] + potential[u] - potential[v] >= -1e-9 * scale):
                 return 0.0, False
-    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    for a in range(n_res):
-        ptr[res_tail[a] + 1] += 1
-    for v in range(n_nodes):
-        ptr[v + 1] += ptr[v]
     # the residual arcs stored in the order of their tails (a search reads a node's arcs in one
     # run of memory), each with the place of its reverse
-    fill = ptr[:-1].copy()
-    place = np.empty(n_res, dtype=np.int64)
-    for a in range(n_res):
-        place[a] = fill[res_tail[a]]
-        fill[res_tail[a]] += 1
+    ptr, place = _bucket_order(res_tail, n_nodes)
     arc_tail = np.empty(n_res, dtype=np.int64)
     arc_head = np.empty(n_res, dtype=np.int64)
     arc_cost = np.empty(n_res)
@@ -925,6 +916,24 @@ def _line_graph_wasserstein(x1, y1, x2, y2, yline):
 
 
 @njit(cache=True, nogil=True)
+def _bucket_order(keys, n_buckets):
+    """A stable counting sort of items by ``keys`` (each in 0..n_buckets-1): ``ptr`` with the
+    slots of key k at ptr[k]..ptr[k+1]-1, and ``slot[i]`` the slot of item i (items of one key
+    in their order)."""
+    ptr = np.zeros(n_buckets + 1, dtype=np.int64)
+    for i in range(keys.size):
+        ptr[keys[i] + 1] += 1
+    for k in range(n_buckets):
+        ptr[k + 1] += ptr[k]
+    fill = ptr[:-1].copy()
+    slot = np.empty(keys.size, dtype=np.int64)
+    for i in range(keys.size):
+        slot[i] = fill[keys[i]]
+        fill[keys[i]] += 1
+    return ptr, slot
+
+
+@njit(cache=True, nogil=True)
 def _flow_cost_line(gap, diagonal, flow, y):
     total = 0.0
     for k in range(flow.size):
@@ -942,16 +951,10 @@ def _toward_deficits(n_nodes, arc_tail, arc_head, arc_cost, capacity, potential,
     costs stay >= 0 and the routes to the deficits cost nothing, so the searches of
     :func:`_route` start tight."""
     n_res = arc_tail.size
-    in_ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    for a in range(n_res):
-        in_ptr[arc_head[a] + 1] += 1
-    for v in range(n_nodes):
-        in_ptr[v + 1] += in_ptr[v]
-    fill = in_ptr[:-1].copy()
+    in_ptr, slot = _bucket_order(arc_head, n_nodes)
     incoming = np.empty(n_res, dtype=np.int64)
     for a in range(n_res):
-        incoming[fill[arc_head[a]]] = a
-        fill[arc_head[a]] += 1
+        incoming[slot[a]] = a
     dist = np.full(n_nodes, np.inf)
     done = np.zeros(n_nodes, dtype=np.bool_)
     heap_keys = np.empty(n_res + n_nodes)
