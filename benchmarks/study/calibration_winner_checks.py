@@ -2,7 +2,8 @@
 convergence in u (P* = 100 m g/d, u = 0.005 of the scan against u = 0.0025) and its time step
 (u = 0.005 at the study's dt = 1e-4 against the scan's 2e-4, paired by seed), A/1024, seeds 0-9,
 through the calibration's own design, run_point and claims, judged by the rule written before
-the scan (granet.study.calibration.choice: |Δ| ≤ 2 σ_Δ; every 95 % paired interval holds 0).
+the scan with its own functions (granet.study.calibration.choice.convergence: |Δ| ≤ 2 σ_Δ;
+time_step_rows: every 95 % paired interval holds 0).
 
     .venv/bin/python benchmarks/study/calibration_winner_checks.py --out /tmp/winner --jobs 2
     .venv/bin/python benchmarks/study/calibration_winner_checks.py --out /tmp/winner --report-only
@@ -15,7 +16,6 @@ same seeds give the same packings (the run checks that the parameters are the sc
 from __future__ import annotations
 
 import argparse
-import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -25,7 +25,7 @@ import yaml
 
 from granet.dem import SimulationParameters
 from granet.study.calibration import run_point, write_point
-from granet.study.calibration.choice import HEADLINES
+from granet.study.calibration.choice import HEADLINES, convergence, time_step_rows
 from granet.study.calibration.design import calibration_design
 from granet.study.calibration.measure import VERDICT_CODES, load_point, setting_claims
 
@@ -40,7 +40,6 @@ DESIGN = {
     "time_step_check": {"pressure": PRESSURE, "quasi_static": NUMBER, "time_step": CHECK_DT},
 }
 SLOW, CHECK = f"P100_u{SLOWER:g}", f"P100_u{NUMBER:g}_dt{CHECK_DT:g}"
-T95_9 = 2.262  # Student's t, 95 %, 9 degrees of freedom (10 paired seeds)
 
 
 def _design():
@@ -61,10 +60,19 @@ def _run(setting: str, out: Path) -> str:
     return setting
 
 
-def _stats(values: np.ndarray) -> tuple[float, float, float]:
-    values = values[np.isfinite(values)]
-    sd = float(values.std(ddof=1))
-    return float(values.mean()), sd / math.sqrt(values.size), sd
+def checks_dataset(scan: xr.Dataset, slow: xr.Dataset, check: xr.Dataset) -> xr.Dataset:
+    """The scan's winner with the slower point beside it along ``quasi_static`` and the time-step
+    check's values as ``<quantity>_time_step_check``: the form the rule's own functions read
+    (:func:`granet.study.calibration.choice.convergence`, :func:`~.choice.time_step_rows`)."""
+    here = scan[list(HEADLINES)].sel(pressure=[PRESSURE], quasi_static=[NUMBER], case=["A/1024"])
+    slower = here.copy(deep=True).assign_coords(quasi_static=[SLOWER])
+    for q in HEADLINES:
+        slower[q].values[0, 0, 0] = slow[q].values
+    ds = xr.concat([slower, here], dim="quasi_static")
+    for q in HEADLINES:
+        ds[f"{q}_time_step_check"] = (("case", "seed"), check[q].values[None, :])
+    ds.attrs["time_step_check"] = CHECK
+    return ds
 
 
 def report(out: Path) -> str:
@@ -77,33 +85,30 @@ def report(out: Path) -> str:
     # max_steps is a bound; the approach knobs at their defaults are the scan's protocol
     if changed - {"max_steps", "approach_speed_factor", "approach_pressure_fraction"}:
         raise SystemExit(f"the scan's winner had other parameters: {sorted(changed)}")
-    winner = {q: scan[q].sel(**here, case="A/1024").values for q in HEADLINES}
     slow, check = load_point(out / SLOW / "point.nc"), load_point(out / CHECK / "point.nc")
+    if not list(slow.seed.values) == list(scan.seed.values) == list(check.seed.values):
+        raise SystemExit("the checks ran other seeds than the scan's")
+    ds = checks_dataset(scan, slow, check)
     lines = [f"## Convergence in u: u = {NUMBER:g} (scan) against u = {SLOWER:g}", ""]
     lines += ["| quantity | u = 0.005 | u = 0.0025 | Δ | 2σ_Δ | Δ / seed SD | converged |"]
     lines += ["|---|---|---|---|---|---|---|"]
-    for q in HEADLINES:
-        (a, sa, sd), (b, sb, _) = _stats(winner[q]), _stats(slow[q].values)
-        delta, sigma = b - a, math.hypot(sa, sb)
-        ok = "yes" if abs(delta) <= 2 * sigma else "**no**"
+    for row in convergence(ds, PRESSURE, NUMBER) or []:
+        sd = float(np.nanstd(ds[row["quantity"]].sel(**here).values, ddof=1))
         lines.append(
-            f"| {HEADLINES[q][2]} | {a:.4g} ± {sa:.2g} | {b:.4g} ± {sb:.2g} | {delta:+.3g} | "
-            f"{2 * sigma:.3g} | {delta / sd:+.2f} | {ok} |"
+            f"| {HEADLINES[row['quantity']][2]} | {row['here']:.4g} | {row['slower']:.4g} | "
+            f"{row['delta']:+.3g} | {2 * row['sigma']:.3g} | {row['delta'] / sd:+.2f} | "
+            f"{'yes' if row['converged'] else '**no**'} |"
         )
     lines += ["", f"## Time step: u = {NUMBER:g} at dt = {CHECK_DT:g} against 2e-4, by seed", ""]
     lines += [
         "| quantity | bias | 95 % interval | bias / seed SD | holds 0 |",
         "|---|---|---|---|---|",
     ]
-    for q in HEADLINES:
-        diff = check[q].values - winner[q]
-        d = diff[np.isfinite(diff)]
-        half = T95_9 * d.std(ddof=1) / math.sqrt(d.size)
-        sd = float(np.nanstd(winner[q], ddof=1))
-        holds = "yes" if d.mean() - half <= 0 <= d.mean() + half else "**no**"
+    for row in time_step_rows(ds) or []:
+        holds = "yes" if row["low"] <= 0 <= row["high"] else "**no**"
         lines.append(
-            f"| {HEADLINES[q][2]} | {d.mean():+.3g} | [{d.mean() - half:+.3g}, "
-            f"{d.mean() + half:+.3g}] | {d.mean() / sd:+.2f} | {holds} |"
+            f"| {HEADLINES[row['quantity']][2]} | {row['bias']:+.3g} | [{row['low']:+.3g}, "
+            f"{row['high']:+.3g}] | {row['bias_sd']:+.2f} | {holds} |"
         )
     words = {code: word for word, code in VERDICT_CODES.items()}
     claims = {
